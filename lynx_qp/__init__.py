@@ -1,0 +1,37 @@
+"""lynx-qp: QP-based differential inverse kinematics for the Lynx arm and any DH arm."""
+
+from .arm import DEFAULT_DQ_MAX, SerialArm, arm_from_dict, load_arm
+from .exceptions import (
+    ArmFileError,
+    InvalidInputError,
+    LynxQPError,
+    SolverNotFoundError,
+    TaskFileError,
+)
+from .lynx import LynxArm, lynx
+from .singularity import condition_number, manipulability, numerical_rank, select_rows, singular_values
+from .velocity import dls_velocity, fk_velocity, ik_velocity
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "DEFAULT_DQ_MAX",
+    "ArmFileError",
+    "InvalidInputError",
+    "LynxArm",
+    "LynxQPError",
+    "SerialArm",
+    "SolverNotFoundError",
+    "TaskFileError",
+    "arm_from_dict",
+    "condition_number",
+    "dls_velocity",
+    "fk_velocity",
+    "ik_velocity",
+    "load_arm",
+    "lynx",
+    "manipulability",
+    "numerical_rank",
+    "select_rows",
+    "singular_values",
+]

@@ -1,0 +1,74 @@
+"""Boundary validation shared by the public functions: shapes, finiteness, indices."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .exceptions import InvalidInputError
+
+
+def _describe(value: object) -> str:
+    text = np.array2string(np.asarray(value), precision=6, threshold=12) if _is_arraylike(value) else repr(value)
+    return text if len(text) <= 120 else text[:117] + "..."
+
+
+def _is_arraylike(value: object) -> bool:
+    return isinstance(value, (list, tuple, np.ndarray))
+
+
+def as_float_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    """`value` as a float64 array, or InvalidInputError naming `name`."""
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{name} must be an array of numbers; got {_describe(value)}") from None
+    return array
+
+
+def check_finite(name: str, array: NDArray[np.float64]) -> None:
+    """Raise InvalidInputError if `array` holds NaN or inf, naming the first bad entry."""
+    bad = ~np.isfinite(array)
+    if bad.any():
+        index = tuple(int(i) for i in np.argwhere(bad)[0])
+        where = index[0] if len(index) == 1 else index
+        raise InvalidInputError(
+            f"{name} must be finite; entry {where} is {float(array[index])} (in {_describe(array)})"
+        )
+
+
+def as_configuration(name: str, value: ArrayLike, n: int, *, allow_batch: bool = True) -> NDArray[np.float64]:
+    """Joint configuration(s) as an array of shape (n,) or (N, n), finite.
+
+    A last axis of length n + 1 (the course's gripper entry) is accepted and dropped.
+    """
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n,):
+        total = sum(value.tolist())  # fast path: NaN and inf make total - total non-zero
+        if total - total == 0.0:
+            return value
+    array = as_float_array(name, value)
+    shapes = f"({n},) or ({n + 1},)" + (f", or (N, {n}) / (N, {n + 1}) for a batch" if allow_batch else "")
+    if array.ndim not in ((1, 2) if allow_batch else (1,)) or array.shape[-1] not in (n, n + 1):
+        raise InvalidInputError(f"{name} must have shape {shapes}; got shape {array.shape}")
+    if array.shape[-1] == n + 1:
+        array = array[..., :n]
+    check_finite(name, array)
+    return array
+
+
+def as_vector(name: str, value: ArrayLike, length: int, *, allow_nan: bool = False) -> NDArray[np.float64]:
+    """A 1-D float vector of the given length; NaN allowed only if `allow_nan`, inf never."""
+    array = as_float_array(name, value)
+    if array.shape != (length,):
+        raise InvalidInputError(f"{name} must have shape ({length},); got shape {array.shape}")
+    check_finite(name, np.where(np.isnan(array), 0.0, array) if allow_nan else array)
+    return array
+
+
+def as_index(name: str, value: object, count: int) -> int:
+    """An integer index in 0..count-1 (bool and float are refused)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise InvalidInputError(f"{name} must be an integer from 0 to {count - 1} or None; got {value!r}")
+    if not 0 <= value < count:
+        raise InvalidInputError(f"{name} must be an integer from 0 to {count - 1} or None; got {value}")
+    return int(value)

@@ -1,0 +1,63 @@
+"""The lynx-qp command: pose report and one-line errors with exit code 2."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lynx_qp.cli import main
+
+
+def test_pose_report(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["pose", "0.3", "-0.4", "0.5", "-0.6", "0.7"]) == 0
+    out = capsys.readouterr().out
+    assert "end effector position [m]: +0.180740 +0.055910 +0.224621" in out
+    assert "rank: 5 (position rows: 3)" in out
+
+
+def test_pose_json_at_singularity(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["pose", "0", "0", str(-np.pi / 2), "0", "0", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["rank"] == 3 and report["position_rank"] == 1
+    np.testing.assert_allclose(report["point_position_m"], [0, 0, 0.477575], atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (
+            ["pose", "0", "0", "0"],
+            "error: q must have shape (5,) or (6,), or (N, 5) / (N, 6) for a batch; got shape (3,)\n",
+        ),
+        (["pose", "--joint", "7"], "error: joint must be an integer from 0 to 5 or None; got 7\n"),
+        (
+            ["pose", "--arm", "/nonexistent/arm.yaml"],
+            "error: /nonexistent/arm.yaml: cannot read arm file (No such file or directory)\n",
+        ),
+    ],
+)
+def test_bad_input_is_one_line(capsys: pytest.CaptureFixture[str], args: list[str], message: str) -> None:
+    assert main(args) == 2
+    captured = capsys.readouterr()
+    assert captured.err == message and captured.out == ""
+
+
+def test_console_script_with_an_arm_file(tmp_path: Path) -> None:
+    arm = tmp_path / "two.yaml"
+    arm.write_text(
+        "name: two\njoints:\n  - {a: 0.1, alpha: 0, d: 0, q_min: -1, q_max: 1}\n  - {a: 0.1, alpha: 0, d: 0, q_min: -1, q_max: 1}\n"
+    )
+    result = subprocess.run(
+        [sys.executable, "-m", "lynx_qp.cli", "pose", "0", "0", "--arm", str(arm)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "arm: two (n = 2)" in result.stdout
+    assert "end effector position [m]: +0.200000 +0.000000 +0.000000" in result.stdout

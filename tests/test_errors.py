@@ -1,0 +1,141 @@
+"""Bad input: each raises the package's own error, with a message naming argument, value and rule."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lynx_qp as lq
+
+
+@pytest.mark.parametrize(
+    ("q", "message"),
+    [
+        ([0, 0, np.nan, 0, 0], "q must be finite; entry 2 is nan (in [ 0.  0. nan  0.  0.])"),
+        (np.array([0, np.inf, 0, 0, 0]), "q must be finite; entry 1 is inf (in [ 0. inf  0.  0.  0.])"),
+        ([0, 0, 0], "q must have shape (5,) or (6,), or (N, 5) / (N, 6) for a batch; got shape (3,)"),
+        (np.zeros((2, 7)), "q must have shape (5,) or (6,), or (N, 5) / (N, 6) for a batch; got shape (2, 7)"),
+        ("abc", "q must be an array of numbers; got 'abc'"),
+    ],
+)
+def test_bad_configuration(robot: lq.LynxArm, q: object, message: str) -> None:
+    for call in (robot.fk, robot.jacobian, robot.joint_positions):
+        with pytest.raises(lq.InvalidInputError) as info:
+            call(q)
+        assert str(info.value) == message
+
+
+def test_bad_configuration_in_batch(robot: lq.LynxArm) -> None:
+    Q = np.zeros((4, 5))
+    Q[3, 1] = -np.inf
+    with pytest.raises(lq.InvalidInputError, match=re.escape("q must be finite; entry (3, 1) is -inf")):
+        robot.jacobian(Q)
+
+
+def test_errors_are_value_errors_of_the_family() -> None:
+    assert issubclass(lq.InvalidInputError, lq.LynxQPError)
+    assert issubclass(lq.InvalidInputError, ValueError)
+    assert issubclass(lq.ArmFileError, lq.LynxQPError)
+
+
+@pytest.mark.parametrize("joint", [6, -1, 2.0, True, "ee"])
+def test_joint_index_out_of_range(robot: lq.LynxArm, joint: object) -> None:
+    with pytest.raises(lq.InvalidInputError) as info:
+        robot.jacobian(np.zeros(5), joint=joint)  # type: ignore[arg-type]
+    assert str(info.value) == f"joint must be an integer from 0 to 5 or None; got {joint!r}"
+    with pytest.raises(lq.InvalidInputError, match="joint must be an integer from 0 to 5"):
+        lq.fk_velocity(robot, np.zeros(5), np.zeros(5), joint=joint)  # type: ignore[arg-type]
+
+
+def test_velocity_arguments(robot: lq.LynxArm) -> None:
+    with pytest.raises(lq.InvalidInputError, match=re.escape("dq must have shape (5,) or (6,); got shape (4,)")):
+        lq.fk_velocity(robot, np.zeros(5), np.zeros(4))
+    with pytest.raises(lq.InvalidInputError, match=re.escape("v must have shape (3,); got shape (2,)")):
+        lq.ik_velocity(robot, np.zeros(5), [0, 0], [0, 0, 0])
+    with pytest.raises(lq.InvalidInputError, match=re.escape("omega must be finite; entry 1 is inf")):
+        lq.ik_velocity(robot, np.zeros(5), [0, 0, 0], [0, np.inf, 0])
+    with pytest.raises(lq.InvalidInputError, match=re.escape("damping must be a finite number >= 0; got -1.0")):
+        lq.dls_velocity(robot, np.zeros(5), [0, 0, 0], [0, 0, 0], damping=-1.0)
+
+
+def test_serial_arm_constructor() -> None:
+    with pytest.raises(lq.InvalidInputError, match=re.escape("dh must have shape (n, 4) with n >= 1")):
+        lq.SerialArm(np.zeros((3, 3)), np.zeros(3), np.ones(3))
+    with pytest.raises(
+        lq.InvalidInputError,
+        match=re.escape("q_min must be below q_max for every joint; joint 1 has q_min=2.0 >= q_max=1.0"),
+    ):
+        lq.SerialArm(np.zeros((2, 4)), [0, 2], [1, 1])
+    with pytest.raises(lq.InvalidInputError, match=re.escape("dq_max must be positive and finite [rad/s]")):
+        lq.SerialArm(np.zeros((2, 4)), [0, 0], [1, 1], dq_max=[1, 0])
+    with pytest.raises(
+        lq.InvalidInputError, match=re.escape("q_max must be a scalar or have shape (2,); got shape (3,)")
+    ):
+        lq.SerialArm(np.zeros((2, 4)), [0, 0], [1, 1, 1])
+
+
+GOOD_JOINT = "{a: 0.1, alpha: pi/2, d: 0, q_min: -1, q_max: 1}"
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("joints: [", "invalid YAML at line 1, column 10: expected the node content, but found '<stream end>'"),
+        ("- 1\n- 2\n", "expected a mapping with keys ['joints', 'name', 'points']; got list"),
+        ("name: x\n", "joints: expected a non-empty list of joints; got None"),
+        ("joints: []\ncolour: red\n", "unknown key 'colour'; allowed keys: ['joints', 'name', 'points']"),
+        ("joints:\n  - {a: 0.1, alpha: 0, d: 0, q_min: -1}\n", "joints[0]: missing key 'q_max'; required keys:"),
+        ("joints:\n  - {a: 0.1, alpha: 0, d: 0, q_min: -1, q_max: 1, mass: 2}\n", "joints[0]: unknown key 'mass'"),
+        (
+            "joints:\n  - {a: 0.1, alpha: half, d: 0, q_min: -1, q_max: 1}\n",
+            "joints[0].alpha: expected a number or an expression like 'pi/2', '-pi/2', '0.5*pi'; got 'half'",
+        ),
+        ("joints:\n  - {a: one, alpha: 0, d: 0, q_min: -1, q_max: 1}\n", "joints[0].a: expected a number; got 'one'"),
+        (
+            "joints:\n  - {a: 0.1, alpha: 0, d: 0, q_min: 1, q_max: -1}\n",
+            "q_min must be below q_max for every joint; joint 0 has q_min=1.0 >= q_max=-1.0",
+        ),
+        (
+            "joints:\n  - {a: 0.1, alpha: 0, d: 0, q_min: -1, q_max: 1, dq_max: -2}\n",
+            "dq_max must be positive and finite [rad/s]",
+        ),
+        (
+            f"joints:\n  - {GOOD_JOINT}\npoints:\n  - {{frame: 3}}\n",
+            "points[0].frame: expected an integer from 0 to 1; got 3",
+        ),
+        (
+            f"joints:\n  - {GOOD_JOINT}\npoints:\n  - {{frame: 1, offset: [0, 0]}}\n",
+            "points[0].offset: expected a list of 3 numbers [m]; got [0, 0]",
+        ),
+    ],
+)
+def test_malformed_arm_file(tmp_path: Path, text: str, message: str) -> None:
+    path = tmp_path / "arm.yaml"
+    path.write_text(text)
+    with pytest.raises(lq.ArmFileError) as info:
+        lq.load_arm(path)
+    assert str(info.value).startswith(f"{path}: ")
+    assert message in str(info.value)
+
+
+def test_missing_arm_file(tmp_path: Path) -> None:
+    path = tmp_path / "nope.yaml"
+    with pytest.raises(lq.ArmFileError, match=re.escape(f"{path}: cannot read arm file (No such file or directory)")):
+        lq.load_arm(path)
+
+
+def test_arm_file_angle_expressions(tmp_path: Path) -> None:
+    path = tmp_path / "arm.yaml"
+    path.write_text(
+        "name: two\njoints:\n"
+        "  - {a: 0.1, alpha: -pi/2, d: 0, offset: 0.5*pi, q_min: -pi, q_max: pi}\n"
+        "  - {a: 0.2, alpha: 2pi/3, d: 0.1, q_min: -1, q_max: 1, dq_max: 3}\n"
+    )
+    arm = lq.load_arm(path)
+    np.testing.assert_allclose(arm.dh, [[0.1, -np.pi / 2, 0, np.pi / 2], [0.2, 2 * np.pi / 3, 0.1, 0]])
+    np.testing.assert_allclose(arm.q_min, [-np.pi, -1])
+    np.testing.assert_allclose(arm.dq_max, [2.0, 3.0])
+    assert arm.name == "two" and arm.joint_names == ("q0", "q1")

@@ -1,0 +1,135 @@
+"""The DH core: Jacobians against finite differences and MuJoCo, batching, generic arms."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import lynx_qp as lq
+from lynx_qp.mujoco_model import END_EFFECTOR_SITE, build_model, mjcf, point_site, site_jacobian
+
+
+def _angular_velocity_columns(R_plus: np.ndarray, R_minus: np.ndarray, R: np.ndarray, h: float) -> np.ndarray:
+    """omega from dR/dq R^T = skew(omega), by central differences; (..., 3)."""
+    W = (R_plus - R_minus) / (2 * h) @ np.swapaxes(R, -1, -2)
+    return np.stack([W[..., 2, 1], W[..., 0, 2], W[..., 1, 0]], axis=-1)
+
+
+def _finite_difference_jacobians(arm: lq.SerialArm, Q: np.ndarray, h: float = 1e-6) -> np.ndarray:
+    """Central-difference Jacobians (N, P, 6, n) of every joint point, from positions and frames."""
+    N, n = Q.shape
+    J = np.zeros((N, arm.n_points, 6, n))
+    frames = arm.frames(Q)[:, arm.point_frames, :3, :3]  # (N, P, 3, 3) orientation of each point
+    for i in range(n):
+        step = np.zeros(n)
+        step[i] = h
+        dp = (arm.joint_positions(Q + step) - arm.joint_positions(Q - step)) / (2 * h)
+        R_plus = arm.frames(Q + step)[:, arm.point_frames, :3, :3]
+        R_minus = arm.frames(Q - step)[:, arm.point_frames, :3, :3]
+        J[:, :, :3, i] = dp
+        J[:, :, 3:, i] = _angular_velocity_columns(R_plus, R_minus, frames, h)
+    return J
+
+
+def test_jacobian_of_every_point_matches_finite_differences(robot: lq.LynxArm, rng: np.random.Generator) -> None:
+    Q = robot.random_configurations(120, rng)
+    expected = _finite_difference_jacobians(robot, Q)
+    for k in range(robot.n_points):
+        np.testing.assert_allclose(robot.jacobian(Q, joint=k), expected[:, k], atol=1e-6)
+        for q, J_fd in zip(Q[:20], expected[:20, k], strict=True):
+            np.testing.assert_allclose(robot.jacobian(q, joint=k), J_fd, atol=1e-6)
+
+
+def test_columns_of_joints_that_do_not_move_a_point_are_zero(robot: lq.LynxArm, rng: np.random.Generator) -> None:
+    Q = robot.random_configurations(10, rng)
+    for k in range(robot.n_points):
+        J = robot.jacobian(Q, joint=k)
+        assert np.all(J[:, :, k:] == 0.0), k  # point k is fixed in frame k: joints k.. don't move it
+        if k >= 1:
+            assert np.all(np.abs(J[:, 3:, k - 1]).sum(axis=1) > 0.5)
+
+
+def test_end_effector_is_default_point(robot: lq.LynxArm, rng: np.random.Generator) -> None:
+    q = robot.random_configurations(1, rng)[0]
+    np.testing.assert_array_equal(robot.jacobian(q), robot.jacobian(q, joint=5))
+
+
+def test_jacobian_matches_mujoco_site_jacobian(robot: lq.LynxArm, rng: np.random.Generator) -> None:
+    import mujoco
+
+    model = build_model(robot)
+    data = mujoco.MjData(model)
+    assert model.nv == robot.n
+    for q in robot.random_configurations(60, rng):
+        for k in range(robot.n_points):
+            np.testing.assert_allclose(
+                robot.jacobian(q, joint=k), site_jacobian(model, data, q, point_site(k)), atol=1e-12
+            )
+        np.testing.assert_allclose(robot.jacobian(q), site_jacobian(model, data, q, END_EFFECTOR_SITE), atol=1e-12)
+        site = model.site(END_EFFECTOR_SITE).id
+        T = robot.fk(q)
+        np.testing.assert_allclose(data.site_xpos[site], T[:3, 3], atol=1e-12)
+        np.testing.assert_allclose(data.site_xmat[site].reshape(3, 3), T[:3, :3], atol=1e-12)
+
+
+def test_mujoco_model_carries_joint_ranges(robot: lq.LynxArm) -> None:
+    model = build_model(robot)
+    np.testing.assert_allclose(model.jnt_range, np.column_stack([robot.q_min, robot.q_max]))
+    assert 'name="end_effector"' in mjcf(robot)
+
+
+def test_batched_equals_single(robot: lq.LynxArm, generic_lynx: lq.SerialArm, rng: np.random.Generator) -> None:
+    Q = robot.random_configurations(7, rng)
+    for arm in (robot, generic_lynx):
+        T, J, P = arm.fk(Q), arm.jacobian(Q, joint=3), arm.joint_positions(Q)
+        assert T.shape == (7, 4, 4) and J.shape == (7, 6, 5) and P.shape == (7, 6, 3)
+        for i, q in enumerate(Q):
+            np.testing.assert_allclose(T[i], arm.fk(q), atol=1e-15)
+            np.testing.assert_allclose(J[i], arm.jacobian(q, joint=3), atol=1e-15)
+            np.testing.assert_allclose(P[i], arm.joint_positions(q), atol=1e-15)
+
+
+def test_batch_larger_than_one_chunk(robot: lq.LynxArm, generic_lynx: lq.SerialArm, rng: np.random.Generator) -> None:
+    from lynx_qp.kinematics import BATCH_CHUNK
+
+    Q = robot.random_configurations(BATCH_CHUNK + 5, rng)
+    J = robot.jacobian(Q)
+    np.testing.assert_allclose(J[-1], robot.jacobian(Q[-1]), atol=1e-15)
+    np.testing.assert_allclose(generic_lynx.jacobian(Q)[BATCH_CHUNK], J[BATCH_CHUNK], atol=1e-14)
+
+
+def test_frames_compose_dh_transforms(rng: np.random.Generator) -> None:
+    from lynx_qp.kinematics import dh_transform
+
+    dh = rng.uniform(-1, 1, size=(4, 4))
+    arm = lq.SerialArm(dh, -np.ones(4), np.ones(4))
+    q = rng.uniform(-1, 1, size=4)
+    T = np.eye(4)
+    frames = arm.frames(q)
+    np.testing.assert_allclose(frames[0], np.eye(4))
+    for i, (a, alpha, d, offset) in enumerate(dh):
+        T = T @ dh_transform(a, alpha, d, q[i] + offset)
+        np.testing.assert_allclose(frames[i + 1], T, atol=1e-14)
+    np.testing.assert_allclose(arm.fk(q), T, atol=1e-14)
+
+
+def test_generic_arm_finite_differences_and_mujoco(rng: np.random.Generator) -> None:
+    import mujoco
+
+    dh = np.column_stack(
+        [rng.uniform(0, 0.3, 6), rng.uniform(-np.pi, np.pi, 6), rng.uniform(0, 0.2, 6), rng.uniform(-1, 1, 6)]
+    )
+    arm = lq.SerialArm(dh, -2 * np.ones(6), 2 * np.ones(6), name="random6")
+    Q = arm.random_configurations(100, rng)
+    expected = _finite_difference_jacobians(arm, Q)
+    for k in range(arm.n_points):
+        np.testing.assert_allclose(arm.jacobian(Q, joint=k), expected[:, k], atol=1e-6)
+    model = build_model(arm)
+    data = mujoco.MjData(model)
+    for q in Q[:50]:
+        np.testing.assert_allclose(arm.jacobian(q), site_jacobian(model, data, q, END_EFFECTOR_SITE), atol=1e-12)
+
+
+def test_within_limits(robot: lq.LynxArm) -> None:
+    assert robot.within_limits(np.zeros(5)) is True
+    assert robot.within_limits([1.5, 0, 0, 0, 0]) is False
+    np.testing.assert_array_equal(robot.within_limits(np.array([[0, 0, 0, 0, 0], [0, 0, 0, 0, 1.6]])), [True, False])
