@@ -9,6 +9,7 @@ from .exceptions import (
     TaskFileError,
 )
 from .lynx import LynxArm, lynx
+from .qp import AdaptiveDamping, ConstantDamping, PostureTask, QPController, Solution, available_solvers
 from .singularity import condition_number, manipulability, numerical_rank, select_rows, singular_values
 from .velocity import dls_velocity, fk_velocity, ik_velocity
 
@@ -16,14 +17,20 @@ __version__ = "0.1.0"
 
 __all__ = [
     "DEFAULT_DQ_MAX",
+    "AdaptiveDamping",
     "ArmFileError",
+    "ConstantDamping",
     "InvalidInputError",
     "LynxArm",
     "LynxQPError",
+    "PostureTask",
+    "QPController",
     "SerialArm",
+    "Solution",
     "SolverNotFoundError",
     "TaskFileError",
     "arm_from_dict",
+    "available_solvers",
     "condition_number",
     "dls_velocity",
     "fk_velocity",

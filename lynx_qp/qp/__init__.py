@@ -1,0 +1,20 @@
+"""The QP controller: tasks emit objective terms, limits emit bounds, solvers see only matrices."""
+
+from .controller import QPController, Solution
+from .damping import AdaptiveDamping, ConstantDamping
+from .limits import JointLimits
+from .solvers import available_solvers
+from .tasks import PoseTask, PostureTask, TwistTask, orientation_error
+
+__all__ = [
+    "AdaptiveDamping",
+    "ConstantDamping",
+    "JointLimits",
+    "PoseTask",
+    "PostureTask",
+    "QPController",
+    "Solution",
+    "TwistTask",
+    "available_solvers",
+    "orientation_error",
+]

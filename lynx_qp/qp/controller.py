@@ -1,0 +1,236 @@
+"""QPController: one differential-IK step as a QP over the joint velocity dq.
+
+minimise   1/2 ||W (J dq - xi*)||^2 + 1/2 lambda^2 ||dq||^2 (+ posture)
+subject to lb <= dq <= ub   (velocity, position through dt, optional acceleration)
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.linalg.lapack import dsyev as _dsyev
+
+from .._checks import as_configuration, as_float_array
+from ..arm import SerialArm
+from ..exceptions import InvalidInputError
+from .damping import AdaptiveDamping, ConstantDamping
+from .limits import JointLimits, check_dt
+from .solvers import DEFAULT_SOLVER, make_backend
+from .tasks import PoseTask, PostureTask, TwistTask, as_weights
+
+FloatArray = NDArray[np.float64]
+_NAN3 = np.full(3, np.nan)
+_BOUND_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Solution:
+    """One controller step.
+
+    dq: (n,) joint velocity [rad/s], always finite, within [lb, ub].
+    status: "optimal" when nothing was repaired; otherwise "+"-joined flags among
+    "outside_limits" (q started outside its position limits; the bounds only move it back),
+    "acceleration_relaxed", "solver_fallback" (the solver failed; clipped DLS was used).
+    solve_time_s: the whole step [s]; sigma_min: smallest singular value of W J (NaN when no
+    axis is weighted); damping: lambda used; lb, ub: (n,) bounds [rad/s]; active_lower,
+    active_upper: (n,) bools, bounds met to 1e-9; solver: backend name.
+    """
+
+    dq: FloatArray
+    status: str
+    solve_time_s: float
+    sigma_min: float
+    damping: float
+    lb: FloatArray
+    ub: FloatArray
+    solver: str
+
+    @property
+    def active_lower(self) -> NDArray[np.bool_]:
+        """(n,) True where dq is at its lower bound (to 1e-9 rad/s)."""
+        return self.dq <= self.lb + _BOUND_TOL
+
+    @property
+    def active_upper(self) -> NDArray[np.bool_]:
+        """(n,) True where dq is at its upper bound (to 1e-9 rad/s)."""
+        return self.dq >= self.ub - _BOUND_TOL
+
+
+class QPController:
+    """Velocity-level IK by a QP with damping and hard joint limits, for `robot` at period dt [s].
+
+    damping: None (adaptive: AdaptiveDamping()), a float (constant lambda), or a damping object.
+    solver: a name from `available_solvers()`; default "daqp" (exact, persistent workspace).
+    weights: default 6 per-axis weights (vx vy vz wx wy wz) of the twist task; frame: "base"
+    or "tool" axes. position_gain: fraction (0, 1] of the distance to a position limit one step
+    may cover. ddq_max: optional joint acceleration limit [rad/s^2]. posture: optional
+    PostureTask. tracking_gain: PoseTask gain [1/s] used by `track`.
+    """
+
+    def __init__(
+        self,
+        robot: SerialArm,
+        dt: float = 0.01,
+        *,
+        damping: float | ConstantDamping | AdaptiveDamping | None = None,
+        solver: str = DEFAULT_SOLVER,
+        weights: ArrayLike | None = None,
+        frame: str = "base",
+        position_gain: float = 0.5,
+        ddq_max: ArrayLike | None = None,
+        posture: PostureTask | None = None,
+        tracking_gain: float = 10.0,
+    ) -> None:
+        if not isinstance(robot, SerialArm):
+            raise InvalidInputError(f"robot must be a SerialArm (e.g. lynx_qp.lynx()); got {type(robot).__name__}")
+        self.robot = robot
+        self.dt = check_dt(dt)
+        if damping is None:
+            self.damping: ConstantDamping | AdaptiveDamping = AdaptiveDamping()
+        elif isinstance(damping, (ConstantDamping, AdaptiveDamping)):
+            self.damping = damping
+        else:
+            self.damping = ConstantDamping(damping)
+        self.twist_task = TwistTask(weights, frame)
+        self.limits = JointLimits(robot, self.dt, position_gain, ddq_max)
+        if posture is not None and posture.q_rest.shape != (robot.n,):
+            raise InvalidInputError(f"posture q_rest must have shape ({robot.n},); got {posture.q_rest.shape}")
+        self.posture = posture
+        self.pose_task = PoseTask(tracking_gain)
+        self._backend = make_backend(solver, robot.n)
+        self.solver = self._backend.name
+        self._n = robot.n
+        self._eye = np.eye(robot.n)
+        self._dq_prev: FloatArray | None = None
+
+    def reset(self) -> None:
+        """Forget the previous dq (the acceleration limit's reference)."""
+        self._dq_prev = None
+
+    # -- boundary -----------------------------------------------------------------------------
+
+    def _twist(self, v: ArrayLike, omega: ArrayLike | None) -> FloatArray:
+        """[v; omega] (6,) with NaN for unconstrained axes (omega None: all three)."""
+        xi = np.empty(6)
+        for name, part, rows in (("v", v, slice(0, 3)), ("omega", omega, slice(3, 6))):
+            if part is None:
+                xi[rows] = np.nan
+            elif type(part) is np.ndarray and part.shape == (3,):
+                xi[rows] = part
+            else:
+                array = as_float_array(name, part)
+                if array.shape != (3,):
+                    raise InvalidInputError(f"{name} must have shape (3,); got shape {array.shape}")
+                xi[rows] = array
+        if np.isinf(xi).any():
+            bad = int(np.flatnonzero(np.isinf(xi))[0])
+            name, entry = ("v", bad) if bad < 3 else ("omega", bad - 3)
+            raise InvalidInputError(f"{name} must be finite or NaN (unconstrained); entry {entry} is {xi[bad]}")
+        return xi
+
+    def solve(
+        self, q: ArrayLike, v: ArrayLike, omega: ArrayLike | None = None, weights: ArrayLike | None = None
+    ) -> Solution:
+        """One step toward the commanded end-effector twist.
+
+        q: (n,) [rad] (a 6th gripper entry is ignored); v: (3,) [m/s], omega: (3,) [rad/s] or
+        None (orientation unconstrained), base frame (tool frame if frame="tool"); NaN entries
+        are unconstrained. weights: 6 per-axis weights overriding the controller's for this step.
+        """
+        start = time.perf_counter()
+        q_now = as_configuration("q", q, self._n, allow_batch=False)
+        xi = self._twist(v, omega)
+        w = self.twist_task.weights if weights is None else as_weights(weights)
+        T, J = self.robot._fk_jacobian_unchecked(q_now)
+        return self._step(q_now, T, J, xi, w, start)
+
+    def track(
+        self,
+        q: ArrayLike,
+        target: ArrayLike,
+        twist_ff: ArrayLike | None = None,
+        weights: ArrayLike | None = None,
+    ) -> Solution:
+        """One closed-loop step toward the target pose (4, 4): xi* = xi_ff + K (pose error).
+
+        twist_ff: (6,) feed-forward twist [m/s, rad/s] of the reference, or None. weights as
+        in `solve`; weight the angular axes 0 to track the position only.
+        """
+        start = time.perf_counter()
+        q_now = as_configuration("q", q, self._n, allow_batch=False)
+        T_target = as_float_array("target", target)
+        if T_target.shape != (4, 4) or not np.all(np.isfinite(T_target)):
+            raise InvalidInputError(f"target must be a finite (4, 4) pose; got shape {T_target.shape}")
+        ff = None
+        if twist_ff is not None:
+            ff = as_float_array("twist_ff", twist_ff)
+            if ff.shape != (6,) or not np.all(np.isfinite(ff)):
+                raise InvalidInputError(f"twist_ff must be a finite (6,) twist; got {ff}")
+        w = self.twist_task.weights if weights is None else as_weights(weights)
+        T, J = self.robot._fk_jacobian_unchecked(q_now)
+        xi = self.pose_task.compute_twist(T, T_target, ff)
+        if self.twist_task.frame == "tool":
+            R = T[:3, :3]
+            xi = np.concatenate([R.T @ xi[:3], R.T @ xi[3:]])
+        return self._step(q_now, T, J, xi, w, start)
+
+    # -- the per-step path (inputs already checked) ----------------------------------------
+
+    def _step(
+        self, q: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray, w: FloatArray, start: float
+    ) -> Solution:
+        A, b, weighted = self.twist_task.compute_residual(J, T[:3, :3], xi, w)
+        H = A.T @ A
+        c = A.T @ b
+        c *= -1.0
+        weighted = min(weighted, self._n)
+        if weighted:
+            # sigma_i^2 of W J are H's eigenvalues (ascending); the raw LAPACK call is ~2x
+            # cheaper than np.linalg.eigvalsh on a 5 x 5.
+            eigenvalues = _dsyev(H, compute_v=0)[0]
+            sigma_min = math.sqrt(max(eigenvalues[self._n - weighted], 0.0))
+        else:
+            sigma_min = math.nan
+        damping = self.damping.compute(sigma_min)
+        diagonal = damping * damping
+        if self.posture is not None:
+            weight, c_posture = self.posture.compute_objective(q)
+            diagonal += weight
+            c += c_posture
+        H += diagonal * self._eye
+        lb, ub, outside, relaxed = self.limits.compute_bounds(q, self._dq_prev)
+        dq = self._backend.solve(H, c, lb, ub)
+        fallback = dq is None
+        if dq is None:
+            dq = self._fallback(H, c, lb, ub)
+        else:  # solver tolerances: never report a bound violated
+            dq = np.minimum(np.maximum(dq, lb), ub)
+        self._dq_prev = dq
+        if outside or relaxed or fallback:
+            flags = (("outside_limits", outside), ("acceleration_relaxed", relaxed), ("solver_fallback", fallback))
+            status = "+".join(name for name, on in flags if on)
+        else:
+            status = "optimal"
+        return Solution(
+            dq=dq,
+            status=status,
+            solve_time_s=time.perf_counter() - start,
+            sigma_min=sigma_min,
+            damping=damping,
+            lb=lb,
+            ub=ub,
+            solver=self.solver,
+        )
+
+    @staticmethod
+    def _fallback(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -> FloatArray:
+        """Clipped damped least squares: the unconstrained minimiser, clipped into the bounds."""
+        try:
+            dq = np.linalg.solve(H, -c)
+        except np.linalg.LinAlgError:
+            dq = np.linalg.lstsq(H, -c, rcond=None)[0]
+        return np.clip(np.nan_to_num(dq, nan=0.0, posinf=0.0, neginf=0.0), lb, ub)

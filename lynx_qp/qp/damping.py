@@ -1,0 +1,53 @@
+"""Damping of the QP's Hessian: constant, or adaptive on the task's smallest singular value."""
+
+from __future__ import annotations
+
+import math
+
+from ..exceptions import InvalidInputError
+
+
+def _non_negative(name: str, value: float) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+        raise InvalidInputError(f"{name} must be a finite number >= 0; got {value!r}")
+    return float(value)
+
+
+class ConstantDamping:
+    """lambda(sigma) = lambda_0 for every configuration; the QP adds lambda_0^2 ||dq||^2 / 2."""
+
+    def __init__(self, value: float) -> None:
+        self.value = _non_negative("damping", value)
+
+    def compute(self, sigma_min: float) -> float:
+        """Damping lambda [units of J] at smallest weighted singular value sigma_min."""
+        return self.value
+
+    def __repr__(self) -> str:
+        return f"ConstantDamping({self.value})"
+
+
+class AdaptiveDamping:
+    """lambda^2 = floor^2 + lambda_max^2 (1 - (sigma / threshold)^2) inside the threshold, else floor^2.
+
+    sigma is the smallest singular value of the weighted task Jacobian W J (of its min(k, n)
+    non-trivial ones, k = weighted axes), so damping costs no accuracy away from singularities.
+    The floor keeps the QP strictly convex when fewer axes are weighted than there are joints,
+    and picks the minimum-norm solution where the task leaves freedom.
+    threshold [units of J, m/rad for position rows], lambda_max, floor: >= 0.
+    """
+
+    def __init__(self, threshold: float = 0.04, lambda_max: float = 0.05, floor: float = 1e-3) -> None:
+        self.threshold = _non_negative("threshold", threshold)
+        self.lambda_max = _non_negative("lambda_max", lambda_max)
+        self.floor = _non_negative("floor", floor)
+
+    def compute(self, sigma_min: float) -> float:
+        """Damping lambda [units of J] at smallest weighted singular value sigma_min."""
+        if not sigma_min < self.threshold:  # also for NaN: nothing weighted, nothing to damp
+            return self.floor
+        ratio = sigma_min / self.threshold
+        return math.sqrt(self.floor**2 + self.lambda_max**2 * (1.0 - ratio * ratio))
+
+    def __repr__(self) -> str:
+        return f"AdaptiveDamping(threshold={self.threshold}, lambda_max={self.lambda_max}, floor={self.floor})"

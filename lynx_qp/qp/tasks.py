@@ -1,0 +1,120 @@
+"""Tasks: the twist task (per-axis weighted), the pose task (closed-loop twist), the posture task."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._checks import as_float_array, as_vector, check_finite
+from ..exceptions import InvalidInputError
+
+FloatArray = NDArray[np.float64]
+FRAMES = ("base", "tool")
+
+
+def as_weights(value: ArrayLike) -> FloatArray:
+    """6 per-axis weights (vx vy vz wx wy wz), finite and >= 0; 0 = unconstrained axis."""
+    weights = as_vector("weights", value, 6)
+    if np.any(weights < 0):
+        raise InvalidInputError(f"weights must be >= 0 (0 = unconstrained); got {weights}")
+    return weights
+
+
+class TwistTask:
+    """Track a commanded twist: minimise 1/2 ||W (J dq - xi*)||^2 (the course's IK, weighted).
+
+    weights: 6 per-axis weights (vx vy vz wx wy wz) >= 0, default all 1; weight 0 deletes the
+    row exactly as the course's NaN does. frame: "base" (xi* and the axes in the base frame) or
+    "tool" (xi* and the axes in the end-effector frame). A NaN in xi* gives that axis weight 0.
+    """
+
+    def __init__(self, weights: ArrayLike | None = None, frame: str = "base") -> None:
+        if frame not in FRAMES:
+            raise InvalidInputError(f"frame must be one of {list(FRAMES)}; got {frame!r}")
+        self.weights = np.ones(6) if weights is None else as_weights(weights)
+        self.frame = frame
+
+    def compute_residual(
+        self, J: FloatArray, R: FloatArray, xi: FloatArray, weights: FloatArray
+    ) -> tuple[FloatArray, FloatArray, int]:
+        """Weighted Jacobian A = W J' (6, n), target b = W xi* (6,) and the count of weighted axes.
+
+        NaN axes of xi* get weight 0.
+
+        J: (6, n) base-frame Jacobian; R: (3, 3) tool orientation; J' = J in the task frame.
+        """
+        nan = np.isnan(xi)
+        if nan.any():
+            weights = weights * ~nan
+            xi = xi.copy()
+            xi[nan] = 0.0
+        if self.frame == "tool":
+            J = np.vstack([R.T @ J[:3], R.T @ J[3:]])
+        return weights[:, None] * J, weights * xi, int(np.count_nonzero(weights))
+
+
+def orientation_error(R_target: FloatArray, R: FloatArray) -> FloatArray:
+    """Rotation vector (3,) [rad] of R_target R^T in the base frame: the turn from R to R_target."""
+    E = R_target @ R.T
+    cos_angle = max(-1.0, min(1.0, (E[0, 0] + E[1, 1] + E[2, 2] - 1.0) / 2.0))
+    skew = np.array([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]]) / 2.0
+    angle = math.acos(cos_angle)
+    sin_angle = math.sin(angle)
+    if sin_angle > 1e-6:
+        return skew * (angle / sin_angle)
+    if cos_angle > 0:  # small angle: the skew part is the rotation vector to first order
+        return skew
+    # Near pi: the axis from the symmetric part, E + I = 2 a a^T, sign from the skew part.
+    B = (E + np.eye(3)) / 2.0
+    column = int(np.argmax(np.diag(B)))
+    axis = B[:, column] / math.sqrt(max(B[column, column], 1e-300))
+    if skew @ axis < 0:
+        axis = -axis
+    return axis * angle
+
+
+class PoseTask:
+    """Closed-loop pose tracking: xi* = xi_ff + K [p* - p; log(R* R^T)] for the twist task.
+
+    gain K [1/s] (default 10: about 63 % of an error removed in 0.1 s); the feed-forward
+    twist xi_ff [m/s, rad/s] is the reference trajectory's own twist, base frame.
+    """
+
+    def __init__(self, gain: float = 10.0) -> None:
+        if isinstance(gain, bool) or not isinstance(gain, (int, float)) or not math.isfinite(gain) or gain < 0:
+            raise InvalidInputError(f"gain must be a finite number >= 0 [1/s]; got {gain!r}")
+        self.gain = float(gain)
+
+    def compute_twist(self, T: FloatArray, T_target: FloatArray, twist_ff: FloatArray | None) -> FloatArray:
+        """Commanded twist (6,) [m/s, rad/s] from pose T (4, 4) toward T_target (4, 4)."""
+        error = np.empty(6)
+        error[:3] = T_target[:3, 3] - T[:3, 3]
+        error[3:] = orientation_error(T_target[:3, :3], T[:3, :3])
+        twist = self.gain * error
+        return twist if twist_ff is None else twist + twist_ff
+
+
+class PostureTask:
+    """Pull toward a rest configuration: minimise weight/2 ||dq - k (q_rest - q)||^2.
+
+    q_rest: (n,) [rad]; weight >= 0 (keep it low, e.g. 1e-3, so it only decides the task's
+    null space); gain k [1/s]. Adds weight I to H and -weight k (q_rest - q) to c.
+    """
+
+    def __init__(self, q_rest: ArrayLike, weight: float = 1e-3, gain: float = 1.0) -> None:
+        rest = as_float_array("q_rest", q_rest)
+        if rest.ndim != 1:
+            raise InvalidInputError(f"q_rest must be a 1-D configuration; got shape {rest.shape}")
+        check_finite("q_rest", rest)
+        for name, value in (("posture weight", weight), ("posture gain", gain)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                raise InvalidInputError(f"{name} must be a finite number >= 0; got {value!r}")
+        self.q_rest = rest
+        self.weight = float(weight)
+        self.gain = float(gain)
+
+    def compute_objective(self, q: FloatArray) -> tuple[float, FloatArray]:
+        """(diagonal weight added to H, term added to c (n,))."""
+        return self.weight, -self.weight * self.gain * (self.q_rest - q)
