@@ -96,8 +96,8 @@ def test_dq_is_finite_and_within_bounds(q: np.ndarray, xi: np.ndarray, scale: fl
 @pytest.mark.parametrize("solver", [name for name in lq.available_solvers() if name != DEFAULT_SOLVER])
 def test_every_installed_solver_agrees_with_the_default(robot: lq.LynxArm, solver: str) -> None:
     rng = np.random.default_rng(11)
-    default = lq.QPController(robot, dt=0.01)
-    other = lq.QPController(robot, dt=0.01, solver=solver)
+    default = lq.QPController(robot, dt=0.01, try_unconstrained=False)
+    other = lq.QPController(robot, dt=0.01, solver=solver, try_unconstrained=False)
     assert other.solver == solver
     for q in robot.random_configurations(15, rng):
         xi = rng.normal(scale=0.5, size=6)  # often fast enough to hit the velocity bounds
@@ -105,7 +105,7 @@ def test_every_installed_solver_agrees_with_the_default(robot: lq.LynxArm, solve
             warnings.simplefilter("ignore")
             got = other.solve(q, xi[:3], xi[3:])
         want = default.solve(q, xi[:3], xi[3:])
-        assert got.status == "optimal"
+        assert got.status == "optimal" and got.solver == solver
         np.testing.assert_allclose(got.dq, want.dq, atol=1e-6)
 
 

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg.lapack import dposv as _dposv
 from scipy.linalg.lapack import dsyev as _dsyev
 
 from .._checks import as_configuration, as_float_array
@@ -23,11 +24,27 @@ from .solvers import DEFAULT_SOLVER, make_backend
 from .tasks import PoseTask, PostureTask, TwistTask, as_weights
 
 FloatArray = NDArray[np.float64]
-_NAN3 = np.full(3, np.nan)
+UNCONSTRAINED = "unconstrained"
+"""Solution.solver when the unconstrained minimiser already met every bound (no solver call)."""
+FALLBACK = "fallback"
+"""Solution.solver when the solver failed and clipped DLS produced dq."""
+_POSITION_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+
+
+def _vector3(name: str, value: ArrayLike) -> FloatArray:
+    """value as a (3,) float array (NaN and inf are judged by the caller)."""
+    if type(value) is np.ndarray and value.shape == (3,) and value.dtype.kind in "fiu":
+        return value
+    array = as_float_array(name, value)
+    if array.shape != (3,):
+        raise InvalidInputError(f"{name} must have shape (3,); got shape {array.shape}")
+    return array
+
+
 _BOUND_TOL = 1e-9
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Solution:
     """One controller step.
 
@@ -37,7 +54,9 @@ class Solution:
     "acceleration_relaxed", "solver_fallback" (the solver failed; clipped DLS was used).
     solve_time_s: the whole step [s]; sigma_min: smallest singular value of W J (NaN when no
     axis is weighted); damping: lambda used; lb, ub: (n,) bounds [rad/s]; active_lower,
-    active_upper: (n,) bools, bounds met to 1e-9; solver: backend name.
+    active_upper: (n,) bools, bounds met to 1e-9; solver: who produced dq: the backend's name,
+    "unconstrained" (the unconstrained minimiser met every bound, no solver call was needed)
+    or "fallback".
     """
 
     dq: FloatArray
@@ -68,7 +87,9 @@ class QPController:
     weights: default 6 per-axis weights (vx vy vz wx wy wz) of the twist task; frame: "base"
     or "tool" axes. position_gain: fraction (0, 1] of the distance to a position limit one step
     may cover. ddq_max: optional joint acceleration limit [rad/s^2]. posture: optional
-    PostureTask. tracking_gain: PoseTask gain [1/s] used by `track`.
+    PostureTask. tracking_gain: PoseTask gain [1/s] used by `track`. try_unconstrained: first
+    try the unconstrained minimiser (one Cholesky solve) and call the solver only when it
+    breaks a bound; the result is the same QP optimum either way.
     """
 
     def __init__(
@@ -84,6 +105,7 @@ class QPController:
         ddq_max: ArrayLike | None = None,
         posture: PostureTask | None = None,
         tracking_gain: float = 10.0,
+        try_unconstrained: bool = True,
     ) -> None:
         if not isinstance(robot, SerialArm):
             raise InvalidInputError(f"robot must be a SerialArm (e.g. lynx_qp.lynx()); got {type(robot).__name__}")
@@ -96,6 +118,7 @@ class QPController:
         else:
             self.damping = ConstantDamping(damping)
         self.twist_task = TwistTask(weights, frame)
+        self._position_weights = self.twist_task.weights * _POSITION_AXES
         self.limits = JointLimits(robot, self.dt, position_gain, ddq_max)
         if posture is not None and posture.q_rest.shape != (robot.n,):
             raise InvalidInputError(f"posture q_rest must have shape ({robot.n},); got {posture.q_rest.shape}")
@@ -106,6 +129,7 @@ class QPController:
         self._n = robot.n
         self._eye = np.eye(robot.n)
         self._dq_prev: FloatArray | None = None
+        self.try_unconstrained = bool(try_unconstrained)
 
     def reset(self) -> None:
         """Forget the previous dq (the acceleration limit's reference)."""
@@ -113,24 +137,28 @@ class QPController:
 
     # -- boundary -----------------------------------------------------------------------------
 
-    def _twist(self, v: ArrayLike, omega: ArrayLike | None) -> FloatArray:
-        """[v; omega] (6,) with NaN for unconstrained axes (omega None: all three)."""
+    def _command(
+        self, v: ArrayLike, omega: ArrayLike | None, weights: ArrayLike | None
+    ) -> tuple[FloatArray, FloatArray]:
+        """Commanded twist xi (6,) with NaN axes set to 0, and the weights (6,) with those axes 0."""
         xi = np.empty(6)
-        for name, part, rows in (("v", v, slice(0, 3)), ("omega", omega, slice(3, 6))):
-            if part is None:
-                xi[rows] = np.nan
-            elif type(part) is np.ndarray and part.shape == (3,):
-                xi[rows] = part
-            else:
-                array = as_float_array(name, part)
-                if array.shape != (3,):
-                    raise InvalidInputError(f"{name} must have shape (3,); got shape {array.shape}")
-                xi[rows] = array
-        if np.isinf(xi).any():
-            bad = int(np.flatnonzero(np.isinf(xi))[0])
-            name, entry = ("v", bad) if bad < 3 else ("omega", bad - 3)
-            raise InvalidInputError(f"{name} must be finite or NaN (unconstrained); entry {entry} is {xi[bad]}")
-        return xi
+        xi[:3] = _vector3("v", v)
+        w = self.twist_task.weights if weights is None else as_weights(weights)
+        if omega is None:
+            xi[3:] = 0.0
+            w = self._position_weights if weights is None else w * _POSITION_AXES
+        else:
+            xi[3:] = _vector3("omega", omega)
+        total = sum(xi.tolist())
+        if total - total != 0.0:  # NaN or inf somewhere (rare: the fast test is plain floats)
+            if np.isinf(xi).any():
+                bad = int(np.flatnonzero(np.isinf(xi))[0])
+                name, entry = ("v", bad) if bad < 3 else ("omega", bad - 3)
+                raise InvalidInputError(f"{name} must be finite or NaN (unconstrained); entry {entry} is {xi[bad]}")
+            nan = np.isnan(xi)
+            w = w * ~nan
+            xi[nan] = 0.0
+        return xi, w
 
     def solve(
         self, q: ArrayLike, v: ArrayLike, omega: ArrayLike | None = None, weights: ArrayLike | None = None
@@ -143,8 +171,7 @@ class QPController:
         """
         start = time.perf_counter()
         q_now = as_configuration("q", q, self._n, allow_batch=False)
-        xi = self._twist(v, omega)
-        w = self.twist_task.weights if weights is None else as_weights(weights)
+        xi, w = self._command(v, omega, weights)
         T, J = self.robot._fk_jacobian_unchecked(q_now)
         return self._step(q_now, T, J, xi, w, start)
 
@@ -183,11 +210,11 @@ class QPController:
     def _step(
         self, q: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray, w: FloatArray, start: float
     ) -> Solution:
-        A, b, weighted = self.twist_task.compute_residual(J, T[:3, :3], xi, w)
+        A, b = self.twist_task.compute_residual(J, T, xi, w)
         H = A.T @ A
         c = A.T @ b
-        c *= -1.0
-        weighted = min(weighted, self._n)
+        np.negative(c, out=c)
+        weighted = min(6 - w.tolist().count(0.0), self._n)
         if weighted:
             # sigma_i^2 of W J are H's eigenvalues (ascending); the raw LAPACK call is ~2x
             # cheaper than np.linalg.eigvalsh on a 5 x 5.
@@ -203,12 +230,26 @@ class QPController:
             c += c_posture
         H += diagonal * self._eye
         lb, ub, outside, relaxed = self.limits.compute_bounds(q, self._dq_prev)
-        dq = self._backend.solve(H, c, lb, ub)
+        dq = None
+        producer = self.solver
+        if self.try_unconstrained:
+            # H is positive definite: its minimiser -H^-1 c, if within the bounds, is the QP's
+            # exact solution, found by one Cholesky solve (far cheaper than a solver call).
+            _, minimiser, info = _dposv(H, c)
+            if info == 0:
+                x = minimiser.tolist()
+                if all(lo <= -xi_ <= hi for lo, xi_, hi in zip(lb.tolist(), x, ub.tolist(), strict=True)):
+                    dq = np.negative(minimiser, out=minimiser)
+                    producer = UNCONSTRAINED
+        if dq is None:
+            dq = self._backend.solve(H, c, lb, ub)
         fallback = dq is None
         if dq is None:
             dq = self._fallback(H, c, lb, ub)
-        else:  # solver tolerances: never report a bound violated
-            dq = np.minimum(np.maximum(dq, lb), ub)
+            producer = FALLBACK
+        else:  # solver tolerances: never report a bound violated (dq is a fresh array)
+            np.maximum(dq, lb, out=dq)
+            np.minimum(dq, ub, out=dq)
         self._dq_prev = dq
         if outside or relaxed or fallback:
             flags = (("outside_limits", outside), ("acceleration_relaxed", relaxed), ("solver_fallback", fallback))
@@ -223,7 +264,7 @@ class QPController:
             damping=damping,
             lb=lb,
             ub=ub,
-            solver=self.solver,
+            solver=producer,
         )
 
     @staticmethod

@@ -34,6 +34,7 @@ class JointLimits:
         self.dq_max = robot.dq_max
         self._neg_dq_max = -robot.dq_max
         self._k_over_dt = gain / dt
+        self._k_limits = np.vstack([robot.q_min, robot.q_max]) * self._k_over_dt
         self.gain = float(gain)
         self.ddq_max: FloatArray | None = None
         self._dv_max: FloatArray | None = None
@@ -50,16 +51,14 @@ class JointLimits:
 
     def compute_bounds(self, q: FloatArray, dq_prev: FloatArray | None) -> tuple[FloatArray, FloatArray, bool, bool]:
         """(lb, ub, started outside the position limits, acceleration limit relaxed)."""
-        # In-place ufuncs: np.clip costs several times more on 5-vectors.
-        lb = np.subtract(self.q_min, q)
-        lb *= self._k_over_dt
-        np.maximum(lb, self._neg_dq_max, out=lb)
-        np.minimum(lb, self.dq_max, out=lb)
-        ub = np.subtract(self.q_max, q)
-        ub *= self._k_over_dt
-        np.maximum(ub, self._neg_dq_max, out=ub)
-        np.minimum(ub, self.dq_max, out=ub)
-        outside = bool(lb.max() > 0.0 or ub.min() < 0.0)
+        # Both bounds at once as rows of a (2, n) array, in place: np.clip costs several times
+        # more on 5-vectors.
+        bounds = self._k_limits - self._k_over_dt * q
+        np.maximum(bounds, self._neg_dq_max, out=bounds)
+        np.minimum(bounds, self.dq_max, out=bounds)
+        lb, ub = bounds[0], bounds[1]
+        lows, highs = bounds.tolist()  # plain floats: min/max of 5 are cheaper than numpy's
+        outside = max(lows) > 0.0 or min(highs) < 0.0  # inside the limits: lb <= 0 <= ub
         relaxed = False
         if self._dv_max is not None and dq_prev is not None:
             lb_acc = np.maximum(lb, dq_prev - self._dv_max)

@@ -90,7 +90,7 @@ class OsqpBackend:
         result = self._solver.solve()
         if result.info.status_val not in (1, 2):  # solved, solved inaccurate
             return None
-        x: FloatArray = result.x
+        x: FloatArray = np.array(result.x)  # a copy: the caller keeps and clips it
         return x if np.all(np.isfinite(x)) else None
 
 

@@ -37,22 +37,17 @@ class TwistTask:
         self.frame = frame
 
     def compute_residual(
-        self, J: FloatArray, R: FloatArray, xi: FloatArray, weights: FloatArray
-    ) -> tuple[FloatArray, FloatArray, int]:
-        """Weighted Jacobian A = W J' (6, n), target b = W xi* (6,) and the count of weighted axes.
+        self, J: FloatArray, T: FloatArray, xi: FloatArray, weights: FloatArray
+    ) -> tuple[FloatArray, FloatArray]:
+        """Weighted Jacobian A = W J' (6, n) and target b = W xi* (6,).
 
-        NaN axes of xi* get weight 0.
-
-        J: (6, n) base-frame Jacobian; R: (3, 3) tool orientation; J' = J in the task frame.
+        J: (6, n) base-frame Jacobian; T: (4, 4) tool pose; J' = J in the task frame;
+        xi: (6,) finite commanded twist (the controller has already given NaN axes weight 0).
         """
-        nan = np.isnan(xi)
-        if nan.any():
-            weights = weights * ~nan
-            xi = xi.copy()
-            xi[nan] = 0.0
         if self.frame == "tool":
-            J = np.vstack([R.T @ J[:3], R.T @ J[3:]])
-        return weights[:, None] * J, weights * xi, int(np.count_nonzero(weights))
+            Rt = T[:3, :3].T
+            J = np.vstack([Rt @ J[:3], Rt @ J[3:]])
+        return J * weights[:, None], weights * xi
 
 
 def orientation_error(R_target: FloatArray, R: FloatArray) -> FloatArray:
