@@ -12,10 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.linalg.lapack import dposv as _dposv
-from scipy.linalg.lapack import dsyev as _dsyev
 
 from .._checks import as_configuration, as_float_array
+from .._jit import njit
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
 from .damping import AdaptiveDamping, ConstantDamping
@@ -210,46 +209,28 @@ class QPController:
     def _step(
         self, q: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray, w: FloatArray, start: float
     ) -> Solution:
-        A, b = self.twist_task.compute_residual(J, T, xi, w)
-        H = A.T @ A
-        c = A.T @ b
-        np.negative(c, out=c)
-        weighted = min(6 - w.tolist().count(0.0), self._n)
-        if weighted:
-            # sigma_i^2 of W J are H's eigenvalues (ascending); the raw LAPACK call is ~2x
-            # cheaper than np.linalg.eigvalsh on a 5 x 5.
-            eigenvalues = _dsyev(H, compute_v=0)[0]
-            sigma_min = math.sqrt(max(eigenvalues[self._n - weighted], 0.0))
-        else:
-            sigma_min = math.nan
+        H, c, weighted = self.twist_task.compute_objective(J, T, xi, w)
+        weighted = min(weighted, self._n)
+        sigma_min = _singular_value(H, weighted) if weighted else math.nan
         damping = self.damping.compute(sigma_min)
         diagonal = damping * damping
         if self.posture is not None:
             weight, c_posture = self.posture.compute_objective(q)
             diagonal += weight
             c += c_posture
-        H += diagonal * self._eye
         lb, ub, outside, relaxed = self.limits.compute_bounds(q, self._dq_prev)
-        dq = None
-        producer = self.solver
-        if self.try_unconstrained:
-            # H is positive definite: its minimiser -H^-1 c, if within the bounds, is the QP's
-            # exact solution, found by one Cholesky solve (far cheaper than a solver call).
-            _, minimiser, info = _dposv(H, c)
-            if info == 0:
-                x = minimiser.tolist()
-                if all(lo <= -xi_ <= hi for lo, xi_, hi in zip(lb.tolist(), x, ub.tolist(), strict=True)):
-                    dq = np.negative(minimiser, out=minimiser)
-                    producer = UNCONSTRAINED
-        if dq is None:
-            dq = self._backend.solve(H, c, lb, ub)
-        fallback = dq is None
-        if dq is None:
-            dq = self._fallback(H, c, lb, ub)
-            producer = FALLBACK
-        else:  # solver tolerances: never report a bound violated (dq is a fresh array)
-            np.maximum(dq, lb, out=dq)
-            np.minimum(dq, ub, out=dq)
+        minimiser, within = _damp_and_minimise(H, c, diagonal, lb, ub)
+        if within and self.try_unconstrained:
+            dq, producer = minimiser, UNCONSTRAINED  # meets every bound: it is the QP's solution
+        else:
+            solved = self._backend.solve(H, c, lb, ub)
+            if solved is None:
+                dq, producer = self._fallback(H, c, lb, ub), FALLBACK
+            else:  # solver tolerances: never report a bound violated (a fresh array: clip in place)
+                dq, producer = solved, self.solver
+                np.maximum(dq, lb, out=dq)
+                np.minimum(dq, ub, out=dq)
+        fallback = producer == FALLBACK
         self._dq_prev = dq
         if outside or relaxed or fallback:
             flags = (("outside_limits", outside), ("acceleration_relaxed", relaxed), ("solver_fallback", fallback))
@@ -275,3 +256,53 @@ class QPController:
         except np.linalg.LinAlgError:
             dq = np.linalg.lstsq(H, -c, rcond=None)[0]
         return np.clip(np.nan_to_num(dq, nan=0.0, posinf=0.0, neginf=0.0), lb, ub)
+
+
+@njit
+def _singular_value(H: FloatArray, k: int) -> float:
+    """sigma_k, the k-th largest singular value of W J, from H = (W J)^T W J (n, n), 1 <= k <= n."""
+    eigenvalues = np.linalg.eigvalsh(H)  # ascending: sigma_i^2
+    return math.sqrt(max(eigenvalues[H.shape[0] - k], 0.0))
+
+
+@njit
+def _damp_and_minimise(
+    H: FloatArray, c: FloatArray, diagonal: float, lb: FloatArray, ub: FloatArray
+) -> tuple[FloatArray, bool]:
+    """H += diagonal I in place; return x = -H^-1 c and whether lb <= x <= ub.
+
+    By Cholesky; a non-positive pivot (H not positive definite) gives (zeros, False).
+    """
+    n = c.shape[0]
+    for i in range(n):
+        H[i, i] += diagonal
+    L = np.zeros((n, n))
+    x = np.zeros(n)
+    for j in range(n):
+        pivot = H[j, j]
+        for k in range(j):
+            pivot -= L[j, k] * L[j, k]
+        if not pivot > 0.0:
+            return x, False
+        L[j, j] = math.sqrt(pivot)
+        for i in range(j + 1, n):
+            s = H[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            L[i, j] = s / L[j, j]
+    y = np.empty(n)
+    for i in range(n):  # L y = -c
+        s = -c[i]
+        for k in range(i):
+            s -= L[i, k] * y[k]
+        y[i] = s / L[i, i]
+    for i in range(n - 1, -1, -1):  # L^T x = y
+        s = y[i]
+        for k in range(i + 1, n):
+            s -= L[k, i] * x[k]
+        x[i] = s / L[i, i]
+    within = True
+    for i in range(n):
+        if x[i] < lb[i] or x[i] > ub[i]:
+            within = False
+    return x, within

@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_float_array
+from .._jit import njit
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
 
@@ -32,7 +33,6 @@ class JointLimits:
         self.q_min = robot.q_min
         self.q_max = robot.q_max
         self.dq_max = robot.dq_max
-        self._neg_dq_max = -robot.dq_max
         self._k_over_dt = gain / dt
         self._k_limits = np.vstack([robot.q_min, robot.q_max]) * self._k_over_dt
         self.gain = float(gain)
@@ -51,14 +51,7 @@ class JointLimits:
 
     def compute_bounds(self, q: FloatArray, dq_prev: FloatArray | None) -> tuple[FloatArray, FloatArray, bool, bool]:
         """(lb, ub, started outside the position limits, acceleration limit relaxed)."""
-        # Both bounds at once as rows of a (2, n) array, in place: np.clip costs several times
-        # more on 5-vectors.
-        bounds = self._k_limits - self._k_over_dt * q
-        np.maximum(bounds, self._neg_dq_max, out=bounds)
-        np.minimum(bounds, self.dq_max, out=bounds)
-        lb, ub = bounds[0], bounds[1]
-        lows, highs = bounds.tolist()  # plain floats: min/max of 5 are cheaper than numpy's
-        outside = max(lows) > 0.0 or min(highs) < 0.0  # inside the limits: lb <= 0 <= ub
+        lb, ub, outside = _box_bounds(self._k_limits, self._k_over_dt, q, self.dq_max)
         relaxed = False
         if self._dv_max is not None and dq_prev is not None:
             lb_acc = np.maximum(lb, dq_prev - self._dv_max)
@@ -70,6 +63,23 @@ class JointLimits:
                 ub_acc[conflict] = ub[conflict]
             lb, ub = lb_acc, ub_acc
         return lb, ub, outside, relaxed
+
+
+@njit
+def _box_bounds(
+    k_limits: FloatArray, k_over_dt: float, q: FloatArray, dq_max: FloatArray
+) -> tuple[FloatArray, FloatArray, bool]:
+    n = q.shape[0]
+    lb = np.empty(n)
+    ub = np.empty(n)
+    outside = False
+    for i in range(n):
+        low = k_limits[0, i] - k_over_dt * q[i]
+        high = k_limits[1, i] - k_over_dt * q[i]
+        outside = outside or low > 0.0 or high < 0.0  # inside the limits: low <= 0 <= high
+        lb[i] = min(max(low, -dq_max[i]), dq_max[i])
+        ub[i] = min(max(high, -dq_max[i]), dq_max[i])
+    return lb, ub, outside
 
 
 def check_dt(dt: float) -> float:

@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_float_array, as_vector, check_finite
+from .._jit import njit
 from ..exceptions import InvalidInputError
 
 FloatArray = NDArray[np.float64]
@@ -36,10 +37,10 @@ class TwistTask:
         self.weights = np.ones(6) if weights is None else as_weights(weights)
         self.frame = frame
 
-    def compute_residual(
+    def compute_objective(
         self, J: FloatArray, T: FloatArray, xi: FloatArray, weights: FloatArray
-    ) -> tuple[FloatArray, FloatArray]:
-        """Weighted Jacobian A = W J' (6, n) and target b = W xi* (6,).
+    ) -> tuple[FloatArray, FloatArray, int]:
+        """H = J'^T W^2 J' (n, n), c = -J'^T W^2 xi* (n,) and the count of weighted axes.
 
         J: (6, n) base-frame Jacobian; T: (4, 4) tool pose; J' = J in the task frame;
         xi: (6,) finite commanded twist (the controller has already given NaN axes weight 0).
@@ -47,7 +48,29 @@ class TwistTask:
         if self.frame == "tool":
             Rt = T[:3, :3].T
             J = np.vstack([Rt @ J[:3], Rt @ J[3:]])
-        return J * weights[:, None], weights * xi
+        return _normal_equations(J, xi, weights)
+
+
+@njit
+def _normal_equations(J: FloatArray, xi: FloatArray, w: FloatArray) -> tuple[FloatArray, FloatArray, int]:
+    n = J.shape[1]
+    H = np.zeros((n, n))
+    c = np.zeros(n)
+    weighted = 0
+    for r in range(J.shape[0]):
+        if w[r] == 0.0:
+            continue
+        weighted += 1
+        w2 = w[r] * w[r]
+        for i in range(n):
+            a = w2 * J[r, i]
+            c[i] -= a * xi[r]
+            for j in range(i, n):
+                H[i, j] += a * J[r, j]
+    for i in range(n):
+        for j in range(i):
+            H[i, j] = H[j, i]
+    return H, c, weighted
 
 
 def orientation_error(R_target: FloatArray, R: FloatArray) -> FloatArray:
