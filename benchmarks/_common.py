@@ -15,9 +15,9 @@ import numpy as np
 RESULTS = Path(__file__).with_name("results")
 
 
-def per_call_times(call: Callable[[], object], calls_per_round: int, rounds: int) -> np.ndarray:
+def per_call_times(call: Callable[[], object], calls_per_round: int, rounds: int, warm: bool = True) -> np.ndarray:
     """Seconds per call, one sample per round of `calls_per_round` back-to-back calls."""
-    for _ in range(min(calls_per_round, 100)):
+    for _ in range(min(calls_per_round, 100) if warm else 0):
         call()  # warm caches and allocator
     samples = np.empty(rounds)
     for r in range(rounds):

@@ -2,6 +2,8 @@
 
 Run: python benchmarks/kinematics.py [--quick] [--out DIR]. Every number is a median; the
 ratios are between rows measured in this same run. Results go to benchmarks/results/.
+One configuration goes through the compiled DH chain (any arm); a batch of the Lynx through
+its closed form, of any other arm through the numpy DH chain (both rows below).
 """
 
 from __future__ import annotations
@@ -47,18 +49,23 @@ def main() -> None:
     J = robot.jacobian(q)
     rows: list[dict[str, object]] = []
 
-    def single(name: str, call) -> float:  # type: ignore[no-untyped-def]
-        print(f"  timing {name} ...", flush=True)
-        median = float(np.median(per_call_times(call, calls, rounds)))
+    singles = {
+        "lynx fk_jacobian(q) (pose + Jacobian, input checked)": lambda: robot.fk_jacobian(q),
+        "lynx jacobian(q)": lambda: robot.jacobian(q),
+        "lynx fk(q)": lambda: robot.fk(q),
+        "lynx jacobian(q, joint=3) (a joint point: batch-of-one DH chain)": lambda: robot.jacobian(q, joint=3),
+        "np.linalg.pinv(J) (6 x 5)": lambda: np.linalg.pinv(J),
+    }
+    print("single configuration (median of per-call means over rounds; methods take turns)")
+    means: dict[str, list[float]] = {name: [] for name in singles}
+    for r in range(rounds):
+        for name, call in singles.items():
+            means[name].extend(per_call_times(call, calls, 1, warm=r == 0))
+    medians = {name: float(np.median(values)) for name, values in means.items()}
+    for name, median in medians.items():
         rows.append({"name": name, "kind": "single", "median_us": median * 1e6})
-        return median
-
-    print("single configuration (median of per-call means over rounds)")
-    fk_jac = single("lynx fk_jacobian(q) (pose + Jacobian, validated)", lambda: robot.fk_jacobian(q))
-    single("lynx jacobian(q)", lambda: robot.jacobian(q))
-    single("lynx fk(q)", lambda: robot.fk(q))
-    single("generic DH chain fk_jacobian(q) (same table)", lambda: generic.fk_jacobian(q))
-    pinv = single("np.linalg.pinv(J) (6 x 5)", lambda: np.linalg.pinv(J))
+    fk_jac = medians["lynx fk_jacobian(q) (pose + Jacobian, input checked)"]
+    pinv = medians["np.linalg.pinv(J) (6 x 5)"]
 
     print(f"batched Jacobians, N = {batch_size}")
     Q = robot.random_configurations(batch_size, rng)

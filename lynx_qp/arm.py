@@ -221,8 +221,7 @@ class SerialArm:
 
         Subclasses override this with closed forms; it is the control loop's per-step call.
         """
-        T, J = self._batch_fk_jacobian(q[None, :])
-        return T[0], J[0]
+        return kinematics.fk_jacobian_single(self.dh, q)
 
 
 # -- arm files -------------------------------------------------------------------------------

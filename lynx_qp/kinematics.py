@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from ._jit import njit
+
 FloatArray = NDArray[np.float64]
 
 BATCH_CHUNK = 4096
@@ -89,3 +91,42 @@ def dh_transform(a: float, alpha: float, d: float, theta: float) -> FloatArray:
             [0.0, 0.0, 0.0, 1.0],
         ]
     )
+
+
+@njit
+def fk_jacobian_single(dh: FloatArray, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """End-effector pose (4, 4) and geometric Jacobian (6, n) of one configuration q (n,) [rad].
+
+    The per-step path of a generic arm: the same chain as `chain_frames`, compiled, without
+    the batch axis.
+    """
+    n = dh.shape[0]
+    R = np.eye(3)
+    o = np.zeros(3)
+    axes = np.empty((n, 3))
+    origins = np.empty((n, 3))
+    for i in range(n):
+        axes[i] = R[:, 2]
+        origins[i] = o
+        theta = q[i] + dh[i, 3]
+        c, s = np.cos(theta), np.sin(theta)
+        ca, sa = np.cos(dh[i, 1]), np.sin(dh[i, 1])
+        x = c * R[:, 0] + s * R[:, 1]
+        y_turned = c * R[:, 1] - s * R[:, 0]
+        y = ca * y_turned + sa * R[:, 2]
+        z = ca * R[:, 2] - sa * y_turned
+        o = o + dh[i, 2] * R[:, 2] + dh[i, 0] * x
+        R = np.empty((3, 3))
+        R[:, 0], R[:, 1], R[:, 2] = x, y, z
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = o
+    J = np.empty((6, n))
+    for i in range(n):
+        z = axes[i]
+        r = o - origins[i]
+        J[0, i] = z[1] * r[2] - z[2] * r[1]
+        J[1, i] = z[2] * r[0] - z[0] * r[2]
+        J[2, i] = z[0] * r[1] - z[1] * r[0]
+        J[3:, i] = z
+    return T, J

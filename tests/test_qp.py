@@ -154,6 +154,22 @@ def test_start_outside_the_limits_moves_back_inside(robot: lq.LynxArm) -> None:
     assert sol.status == "optimal"
 
 
+def test_undamped_rank_deficient_qp_goes_to_the_solver(robot: lq.LynxArm) -> None:
+    # No damping, 3 weighted axes, 5 joints: H is singular, so the Cholesky shortcut must refuse
+    # and the solver (with its own regularisation) must still give a dq that achieves v.
+    controller = lq.QPController(robot, dt=0.01, damping=0.0)
+    q = np.array([0.2, 0.3, -0.5, 0.4, 0.1])
+    v = np.array([0.02, -0.01, 0.03])
+    sol = controller.solve(q, v)
+    assert sol.solver == "daqp" and sol.status == "optimal"
+    # daqp regularises a singular H itself (proximal term ~1e-6): v is met to a few um/s.
+    np.testing.assert_allclose(robot.jacobian(q)[:3] @ sol.dq, v, atol=1e-5)
+    if "quadprog" in lq.available_solvers():  # quadprog refuses a singular H outright: the clipped-DLS fallback answers
+        fallback = lq.QPController(robot, dt=0.01, damping=0.0, solver="quadprog").solve(q, v)
+        assert fallback.status == "solver_fallback" and fallback.solver == "fallback"
+        np.testing.assert_allclose(robot.jacobian(q)[:3] @ fallback.dq, v, atol=1e-12)
+
+
 def test_solver_failure_falls_back(robot: lq.LynxArm) -> None:
     controller = lq.QPController(robot, dt=0.01)
 
@@ -205,7 +221,14 @@ def test_readme_control_loop_runs_as_written() -> None:
     assert block is not None, "README lost its control-loop example"
     namespace: dict[str, object] = {}
     exec(compile(block.group(1), "README.md", "exec"), namespace)
-    assert float(namespace["error"]) < 1e-4  # type: ignore[arg-type]
+    assert float(namespace["error"]) < 1e-6  # type: ignore[arg-type]
+
+
+def test_every_readme_python_block_runs() -> None:
+    blocks = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+    assert len(blocks) >= 2
+    for block in blocks:
+        exec(compile(block, "README.md", "exec"), {})
 
 
 @pytest.mark.parametrize(

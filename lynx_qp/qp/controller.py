@@ -250,11 +250,9 @@ class QPController:
 
     @staticmethod
     def _fallback(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -> FloatArray:
-        """Clipped damped least squares: the unconstrained minimiser, clipped into the bounds."""
-        try:
-            dq = np.linalg.solve(H, -c)
-        except np.linalg.LinAlgError:
-            dq = np.linalg.lstsq(H, -c, rcond=None)[0]
+        """Clipped damped least squares: the minimum-norm minimiser of the (damped) objective,
+        by lstsq with singular values below 1e-10 of the largest dropped, clipped into the bounds."""
+        dq = np.linalg.lstsq(H, -c, rcond=1e-10)[0]
         return np.clip(np.nan_to_num(dq, nan=0.0, posinf=0.0, neginf=0.0), lb, ub)
 
 
@@ -271,7 +269,8 @@ def _damp_and_minimise(
 ) -> tuple[FloatArray, bool]:
     """H += diagonal I in place; return x = -H^-1 c and whether lb <= x <= ub.
 
-    By Cholesky; a non-positive pivot (H not positive definite) gives (zeros, False).
+    By Cholesky; a pivot below 1e-12 of its diagonal entry (H singular to working precision,
+    e.g. no damping and fewer weighted axes than joints) gives (zeros, False): the solver decides.
     """
     n = c.shape[0]
     for i in range(n):
@@ -282,7 +281,7 @@ def _damp_and_minimise(
         pivot = H[j, j]
         for k in range(j):
             pivot -= L[j, k] * L[j, k]
-        if not pivot > 0.0:
+        if not pivot > 1e-12 * H[j, j]:
             return x, False
         L[j, j] = math.sqrt(pivot)
         for i in range(j + 1, n):
