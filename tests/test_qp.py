@@ -185,6 +185,21 @@ def test_solver_failure_falls_back(robot: lq.LynxArm) -> None:
     assert np.all(np.isfinite(sol.dq)) and np.all(np.abs(sol.dq) <= robot.dq_max)
 
 
+def test_posture_task_moves_only_in_the_null_space(robot: lq.LynxArm) -> None:
+    q = np.array([0.2, 0.3, -0.5, 0.4, 0.1])
+    rest = np.zeros(5)
+    controller = lq.QPController(robot, dt=0.01, posture=lq.PostureTask(rest))
+    sol = controller.solve(q, [0.0, 0.0, 0.0])  # hold the position, orientation free
+    assert np.dot(sol.dq, rest - q) > 0  # pulled toward the rest configuration
+    assert np.linalg.norm(sol.dq) > 1e-2
+    # The end effector barely moves: the default weight leaks ~1e-3 of the posture motion.
+    assert np.linalg.norm(robot.jacobian(q)[:3] @ sol.dq) < 2e-3 * np.linalg.norm(sol.dq)
+    without = lq.QPController(robot, dt=0.01).solve(q, [0.0, 0.0, 0.0])
+    np.testing.assert_allclose(without.dq, 0.0, atol=1e-15)  # target already met: zero velocity
+    with pytest.raises(lq.InvalidInputError, match=re.escape("posture q_rest must have shape (5,); got (3,)")):
+        lq.QPController(robot, posture=lq.PostureTask(np.zeros(3)))
+
+
 def test_acceleration_limit(robot: lq.LynxArm) -> None:
     controller = lq.QPController(robot, dt=0.01, ddq_max=10.0)
     q = np.array([0.3, -0.4, 0.5, -0.6, 0.7])

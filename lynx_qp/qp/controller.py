@@ -28,6 +28,7 @@ UNCONSTRAINED = "unconstrained"
 FALLBACK = "fallback"
 """Solution.solver when the solver failed and clipped DLS produced dq."""
 _POSITION_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+_BOUND_TOL = 1e-9
 
 
 def _vector3(name: str, value: ArrayLike) -> FloatArray:
@@ -40,9 +41,6 @@ def _vector3(name: str, value: ArrayLike) -> FloatArray:
     return array
 
 
-_BOUND_TOL = 1e-9
-
-
 @dataclass(slots=True)
 class Solution:
     """One controller step.
@@ -51,10 +49,11 @@ class Solution:
     status: "optimal" when nothing was repaired; otherwise "+"-joined flags among
     "outside_limits" (q started outside its position limits; the bounds only move it back),
     "acceleration_relaxed", "solver_fallback" (the solver failed; clipped DLS was used).
-    solve_time_s: the whole step [s]; sigma_min: smallest singular value of W J (NaN when no
-    axis is weighted); damping: lambda used; lb, ub: (n,) bounds [rad/s]; active_lower,
-    active_upper: (n,) bools, bounds met to 1e-9; solver: who produced dq: the backend's name,
-    "unconstrained" (the unconstrained minimiser met every bound, no solver call was needed)
+    solve_time_s: the whole step [s]. sigma_min: the smallest of the min(k, n) singular
+    values of W J that k weighted axes can have non-zero (NaN when no axis is weighted).
+    damping: lambda used. lb, ub: (n,) bounds [rad/s]. active_lower, active_upper: (n,) bools,
+    bounds met to 1e-9. solver: who produced dq: the backend's name, "unconstrained" (the
+    unconstrained minimiser met every bound, no solver call was needed)
     or "fallback".
     """
 
@@ -126,7 +125,6 @@ class QPController:
         self._backend = make_backend(solver, robot.n)
         self.solver = self._backend.name
         self._n = robot.n
-        self._eye = np.eye(robot.n)
         self._dq_prev: FloatArray | None = None
         self.try_unconstrained = bool(try_unconstrained)
 

@@ -34,7 +34,8 @@ class TwistTask:
     def __init__(self, weights: ArrayLike | None = None, frame: str = "base") -> None:
         if frame not in FRAMES:
             raise InvalidInputError(f"frame must be one of {list(FRAMES)}; got {frame!r}")
-        self.weights = np.ones(6) if weights is None else as_weights(weights)
+        self.weights = np.ones(6) if weights is None else as_weights(weights).copy()
+        self.weights.flags.writeable = False  # the controller derives state from it once
         self.frame = frame
 
     def compute_objective(
@@ -117,11 +118,13 @@ class PoseTask:
 class PostureTask:
     """Pull toward a rest configuration: minimise weight/2 ||dq - k (q_rest - q)||^2.
 
-    q_rest: (n,) [rad]; weight >= 0 (keep it low, e.g. 1e-3, so it only decides the task's
-    null space); gain k [1/s]. Adds weight I to H and -weight k (q_rest - q) to c.
+    q_rest: (n,) [rad]; weight >= 0: well below the task's J^T W^2 J (~1e-2 for the Lynx's
+    position rows) so it mostly moves the task's null space, well above the damping floor^2
+    (1e-6) so damping does not cancel it; the default 1e-4 leaks ~1e-3 of its motion into the
+    task. gain k [1/s]. Adds weight I to H and -weight k (q_rest - q) to c.
     """
 
-    def __init__(self, q_rest: ArrayLike, weight: float = 1e-3, gain: float = 1.0) -> None:
+    def __init__(self, q_rest: ArrayLike, weight: float = 1e-4, gain: float = 1.0) -> None:
         rest = as_float_array("q_rest", q_rest)
         if rest.ndim != 1:
             raise InvalidInputError(f"q_rest must be a 1-D configuration; got shape {rest.shape}")
