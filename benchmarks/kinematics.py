@@ -53,7 +53,7 @@ def main() -> None:
         "lynx fk_jacobian(q) (pose + Jacobian, input checked)": lambda: robot.fk_jacobian(q),
         "lynx jacobian(q)": lambda: robot.jacobian(q),
         "lynx fk(q)": lambda: robot.fk(q),
-        "lynx jacobian(q, joint=3) (a joint point: batch-of-one DH chain)": lambda: robot.jacobian(q, joint=3),
+        "lynx jacobian(q, joint=3) (the wrist point)": lambda: robot.jacobian(q, joint=3),
         "np.linalg.pinv(J) (6 x 5)": lambda: np.linalg.pinv(J),
     }
     print("single configuration (median of per-call means over rounds; methods take turns)")

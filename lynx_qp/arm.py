@@ -21,6 +21,9 @@ DEFAULT_DQ_MAX = 2.0
 """Default joint velocity limit [rad/s] for every joint when none is given."""
 
 
+_NO_OFFSET = np.zeros(3)
+
+
 def _frozen(array: FloatArray) -> FloatArray:
     array = np.array(array, dtype=np.float64)
     array.flags.writeable = False
@@ -168,10 +171,10 @@ class SerialArm:
         """
         point = self._point_index(joint)
         batch, single = self._configurations(q)
-        if single and self._is_end_effector_point(point):
-            return self._fk_jacobian_unchecked(batch[0])[1]
-        J = self._batch_jacobian(batch, point)
-        return J[0] if single else J
+        if single:
+            frame = int(self.point_frames[point])
+            return kinematics.point_pose_jacobian(self.dh, batch[0], frame, self.point_offsets[point])[1]
+        return self._batch_jacobian(batch, point)
 
     def fk_jacobian(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """End-effector pose (4, 4) and Jacobian (6, n) in one call (single configuration)."""
@@ -221,7 +224,7 @@ class SerialArm:
 
         Subclasses override this with closed forms; it is the control loop's per-step call.
         """
-        return kinematics.fk_jacobian_single(self.dh, q)
+        return kinematics.point_pose_jacobian(self.dh, q, self.n, _NO_OFFSET)
 
 
 # -- arm files -------------------------------------------------------------------------------

@@ -94,18 +94,19 @@ def dh_transform(a: float, alpha: float, d: float, theta: float) -> FloatArray:
 
 
 @njit
-def fk_jacobian_single(dh: FloatArray, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """End-effector pose (4, 4) and geometric Jacobian (6, n) of one configuration q (n,) [rad].
+def point_pose_jacobian(dh: FloatArray, q: FloatArray, frame: int, offset: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Pose (4, 4) of frame `frame` moved to the point at `offset` (3,) [m] in it, and that
+    point's geometric Jacobian (6, n), for one configuration q (n,) [rad].
 
-    The per-step path of a generic arm: the same chain as `chain_frames`, compiled, without
-    the batch axis.
+    The per-step path of any arm (frame = n, offset 0: the end effector): the same chain as
+    `chain_frames`, compiled, without the batch axis. Columns frame..n-1 are zero.
     """
     n = dh.shape[0]
     R = np.eye(3)
     o = np.zeros(3)
-    axes = np.empty((n, 3))
-    origins = np.empty((n, 3))
-    for i in range(n):
+    axes = np.empty((frame, 3))
+    origins = np.empty((frame, 3))
+    for i in range(frame):
         axes[i] = R[:, 2]
         origins[i] = o
         theta = q[i] + dh[i, 3]
@@ -118,13 +119,14 @@ def fk_jacobian_single(dh: FloatArray, q: FloatArray) -> tuple[FloatArray, Float
         o = o + dh[i, 2] * R[:, 2] + dh[i, 0] * x
         R = np.empty((3, 3))
         R[:, 0], R[:, 1], R[:, 2] = x, y, z
+    p = o + R @ offset
     T = np.eye(4)
     T[:3, :3] = R
-    T[:3, 3] = o
-    J = np.empty((6, n))
-    for i in range(n):
+    T[:3, 3] = p
+    J = np.zeros((6, n))
+    for i in range(frame):
         z = axes[i]
-        r = o - origins[i]
+        r = p - origins[i]
         J[0, i] = z[1] * r[2] - z[2] * r[1]
         J[1, i] = z[2] * r[0] - z[0] * r[2]
         J[2, i] = z[0] * r[1] - z[1] * r[0]
