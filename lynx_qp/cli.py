@@ -6,6 +6,7 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 import numpy as np
 
@@ -69,8 +70,16 @@ def _pose_report(robot: SerialArm, q: np.ndarray, joint: int | None, as_json: bo
     )
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with bad input reported as one line `error: ...` and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        print(f"error: {self.prog}: {message} (see {self.prog} --help)", file=sys.stderr)
+        sys.exit(2)
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="lynx-qp", description=__doc__)
+    parser = _Parser(prog="lynx-qp", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
     pose = commands.add_parser("pose", help="print the pose, Jacobian and singular values at q")
     pose.add_argument("q", nargs="*", type=float, help="joint angles [rad] (default: all zero)")

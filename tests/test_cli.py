@@ -47,6 +47,23 @@ def test_bad_input_is_one_line(capsys: pytest.CaptureFixture[str], args: list[st
     assert captured.err == message and captured.out == ""
 
 
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["pose", "0", "x"], "error: lynx-qp pose: argument q: invalid float value: 'x' (see lynx-qp pose --help)\n"),
+        (
+            ["spin"],
+            "error: lynx-qp: argument command: invalid choice: 'spin' (choose from 'pose') (see lynx-qp --help)\n",
+        ),
+    ],
+)
+def test_bad_command_line_is_one_line(capsys: pytest.CaptureFixture[str], args: list[str], message: str) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(args)
+    assert info.value.code == 2
+    assert capsys.readouterr().err == message
+
+
 def test_console_script_with_an_arm_file(tmp_path: Path) -> None:
     arm = tmp_path / "two.yaml"
     arm.write_text(

@@ -282,3 +282,32 @@ def test_bad_step_arguments(robot: lq.LynxArm) -> None:
         controller.solve(np.zeros(5), [0, 0, 0], [0, 0, np.inf])
     with pytest.raises(lq.InvalidInputError, match=re.escape("target must be a finite (4, 4) pose; got shape (3, 3)")):
         controller.track(np.zeros(5), np.eye(3))
+
+
+def test_gripper_entry_of_q_is_ignored(robot: lq.LynxArm) -> None:
+    controller = lq.QPController(robot, dt=0.01)
+    q = np.array([0.3, -0.4, 0.5, -0.6, 0.7])
+    np.testing.assert_array_equal(
+        controller.solve(np.append(q, 12.0), [0.01, 0, 0]).dq, controller.solve(q, [0.01, 0, 0]).dq
+    )
+
+
+def test_any_dh_arm(rng: np.random.Generator) -> None:
+    # A 6-joint arm can follow a full 6-D twist: the QP gives J^-1 xi where no bound is active.
+    dh = np.column_stack(
+        [rng.uniform(0.05, 0.3, 6), rng.uniform(-np.pi, np.pi, 6), rng.uniform(0, 0.2, 6), np.zeros(6)]
+    )
+    arm = lq.SerialArm(dh, -np.pi * np.ones(6), np.pi * np.ones(6), dq_max=5.0)
+    controller = lq.QPController(arm, dt=0.01, damping=1e-6)
+    checked = 0
+    for q in arm.random_configurations(50, rng, margin=0.5):
+        J = arm.jacobian(q)
+        if lq.singular_values(J)[-1] < 0.05:
+            continue
+        xi = rng.normal(scale=0.01, size=6)
+        expected = np.linalg.solve(J, xi)
+        if np.abs(expected).max() > 4.0:
+            continue
+        np.testing.assert_allclose(controller.solve(q, xi[:3], xi[3:]).dq, expected, atol=1e-8)
+        checked += 1
+    assert checked >= 10
