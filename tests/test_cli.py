@@ -61,7 +61,8 @@ def test_bad_command_line_is_one_line(capsys: pytest.CaptureFixture[str], args: 
     with pytest.raises(SystemExit) as info:
         main(args)
     assert info.value.code == 2
-    assert capsys.readouterr().err == message
+    err = capsys.readouterr().err
+    assert err.startswith(message) and err.count("\n") == 1  # argparse's quoting varies by version
 
 
 def test_console_script_with_an_arm_file(tmp_path: Path) -> None:
