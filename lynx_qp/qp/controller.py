@@ -121,7 +121,7 @@ class QPController:
         if posture is not None and posture.q_rest.shape != (robot.n,):
             raise InvalidInputError(f"posture q_rest must have shape ({robot.n},); got {posture.q_rest.shape}")
         self.posture = posture
-        self.pose_task = PoseTask(tracking_gain)
+        self.pose_task = PoseTask(tracking_gain, argument="tracking_gain")
         self._backend = make_backend(solver, robot.n)
         self.solver = self._backend.name
         self._n = robot.n

@@ -101,9 +101,9 @@ class PoseTask:
     twist xi_ff [m/s, rad/s] is the reference trajectory's own twist, base frame.
     """
 
-    def __init__(self, gain: float = 10.0) -> None:
+    def __init__(self, gain: float = 10.0, *, argument: str = "gain") -> None:
         if isinstance(gain, bool) or not isinstance(gain, (int, float)) or not math.isfinite(gain) or gain < 0:
-            raise InvalidInputError(f"gain must be a finite number >= 0 [1/s]; got {gain!r}")
+            raise InvalidInputError(f"{argument} must be a finite number >= 0 [1/s]; got {gain!r}")
         self.gain = float(gain)
 
     def compute_twist(self, T: FloatArray, T_target: FloatArray, twist_ff: FloatArray | None) -> FloatArray:
