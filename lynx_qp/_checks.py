@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+import numbers
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -63,6 +66,13 @@ def as_vector(name: str, value: ArrayLike, length: int, *, allow_nan: bool = Fal
         raise InvalidInputError(f"{name} must have shape ({length},); got shape {array.shape}")
     check_finite(name, np.where(np.isnan(array), 0.0, array) if allow_nan else array)
     return array
+
+
+def as_non_negative(name: str, value: object, unit: str = "") -> float:
+    """A finite real number >= 0 as a float (bool refused); `unit` (e.g. " [1/s]") goes in the message."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value < 0:
+        raise InvalidInputError(f"{name} must be a finite number >= 0{unit}; got {value!r}")
+    return float(value)
 
 
 def as_index(name: str, value: object, count: int) -> int:

@@ -222,7 +222,7 @@ class SerialArm:
     def _fk_jacobian_unchecked(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
         """End-effector pose (4, 4) and Jacobian (6, n) of one validated q (n,).
 
-        Subclasses override this with closed forms; it is the control loop's per-step call.
+        The control loop's per-step call: the compiled DH chain (kinematics.point_pose_jacobian).
         """
         return kinematics.point_pose_jacobian(self.dh, q, self.n, _NO_OFFSET)
 

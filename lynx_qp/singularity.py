@@ -7,7 +7,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import as_float_array, check_finite
+from ._checks import as_float_array, as_non_negative, check_finite
 from .exceptions import InvalidInputError
 
 FloatArray = NDArray[np.float64]
@@ -86,8 +86,6 @@ def numerical_rank(J: ArrayLike, rows: Rows = None, tol: float | None = None) ->
     if tol is None:
         limit = max(selected.shape[-2:]) * np.finfo(np.float64).eps * sigma[..., :1]
     else:
-        if not np.isfinite(tol) or tol < 0:
-            raise InvalidInputError(f"tol must be a finite number >= 0; got {tol!r}")
-        limit = np.asarray(tol)
+        limit = np.asarray(as_non_negative("tol", tol))
     rank = np.sum(sigma > limit, axis=-1)
     return int(rank) if np.ndim(rank) == 0 else rank

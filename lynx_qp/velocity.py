@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import as_configuration, as_float_array, as_vector, check_finite
+from ._checks import as_configuration, as_float_array, as_non_negative, as_vector, check_finite
 from .arm import SerialArm
 from .exceptions import InvalidInputError
 
@@ -69,8 +69,7 @@ def dls_velocity(
     damping: lambda (in the units of J), >= 0; 0 gives the pinv result. Arguments and result
     as in `ik_velocity`.
     """
-    if not np.isfinite(damping) or damping < 0:
-        raise InvalidInputError(f"damping must be a finite number >= 0; got {damping!r}")
+    as_non_negative("damping", damping)
     xi = _twist(v, omega)
     J = robot.jacobian(as_configuration("q", q, robot.n, allow_batch=False), joint)
     kept = ~np.isnan(xi)

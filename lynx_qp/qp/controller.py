@@ -53,8 +53,7 @@ class Solution:
     values of W J that k weighted axes can have non-zero (NaN when no axis is weighted).
     damping: lambda used. lb, ub: (n,) bounds [rad/s]. active_lower, active_upper: (n,) bools,
     bounds met to 1e-9. solver: who produced dq: the backend's name, "unconstrained" (the
-    unconstrained minimiser met every bound, no solver call was needed)
-    or "fallback".
+    unconstrained minimiser met every bound, no solver call was needed) or "fallback".
     """
 
     dq: FloatArray

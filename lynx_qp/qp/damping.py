@@ -4,20 +4,14 @@ from __future__ import annotations
 
 import math
 
-from ..exceptions import InvalidInputError
-
-
-def _non_negative(name: str, value: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
-        raise InvalidInputError(f"{name} must be a finite number >= 0; got {value!r}")
-    return float(value)
+from .._checks import as_non_negative
 
 
 class ConstantDamping:
     """lambda(sigma) = lambda_0 for every configuration; the QP adds lambda_0^2 ||dq||^2 / 2."""
 
     def __init__(self, value: float) -> None:
-        self.value = _non_negative("damping", value)
+        self.value = as_non_negative("damping", value)
 
     def compute(self, sigma_min: float) -> float:
         """Damping lambda [units of J] at smallest weighted singular value sigma_min."""
@@ -38,9 +32,9 @@ class AdaptiveDamping:
     """
 
     def __init__(self, threshold: float = 0.04, lambda_max: float = 0.05, floor: float = 1e-3) -> None:
-        self.threshold = _non_negative("threshold", threshold)
-        self.lambda_max = _non_negative("lambda_max", lambda_max)
-        self.floor = _non_negative("floor", floor)
+        self.threshold = as_non_negative("threshold", threshold)
+        self.lambda_max = as_non_negative("lambda_max", lambda_max)
+        self.floor = as_non_negative("floor", floor)
 
     def compute(self, sigma_min: float) -> float:
         """Damping lambda [units of J] at smallest weighted singular value sigma_min."""

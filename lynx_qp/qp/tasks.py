@@ -7,7 +7,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import as_float_array, as_vector, check_finite
+from .._checks import as_float_array, as_non_negative, as_vector, check_finite
 from .._jit import njit
 from ..exceptions import InvalidInputError
 
@@ -102,9 +102,7 @@ class PoseTask:
     """
 
     def __init__(self, gain: float = 10.0, *, argument: str = "gain") -> None:
-        if isinstance(gain, bool) or not isinstance(gain, (int, float)) or not math.isfinite(gain) or gain < 0:
-            raise InvalidInputError(f"{argument} must be a finite number >= 0 [1/s]; got {gain!r}")
-        self.gain = float(gain)
+        self.gain = as_non_negative(argument, gain, " [1/s]")
 
     def compute_twist(self, T: FloatArray, T_target: FloatArray, twist_ff: FloatArray | None) -> FloatArray:
         """Commanded twist (6,) [m/s, rad/s] from pose T (4, 4) toward T_target (4, 4)."""
@@ -129,12 +127,9 @@ class PostureTask:
         if rest.ndim != 1:
             raise InvalidInputError(f"q_rest must be a 1-D configuration; got shape {rest.shape}")
         check_finite("q_rest", rest)
-        for name, value in (("posture weight", weight), ("posture gain", gain)):
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
-                raise InvalidInputError(f"{name} must be a finite number >= 0; got {value!r}")
         self.q_rest = rest
-        self.weight = float(weight)
-        self.gain = float(gain)
+        self.weight = as_non_negative("posture weight", weight)
+        self.gain = as_non_negative("posture gain", gain)
 
     def compute_objective(self, q: FloatArray) -> tuple[float, FloatArray]:
         """(diagonal weight added to H, term added to c (n,))."""
