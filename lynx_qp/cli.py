@@ -1,12 +1,17 @@
-"""The lynx-qp command line: `lynx-qp pose` prints the arm's pose, Jacobian and singular values."""
+"""The lynx-qp command line: `lynx-qp run` runs a task file; `lynx-qp pose` prints the arm's pose,
+Jacobian and singular values."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import shutil
 import sys
-from collections.abc import Sequence
-from typing import NoReturn
+import tempfile
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -86,13 +91,85 @@ def _parser() -> argparse.ArgumentParser:
     pose.add_argument("--joint", type=int, default=None, help="joint point index (default: end effector)")
     pose.add_argument("--arm", default=None, help="arm file (YAML; default: the built-in Lynx)")
     pose.add_argument("--json", action="store_true", help="print JSON instead of tables")
+    run = commands.add_parser("run", help="run a task file: summary table, summary.json, trajectory.csv, plots")
+    run.add_argument("taskfile", help="the scenario (YAML, see tasks/)")
+    run.add_argument("--controller", default=None, help="override the file's controller: pinv, dls, qp or mink")
+    run.add_argument("--out", type=Path, default=None, help="output folder (default: runs/<task name>)")
+    run.add_argument("--duration", type=float, default=None, help="override the file's duration [s]")
+    run.add_argument("--no-plots", action="store_true", help="write summary.json and trajectory.csv only")
+    run.add_argument("--no-animation", action="store_true", help="skip the GIF of the arm")
     return parser
+
+
+def _replace_folder(out: Path, write: Callable[[Path], None]) -> None:
+    """Write a folder's files elsewhere, then move the folder into place at `out` when complete.
+
+    An existing `out` is replaced only if it is empty or an earlier run's (it has summary.json),
+    so nothing else a user keeps there is lost.
+    """
+    out = out.resolve()
+    if out.exists() and not (out.is_dir() and (not any(out.iterdir()) or (out / "summary.json").is_file())):
+        raise LynxQPError(f"--out: {out} exists and is not an earlier run's folder (no summary.json); choose another")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    try:
+        write(staging)
+        if out.exists():
+            old = out.with_name(f".{out.name}.old-{os.getpid()}")
+            out.rename(old)
+            staging.rename(out)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            staging.rename(out)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+
+
+def _format(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, dict):
+        return ", ".join(f"{k} {v}" for k, v in value.items())
+    return str(value)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .rollout import rollout, summarize, write_record
+    from .taskfile import load_task
+
+    scenario, notes = load_task(args.taskfile, args.controller)
+    if args.duration is not None:
+        if not args.duration > 0 or args.duration == float("inf"):
+            raise LynxQPError(f"--duration: must be a finite number > 0 [s]; got {args.duration}")
+        scenario.duration = args.duration
+    for note in notes:
+        print(note, file=sys.stderr)
+    out = args.out if args.out is not None else Path("runs") / scenario.name
+    record = rollout(scenario, progress=True)
+    summary = summarize(record)
+
+    def write(folder: Path) -> None:
+        write_record(record, summary, folder)
+        if not args.no_plots:
+            from .plots import write_plots
+
+            write_plots(record, scenario.robot, folder, animation=not args.no_animation)
+
+    _replace_folder(out, write)
+    width = max(len(key) for key in summary)
+    for key, value in summary.items():
+        print(f"{key:<{width}}  {_format(value)}")
+    print(f"written to {out}/")
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of `lynx-qp`; returns the exit code (2 on bad input)."""
     args = _parser().parse_args(argv)
     try:
+        if args.command == "run":
+            return _run(args)
         robot = lynx() if args.arm is None else load_arm(args.arm)
         q = np.array(args.q if args.q else [0.0] * robot.n, dtype=float)
         print(_pose_report(robot, q, args.joint, args.json))

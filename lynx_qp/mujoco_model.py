@@ -34,12 +34,15 @@ def _quat(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
     return quat
 
 
-def mjcf(arm: SerialArm) -> str:
+def mjcf(arm: SerialArm, *, velocity_gain: float | None = None, gravity: bool = False, timestep: float = 0.002) -> str:
     """MJCF text of `arm`: body j carries hinge joint j about its z axis at its origin.
 
     Body j's frame is DH frame j turned by q_j about z, so qpos equals the arm's q [rad]; body
     j + 1 sits in body j at the fixed part of link j, Rz(offset) Tz(d) Tx(a) Rx(alpha). Joint
     ranges are the arm's limits; sites `point{k}` and `end_effector` mark the joint points.
+    Links are capsules of density 1000 kg/m^3. velocity_gain: if given, one velocity actuator
+    per joint, torque = velocity_gain (ctrl - qvel) [N m s/rad], ctrl the commanded dq
+    [rad/s]; gravity: -9.81 m/s^2 along the base z axis, else none; timestep [s].
     """
     links = [dh_transform(a, alpha, d, offset) for a, alpha, d, offset in arm.dh]
     sites_by_body: dict[int, list[str]] = {}
@@ -74,24 +77,29 @@ def mjcf(arm: SerialArm) -> str:
         return "\n".join(lines)
 
     world_sites = "\n".join(f"    {site}" for site in sites_by_body.get(-1, []))
+    actuators = ""
+    if velocity_gain is not None:
+        rows = "".join(f'\n    <velocity joint="{name}" kv="{velocity_gain:.17g}"/>' for name in arm.joint_names)
+        actuators = f"\n  <actuator>{rows}\n  </actuator>"
+    g = -9.81 if gravity else 0.0
     return f"""<mujoco model="{arm.name}">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" gravity="0 0 0"/>
+  <option timestep="{timestep:.17g}" gravity="0 0 {g}" integrator="implicitfast"/>
   <default><geom density="1000" rgba="0.8 0.5 0.2 1"/></default>
   <worldbody>
     <geom name="base" type="cylinder" size="0.04 0.01" pos="0 0 -0.01" rgba="0.3 0.3 0.3 1"/>
 {world_sites}
 {body_xml(0, 2)}
-  </worldbody>
+  </worldbody>{actuators}
 </mujoco>
 """
 
 
-def build_model(arm: SerialArm) -> mujoco.MjModel:
-    """Compile `arm`'s MJCF into a MuJoCo model (qpos = q [rad], nv = n)."""
+def build_model(arm: SerialArm, **options: float | bool) -> mujoco.MjModel:
+    """Compile `arm`'s MJCF (options as in `mjcf`) into a MuJoCo model (qpos = q [rad], nv = n)."""
     import mujoco
 
-    return mujoco.MjModel.from_xml_string(mjcf(arm))
+    return mujoco.MjModel.from_xml_string(mjcf(arm, **options))  # type: ignore[arg-type]
 
 
 def site_jacobian(model: mujoco.MjModel, data: mujoco.MjData, q: NDArray[np.float64], site: str) -> NDArray[np.float64]:

@@ -1,0 +1,85 @@
+"""Plants: what a commanded joint velocity does to the arm over one control period.
+
+`KinematicPlant` integrates q += dq dt and clips nothing, so a controller that breaks a limit
+shows it. `MujocoPlant` drives the generated MuJoCo model (masses, gravity, one velocity
+actuator per joint) with the command, steps it at its own timestep within the period and
+reads q back: the tracking error it adds is the dynamics the kinematic plant leaves out.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .arm import SerialArm
+from .exceptions import InvalidInputError
+
+FloatArray = NDArray[np.float64]
+
+PLANTS = ("kinematic", "mujoco")
+
+
+class KinematicPlant:
+    """q_next = q + dq dt [rad], dt the control period [s]."""
+
+    name = "kinematic"
+
+    def __init__(self, robot: SerialArm, dt: float) -> None:
+        self.dt = float(dt)
+
+    def reset(self, q: FloatArray) -> FloatArray:
+        """Start at q (n,) [rad]; returns it."""
+        return np.array(q, dtype=np.float64)
+
+    def step(self, q: FloatArray, dq: FloatArray) -> FloatArray:
+        """Configuration (n,) [rad] one period after q (n,) under joint velocity dq (n,) [rad/s]."""
+        return q + dq * self.dt
+
+
+class MujocoPlant:
+    """The MuJoCo model of `robot` with velocity actuators: torque = kv (dq_cmd - qvel).
+
+    kv: actuator gain [N m s/rad] (default 5); gravity on (-9.81 m/s^2 along base z); the
+    physics timestep is the largest at most `max_timestep` [s] (default 0.002) that divides
+    the control period dt [s]. Joint ranges are the model's (MuJoCo's soft limits), so a
+    command past a limit is resisted rather than followed.
+    """
+
+    name = "mujoco"
+
+    def __init__(self, robot: SerialArm, dt: float, kv: float = 5.0, max_timestep: float = 0.002) -> None:
+        import mujoco
+
+        from .mujoco_model import build_model
+
+        self._mujoco = mujoco
+        self.substeps = max(1, math.ceil(dt / max_timestep - 1e-9))
+        self.model = build_model(robot, velocity_gain=kv, gravity=True, timestep=dt / self.substeps)
+        self.data = mujoco.MjData(self.model)
+
+    def reset(self, q: FloatArray) -> FloatArray:
+        """Start at rest at q (n,) [rad]; returns it."""
+        self._mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = q
+        self._mujoco.mj_forward(self.model, self.data)
+        return np.array(self.data.qpos)
+
+    def step(self, q: FloatArray, dq: FloatArray) -> FloatArray:
+        """Apply dq (n,) [rad/s] as the actuators' setpoint for one period; q read back (n,) [rad].
+
+        `q` is ignored: the simulation keeps its own state.
+        """
+        self.data.ctrl[:] = dq
+        self._mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+        return np.array(self.data.qpos)
+
+
+def make_plant(kind: str, robot: SerialArm, dt: float) -> KinematicPlant | MujocoPlant:
+    """The plant named `kind` (one of PLANTS)."""
+    if kind == "mujoco":
+        return MujocoPlant(robot, dt)
+    if kind == "kinematic":
+        return KinematicPlant(robot, dt)
+    raise InvalidInputError(f"plant must be one of {list(PLANTS)}; got {kind!r}")

@@ -1,0 +1,312 @@
+"""The rollout engine: a scenario's control loop, its per-step record and the record's metrics.
+
+Each step k: the controller sees q_k and the reference at t_k = k dt (pose and feed-forward
+twist) and returns dq_k; the plant turns it into q_{k+1}. The loop records only what it cannot
+recompute (q, dq, status, step time); poses, errors and singular values come afterwards from
+the recorded q, batched, so the loop stays lean.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from .arm import SerialArm
+from .controllers import make_controller
+from .plants import make_plant
+from .trajectories import JointVelocity, Reference
+
+FloatArray = NDArray[np.float64]
+
+LIMIT_TOLERANCE = 1e-9
+"""Tolerance of the limit-violation counts [rad, rad/s]."""
+FEEDFORWARDS = ("secant", "analytic")
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """Which controller and how: type (pinv | dls | qp | mink), closed_loop, gain [1/s],
+    feedforward ("secant": the reference's displacement over the period / dt, so a curved
+    reference is not cut short; "analytic": its velocity at t_k, the course's), and the
+    type-specific options passed to `make_controller`."""
+
+    type: str = "qp"
+    closed_loop: bool = True
+    gain: float = 10.0
+    feedforward: str = "secant"
+    options: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class Scenario:
+    """One run: robot, start q (n,) [rad], control period dt [s], duration [s], reference,
+    6 per-axis weights, controller and plant ("kinematic" or "mujoco")."""
+
+    name: str
+    robot: SerialArm
+    start: FloatArray
+    dt: float
+    duration: float
+    reference: Reference
+    weights: FloatArray
+    controller: ControllerSpec = field(default_factory=ControllerSpec)
+    plant: str = "kinematic"
+
+    @property
+    def steps(self) -> int:
+        """Control steps: duration / dt, rounded to the nearest whole step (at least 1)."""
+        return max(1, round(self.duration / self.dt))
+
+    @property
+    def controller_name(self) -> str:
+        """The controller's type, or "joint_velocity" when the reference drives the joints."""
+        return "joint_velocity" if isinstance(self.reference, JointVelocity) else self.controller.type
+
+
+@dataclass
+class Record:
+    """A rollout, one row per step k = 0..N (row 0: the start; row k: after step k's motion).
+
+    t (N+1,) [s]; q (N+1, n) [rad]; dq (N+1, n) [rad/s], the command applied during step k
+    (row 0 zero); p, p_ref (N+1, 3) [m] end effector and reference; position_error (N+1,) [m];
+    orientation_error (N+1,) [rad], the start orientation's error over the weighted angular
+    axes; sigma_min (N+1,), the smallest of the min(k, n) singular values of W J (k weighted
+    axes); step_time_s (N+1,) [s], the controller's time (row 0 NaN); status: N+1 strings
+    (row 0 "start").
+    """
+
+    scenario: str
+    controller: str
+    plant: str
+    dt: float
+    t: FloatArray
+    q: FloatArray
+    dq: FloatArray
+    p: FloatArray
+    p_ref: FloatArray
+    position_error: FloatArray
+    orientation_error: FloatArray
+    sigma_min: FloatArray
+    step_time_s: FloatArray
+    status: list[str]
+    dq_max: FloatArray
+    q_min: FloatArray
+    q_max: FloatArray
+    weights: FloatArray
+
+
+def rollout(scenario: Scenario, progress: bool = False) -> Record:
+    """Run `scenario` and return its record; `progress`: a bar on stderr for runs over 1 s."""
+    robot, dt, steps = scenario.robot, scenario.dt, scenario.steps
+    n = robot.n
+    t: FloatArray = np.arange(steps + 1, dtype=np.float64) * dt
+    p_ref = scenario.reference.positions(t)
+    q = np.array(scenario.start[:n], dtype=np.float64)
+    R0 = robot.fk(q)[:3, :3]
+    Q = np.empty((steps + 1, n))
+    DQ = np.zeros((steps + 1, n))
+    times = np.full(steps + 1, np.nan)
+    status = ["start"] * (steps + 1)
+    plant = make_plant(scenario.plant, robot, dt)
+    q = plant.reset(q)
+    Q[0] = q
+    steps_range = _progress(range(steps), progress, f"{scenario.name} ({scenario.controller_name})")
+    perf = time.perf_counter
+    if isinstance(scenario.reference, JointVelocity):
+        dq = scenario.reference.dq
+        for k in steps_range:
+            q = plant.step(q, dq)
+            Q[k + 1] = q
+            DQ[k + 1] = dq
+            times[k + 1] = 0.0
+            status[k + 1] = "joint_velocity"
+    else:
+        spec = scenario.controller
+        controller = make_controller(
+            spec.type,
+            robot,
+            dt,
+            scenario.weights,
+            closed_loop=spec.closed_loop,
+            gain=spec.gain,
+            options=spec.options,
+        )
+        targets = np.tile(np.eye(4), (steps, 1, 1))
+        targets[:, :3, :3] = R0
+        targets[:, :3, 3] = p_ref[:-1]
+        feedforward = np.zeros((steps, 6))
+        if spec.feedforward == "analytic":
+            feedforward[:, :3] = scenario.reference.velocities(t[:-1])
+        else:
+            feedforward[:, :3] = np.diff(p_ref, axis=0) / dt
+        step = controller.step
+        step(q, targets[0], feedforward[0])  # warm-up (compiled kernels, caches): step times are steady state
+        controller.reset()
+        for k in steps_range:
+            start = perf()
+            dq, state = step(q, targets[k], feedforward[k])
+            times[k + 1] = perf() - start
+            if not np.isfinite(dq).all():  # recorded as a NaN step; the plant gets no motion
+                DQ[k + 1] = dq
+                dq = np.zeros(n)
+                state = "nan"
+            else:
+                DQ[k + 1] = dq
+            q = plant.step(q, dq)
+            Q[k + 1] = q
+            status[k + 1] = state
+    return _record(scenario, t, Q, DQ, p_ref, R0, times, status)
+
+
+def _progress(steps: range, enabled: bool, label: str) -> Any:
+    if not enabled:
+        return steps
+    from tqdm import tqdm
+
+    return tqdm(steps, desc=label, unit="step", delay=1.0, mininterval=0.5, leave=False)
+
+
+def _record(
+    scenario: Scenario,
+    t: FloatArray,
+    Q: FloatArray,
+    DQ: FloatArray,
+    p_ref: FloatArray,
+    R0: FloatArray,
+    times: FloatArray,
+    status: list[str],
+) -> Record:
+    robot = scenario.robot
+    finite: NDArray[np.bool_] = np.all(np.isfinite(Q), axis=1)
+    Q_safe = np.where(finite[:, None], Q, 0.0)
+    T = robot.fk(Q_safe)
+    p = np.where(finite[:, None], T[:, :3, 3], np.nan)
+    weights = np.asarray(scenario.weights, dtype=np.float64)
+    angular = weights[3:] > 0
+    rotvec = Rotation.from_matrix(R0 @ np.swapaxes(T[:, :3, :3], 1, 2)).as_rotvec()
+    orientation_error = np.linalg.norm(rotvec[:, angular], axis=1) if angular.any() else np.zeros(len(t))
+    weighted = int(np.count_nonzero(weights))
+    if weighted:
+        WJ = robot.jacobian(Q_safe) * weights[:, None]
+        sigma = np.linalg.svd(WJ, compute_uv=False)[:, min(weighted, robot.n) - 1]
+    else:
+        sigma = np.full(len(t), np.nan)
+    return Record(
+        scenario=scenario.name,
+        controller=scenario.controller_name,
+        plant=scenario.plant,
+        dt=scenario.dt,
+        t=t,
+        q=Q,
+        dq=DQ,
+        p=p,
+        p_ref=p_ref,
+        position_error=np.linalg.norm(p - p_ref, axis=1),
+        orientation_error=np.where(finite, orientation_error, np.nan),
+        sigma_min=np.where(finite, sigma, np.nan),
+        step_time_s=times,
+        status=status,
+        dq_max=robot.dq_max,
+        q_min=robot.q_min,
+        q_max=robot.q_max,
+        weights=weights,
+    )
+
+
+def _nan_max(values: FloatArray) -> float | None:
+    finite = values[np.isfinite(values)]
+    return float(finite.max()) if len(finite) else None
+
+
+def _nan_min(values: FloatArray) -> float | None:
+    finite = values[np.isfinite(values)]
+    return float(finite.min()) if len(finite) else None
+
+
+def summarize(record: Record) -> dict[str, Any]:
+    """The metrics of summary.json, from the record (steps 1..N for commands and limits)."""
+    dq, q = record.dq[1:], record.q[1:]
+    finite_steps = np.isfinite(dq).all(axis=1) & np.isfinite(q).all(axis=1)
+    speed_ratio = np.abs(dq) / record.dq_max
+    velocity_violations = np.any(np.abs(dq) > record.dq_max + LIMIT_TOLERANCE, axis=1)
+    position_violations = np.any((q < record.q_min - LIMIT_TOLERANCE) | (q > record.q_max + LIMIT_TOLERANCE), axis=1)
+    times_us = record.step_time_s[1:] * 1e6
+    error = record.position_error
+    finite_error = error[np.isfinite(error)]
+    sigma = record.sigma_min
+    return {
+        "task": record.scenario,
+        "controller": record.controller,
+        "plant": record.plant,
+        "steps": len(record.t) - 1,
+        "dt": record.dt,
+        "duration_s": float(record.t[-1]),
+        "max_position_error_m": _nan_max(error),
+        "rms_position_error_m": float(np.sqrt(np.mean(finite_error**2))) if len(finite_error) else None,
+        "final_position_error_m": float(error[-1]) if math.isfinite(error[-1]) else None,
+        "max_orientation_error_rad": _nan_max(record.orientation_error) or 0.0,
+        "peak_joint_speed_ratio": _nan_max(speed_ratio.max(axis=1)) if len(dq) else 0.0,
+        "velocity_limit_violations": int(np.count_nonzero(velocity_violations)),
+        "position_limit_violations": int(np.count_nonzero(position_violations)),
+        "min_singular_value": _nan_min(sigma),
+        "step_time_us_median": float(np.median(times_us)),
+        "step_time_us_p99": float(np.percentile(times_us, 99)),
+        "nan_steps": int(np.count_nonzero(~finite_steps)),
+        "statuses": dict(Counter(record.status[1:])),
+    }
+
+
+def csv_text(record: Record) -> str:
+    """trajectory.csv: a header, then one row per step (row 0 the start), floats to 12 digits."""
+    n = record.q.shape[1]
+    header = [
+        "t",
+        *(f"q{i}" for i in range(n)),
+        *(f"dq{i}" for i in range(n)),
+        "x",
+        "y",
+        "z",
+        "x_ref",
+        "y_ref",
+        "z_ref",
+        "position_error",
+        "orientation_error",
+        "sigma_min",
+        "step_time_us",
+        "status",
+    ]
+    table = np.column_stack(
+        [
+            record.t,
+            record.q,
+            record.dq,
+            record.p,
+            record.p_ref,
+            record.position_error,
+            record.orientation_error,
+            record.sigma_min,
+            record.step_time_s * 1e6,
+        ]
+    )
+    buffer = io.StringIO()
+    np.savetxt(buffer, table, fmt="%.12g", delimiter=",")
+    rows = buffer.getvalue().splitlines()
+    lines = [",".join(header), *(f"{row},{state}" for row, state in zip(rows, record.status, strict=True))]
+    return "\n".join(lines) + "\n"
+
+
+def write_record(record: Record, summary: dict[str, Any], folder: Path) -> None:
+    """summary.json and trajectory.csv into `folder` (which must exist)."""
+    import json
+
+    (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (folder / "trajectory.csv").write_text(csv_text(record))

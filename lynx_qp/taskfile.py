@@ -1,0 +1,500 @@
+"""Task files (YAML): their schema (pydantic models) and the scenario each one describes.
+
+One scenario a file: robot, start q, dt, duration, reference, weights, controller, limits,
+plant (the README's "Task files" lists every key). Every error is a TaskFileError whose
+message names the file, the key path, the value received and what is allowed.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from .arm import SerialArm, _number, load_arm
+from .controllers import CONTROLLERS
+from .exceptions import ArmFileError, LynxQPError, TaskFileError
+from .lynx import lynx
+from .qp import AdaptiveDamping
+from .qp.solvers import available_solvers
+from .rollout import ControllerSpec, Scenario
+from .trajectories import Circle, Hold, JointVelocity, Line, Reference, Waypoints
+
+MAX_STEPS = 10_000_000
+"""Most control steps (duration / dt) a task file may ask for."""
+
+OPTIONS = {"pinv": (), "dls": ("damping",), "qp": ("damping", "solver", "position_gain"), "mink": ("damping", "solver")}
+"""Controller keys beyond type, closed_loop, gain and feedforward, per controller type."""
+COMMON_CONTROLLER_KEYS = ("type", "closed_loop", "gain", "feedforward")
+
+
+def _angle(value: Any) -> Any:
+    """Numbers pass; strings like 'pi/2' or '-0.5*pi' become floats [rad]."""
+    if isinstance(value, str):
+        try:
+            return _number("", value, angle=True)
+        except ArmFileError:
+            raise ValueError("must be a number or an expression like 'pi/2'") from None
+    return value
+
+
+Angle = Annotated[float, Field(allow_inf_nan=False)]
+Vector3 = Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=3, max_length=3)]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+
+
+class HoldReference(_Model):
+    """Stay at the start pose."""
+
+    type: Literal["hold"]
+
+
+class LineReference(_Model):
+    """A straight line from the start position: `velocity` [m/s] or `to` [m] (reached at the end)."""
+
+    type: Literal["line"]
+    velocity: Vector3 | None = None
+    to: Vector3 | None = None
+
+    @model_validator(mode="after")
+    def _one_of(self) -> LineReference:
+        if (self.velocity is None) == (self.to is None):
+            raise ValueError("give exactly one of 'velocity' [m/s] or 'to' [m]")
+        return self
+
+
+class CircleReference(_Model):
+    """A circle from the point nearest the start, right-handed about `normal`."""
+
+    type: Literal["circle"]
+    center: Vector3
+    radius: Annotated[float, Field(gt=0)]
+    normal: Vector3 = [0.0, 0.0, 1.0]
+    period: Annotated[float, Field(gt=0)]
+
+    @field_validator("normal")
+    @classmethod
+    def _non_zero(cls, value: list[float]) -> list[float]:
+        if math.hypot(*value) < 1e-12:
+            raise ValueError("must be a non-zero vector")
+        return value
+
+
+class WaypointsReference(_Model):
+    """Through `points` [m] at `times` [s] from the start position."""
+
+    type: Literal["waypoints"]
+    points: Annotated[list[Vector3], Field(min_length=1)]
+    times: Annotated[list[Annotated[float, Field(gt=0)]], Field(min_length=1)]
+    interpolation: Literal["linear", "smooth"] = "linear"
+
+    @model_validator(mode="after")
+    def _times(self) -> WaypointsReference:
+        if len(self.times) != len(self.points):
+            raise ValueError(f"times must hold one time per point ({len(self.points)}); got {len(self.times)}")
+        for i in range(1, len(self.times)):
+            if self.times[i] <= self.times[i - 1]:
+                raise ValueError(
+                    f"times must be strictly increasing; times[{i}] = {self.times[i]} follows {self.times[i - 1]}"
+                )
+        return self
+
+
+class JointVelocityReference(_Model):
+    """The course's constant joint velocity `dq` [rad/s]; no controller."""
+
+    type: Literal["joint_velocity"]
+    dq: list[Annotated[float, Field(allow_inf_nan=False)]]
+
+
+ReferenceModel = Annotated[
+    HoldReference | LineReference | CircleReference | WaypointsReference | JointVelocityReference,
+    Field(discriminator="type"),
+]
+REFERENCE_MODELS: dict[str, type[_Model]] = {
+    "hold": HoldReference,
+    "line": LineReference,
+    "circle": CircleReference,
+    "waypoints": WaypointsReference,
+    "joint_velocity": JointVelocityReference,
+}
+
+
+class AdaptiveDampingModel(_Model):
+    """lambda rising from `floor` to `lambda_max` as sigma_min falls below `threshold`."""
+
+    threshold: Annotated[float, Field(ge=0)] = 0.04
+    lambda_max: Annotated[float, Field(ge=0)] = 0.05
+    floor: Annotated[float, Field(ge=0)] = 1e-3
+
+
+class ControllerModel(_Model):
+    """The controller: type, loop, gain [1/s], feed-forward and type-specific options."""
+
+    type: Literal["pinv", "dls", "qp", "mink"] = "qp"
+    closed_loop: bool = True
+    gain: Annotated[float, Field(ge=0)] = 10.0
+    feedforward: Literal["secant", "analytic"] = "secant"
+    damping: Annotated[float, Field(ge=0)] | Literal["adaptive"] | AdaptiveDampingModel | None = None
+    solver: str | None = None
+    position_gain: Annotated[float, Field(gt=0, le=1)] | None = None
+
+    @field_validator("solver")
+    @classmethod
+    def _known_solver(cls, value: str | None) -> str | None:
+        if value is not None and value not in available_solvers():
+            raise ValueError(f"must be one of {available_solvers()}")
+        return value
+
+    @model_validator(mode="after")
+    def _options_of_type(self) -> ControllerModel:
+        allowed = OPTIONS[self.type]
+        for key in self.model_fields_set:
+            if key not in COMMON_CONTROLLER_KEYS and key not in allowed:
+                raise ValueError(
+                    f"{key!r} is not an option of controller type {self.type!r}; "
+                    f"its keys: {[*COMMON_CONTROLLER_KEYS, *allowed]}"
+                )
+        if self.type in ("dls", "mink") and isinstance(self.damping, (str, AdaptiveDampingModel)):
+            raise ValueError(f"damping of {self.type} must be a number >= 0")
+        return self
+
+
+class LimitsModel(_Model):
+    """Overrides of the robot's limits: dq_max [rad/s] (one or per joint), q_min, q_max [rad]."""
+
+    dq_max: Annotated[float, Field(gt=0)] | list[Annotated[float, Field(gt=0)]] | None = None
+    q_min: list[Angle] | None = None
+    q_max: list[Angle] | None = None
+
+    @field_validator("q_min", "q_max", mode="before")
+    @classmethod
+    def _angles(cls, value: Any) -> Any:
+        return [_angle(v) for v in value] if isinstance(value, list) else value
+
+
+Weight = Annotated[float, Field(ge=0)] | None
+
+
+class TaskFileModel(_Model):
+    """A whole task file."""
+
+    name: str | None = None
+    robot: str = "lynx"
+    start: list[Angle] | None = None
+    dt: Annotated[float, Field(gt=0)] = 0.01
+    duration: Annotated[float, Field(gt=0)]
+    reference: ReferenceModel
+    weights: Annotated[list[Weight], Field(min_length=6, max_length=6)] = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]
+    controller: ControllerModel = ControllerModel()
+    limits: LimitsModel | None = None
+    plant: Literal["kinematic", "mujoco"] = "kinematic"
+
+    @field_validator("start", mode="before")
+    @classmethod
+    def _angles(cls, value: Any) -> Any:
+        return [_angle(v) for v in value] if isinstance(value, list) else value
+
+
+# -- loading ---------------------------------------------------------------------------------
+
+
+def _yaml_loader() -> Any:
+    """PyYAML's safe loader, also reading 1e-3 (no dot) as a float, as YAML 1.2 does."""
+    import re
+
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        pass
+
+    Loader.add_implicit_resolver(
+        "tag:yaml.org,2002:float",
+        re.compile(
+            r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+            |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+            |\.[0-9_]+(?:[eE][-+][0-9]+)?
+            |[-+]?\.(?:inf|Inf|INF)
+            |\.(?:nan|NaN|NAN))$""",
+            re.X,
+        ),
+        list("-+0123456789."),
+    )
+    return Loader
+
+
+def read_task_data(path: Path) -> dict[str, Any]:
+    """The parsed YAML mapping of a task file, or TaskFileError naming the file."""
+    import yaml
+
+    try:
+        raw = path.read_bytes()
+    except OSError as error:
+        raise TaskFileError(f"{path}: cannot read task file ({error.strerror or error})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise TaskFileError(f"{path}: not a text file (invalid UTF-8); a task file is YAML text") from None
+    try:
+        data = yaml.load(text, Loader=_yaml_loader())  # a SafeLoader subclass
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(error, "problem", None) or str(error)
+        raise TaskFileError(f"{path}: invalid YAML{where}: {problem}") from None
+    if data is None:
+        raise TaskFileError(f"{path}: the file is empty; a task file is a mapping with keys {_keys(TaskFileModel)}")
+    if not isinstance(data, dict):
+        raise TaskFileError(
+            f"{path}: expected a mapping with keys {_keys(TaskFileModel)}; got a {type(data).__name__}: {_show(data)}"
+        )
+    return data
+
+
+def _keys(model: type[BaseModel]) -> list[str]:
+    return list(model.model_fields)
+
+
+def _show(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def override_controller(data: dict[str, Any], kind: str) -> list[str]:
+    """Set data's controller.type to `kind` in place; drop (and return) the options it lacks."""
+    if kind not in CONTROLLERS:
+        raise TaskFileError(f"--controller: must be one of {list(CONTROLLERS)}; got {kind!r}")
+    controller = data.get("controller")
+    if not isinstance(controller, dict):
+        controller = {} if controller is None else controller
+    if isinstance(controller, dict):
+        allowed = set(COMMON_CONTROLLER_KEYS) | set(OPTIONS[kind])
+        dropped = sorted(key for key in controller if key not in allowed and key in ControllerModel.model_fields)
+        controller = {key: value for key, value in controller.items() if key not in dropped}
+        controller["type"] = kind
+        data["controller"] = controller
+        return dropped
+    return []
+
+
+def _path_text(loc: tuple[Any, ...]) -> str:
+    text = ""
+    for part in loc:
+        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else str(part))
+    return text or "(top level)"
+
+
+def _accepted_keys(loc: tuple[Any, ...], data: dict[str, Any]) -> list[str]:
+    """The keys accepted in the mapping at `loc` (a path of the input data)."""
+    if not loc:
+        return _keys(TaskFileModel)
+    head = loc[0]
+    if head == "controller":
+        return _keys(ControllerModel) if len(loc) == 1 else _keys(AdaptiveDampingModel)
+    if head == "limits":
+        return _keys(LimitsModel)
+    if head == "reference":
+        reference = data.get("reference")
+        kind = reference.get("type") if isinstance(reference, dict) else None
+        model = REFERENCE_MODELS.get(kind) if isinstance(kind, str) else None
+        return _keys(model) if model else ["type"]
+    return []
+
+
+_KIND_WORDS = {
+    "float_type": "a number",
+    "float_parsing": "a number",
+    "int_type": "an integer",
+    "bool_type": "true or false",
+    "string_type": "a string",
+    "list_type": "a list",
+    "model_type": "a mapping",
+    "dict_type": "a mapping",
+    "finite_number": "a finite number",
+}
+
+
+def _message(error: Any, data: dict[str, Any]) -> tuple[tuple[Any, ...], str]:
+    """(key path, message) of one pydantic error, in the task file's own words."""
+    loc = tuple(error["loc"])
+    if len(loc) >= 2 and loc[0] == "reference" and loc[1] in REFERENCE_MODELS:
+        loc = (loc[0], *loc[2:])  # the union's tag is not a key of the file
+    if len(loc) >= 2 and loc[0] == "controller" and loc[1] == "damping" and len(loc) >= 3:
+        loc = loc[:2] + tuple(part for part in loc[2:] if part in AdaptiveDampingModel.model_fields)
+    kind = error["type"]
+    given = error.get("input")
+    context = error.get("ctx") or {}
+    if kind == "extra_forbidden":
+        return loc, f"unknown key; accepted keys: {_accepted_keys(loc[:-1], data)}"
+    if kind == "missing":
+        return loc, f"missing required key; required keys here: {_required(loc[:-1], data)}"
+    if kind in ("union_tag_invalid", "union_tag_not_found"):
+        tag = given.get("type") if isinstance(given, dict) else given
+        return (*loc, "type"), f"must be one of {list(REFERENCE_MODELS)}; got {_show(tag)}"
+    if kind == "greater_than":
+        text = f"must be > {context['gt']}"
+    elif kind == "greater_than_equal":
+        text = f"must be >= {context['ge']}"
+    elif kind == "less_than_equal":
+        text = f"must be <= {context['le']}"
+    elif kind in ("too_short", "too_long"):
+        low, high = context.get("min_length"), context.get("max_length")
+        if low == high:
+            count = f"exactly {low}"
+        else:
+            count = f"at least {low}" if kind == "too_short" else f"at most {high}"
+        text = f"must hold {count} entries"
+    elif kind == "literal_error":
+        text = f"must be one of [{context.get('expected', '')}]"
+    elif kind == "value_error":
+        text = str(context.get("error", error["msg"]))
+    elif kind in _KIND_WORDS:
+        text = f"must be {_KIND_WORDS[kind]}"
+    else:
+        text = str(error["msg"]).replace("Input should be", "must be")
+    return loc, f"{text}; got {_show(given)}"
+
+
+def _required(loc: tuple[Any, ...], data: dict[str, Any]) -> list[str]:
+    model: type[BaseModel] | None = None
+    if not loc:
+        model = TaskFileModel
+    elif loc[0] == "reference":
+        reference = data.get("reference")
+        kind = reference.get("type") if isinstance(reference, dict) else None
+        model = REFERENCE_MODELS.get(kind) if isinstance(kind, str) else None
+    if model is None:
+        return []
+    return [name for name, field in model.model_fields.items() if field.is_required()]
+
+
+def validate(data: dict[str, Any], source: str) -> TaskFileModel:
+    """The task file's mapping checked against the schema, or TaskFileError (the first problem)."""
+    try:
+        return TaskFileModel.model_validate(data)
+    except ValidationError as failure:
+        errors = failure.errors()
+        loc, text = _message(errors[0], data)
+        more = f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})" if len(errors) > 1 else ""
+        raise TaskFileError(f"{source}: {_path_text(loc)}: {text}{more}") from None
+
+
+def _length(source: str, key: str, values: list[float], allowed: tuple[int, ...], what: str) -> np.ndarray:
+    if len(values) not in allowed:
+        wanted = " or ".join(str(a) for a in allowed)
+        raise TaskFileError(f"{source}: {key}: must hold {wanted} entries ({what}); got {len(values)}: {_show(values)}")
+    return np.array(values, dtype=np.float64)
+
+
+def _robot(model: TaskFileModel, folder: Path, source: str) -> SerialArm:
+    if model.robot == "lynx":
+        base: SerialArm = lynx()
+    else:
+        try:
+            base = load_arm((folder / model.robot).resolve())
+        except ArmFileError as error:
+            raise TaskFileError(f"{source}: robot: {error}") from None
+    limits = model.limits
+    if limits is None:
+        return base
+    n = base.n
+    q_min = base.q_min if limits.q_min is None else _length(source, "limits.q_min", limits.q_min, (n,), "[rad]")
+    q_max = base.q_max if limits.q_max is None else _length(source, "limits.q_max", limits.q_max, (n,), "[rad]")
+    dq_max: Any = base.dq_max
+    if isinstance(limits.dq_max, list):
+        dq_max = _length(source, "limits.dq_max", limits.dq_max, (n,), "[rad/s], one per joint")
+    elif limits.dq_max is not None:
+        dq_max = limits.dq_max
+    try:
+        if type(base).__name__ == "LynxArm" and limits.q_min is None and limits.q_max is None:
+            return lynx(dq_max)
+        return SerialArm(
+            base.dh,
+            q_min,
+            q_max,
+            dq_max,
+            name=base.name,
+            joint_names=base.joint_names,
+            points=list(zip(base.point_frames.tolist(), base.point_offsets, strict=True)),
+        )
+    except LynxQPError as error:
+        raise TaskFileError(f"{source}: limits: {error}") from None
+
+
+def _reference(model: TaskFileModel, robot: SerialArm, start: np.ndarray, source: str) -> Reference:
+    spec = model.reference
+    p0 = robot.fk(start)[:3, 3]
+    if isinstance(spec, HoldReference):
+        return Hold(p0)
+    if isinstance(spec, LineReference):
+        if spec.to is not None:
+            return Line.to(p0, spec.to, model.duration)
+        return Line(p0, spec.velocity or [0.0, 0.0, 0.0])
+    if isinstance(spec, CircleReference):
+        return Circle(spec.center, spec.radius, spec.normal, spec.period, p0)
+    if isinstance(spec, WaypointsReference):
+        return Waypoints(p0, spec.points, spec.times, spec.interpolation)
+    dq = _length(source, "reference.dq", spec.dq, (robot.n,), "[rad/s], one per joint")
+    return JointVelocity(robot, start, dq)
+
+
+def _controller(model: ControllerModel) -> ControllerSpec:
+    options: dict[str, Any] = {}
+    if isinstance(model.damping, AdaptiveDampingModel):
+        options["damping"] = AdaptiveDamping(**model.damping.model_dump())
+    elif isinstance(model.damping, (int, float)):
+        options["damping"] = float(model.damping)
+    elif model.damping is None and model.type == "dls":
+        options["damping"] = 0.05
+    if model.solver is not None:
+        options["solver"] = model.solver
+    if model.position_gain is not None:
+        options["position_gain"] = model.position_gain
+    return ControllerSpec(model.type, model.closed_loop, model.gain, model.feedforward, options)
+
+
+def load_task(path: str | Path, controller: str | None = None) -> tuple[Scenario, list[str]]:
+    """The scenario of task file `path`, and notes for the user (options dropped by `controller`).
+
+    controller: overrides the file's controller type (its options that the new type does
+    not take are dropped and named in the notes).
+    """
+    path = Path(path)
+    source = str(path)
+    data = read_task_data(path)
+    notes: list[str] = []
+    if controller is not None:
+        dropped = override_controller(data, controller)
+        if dropped:
+            notes.append(f"note: --controller {controller}: ignoring the file's controller options {dropped}")
+    model = validate(data, source)
+    robot = _robot(model, path.parent, source)
+    n = robot.n
+    start = np.zeros(n) if model.start is None else _length(source, "start", model.start, (n, n + 1), "[rad]")[:n]
+    steps = model.duration / model.dt
+    if steps > MAX_STEPS:
+        raise TaskFileError(
+            f"{source}: duration: {model.duration} s at dt {model.dt} s is {steps:.3g} steps; at most {MAX_STEPS:,}"
+        )
+    weights = np.array([0.0 if w is None else w for w in model.weights])
+    reference = _reference(model, robot, start, source)
+    if isinstance(reference, JointVelocity) and controller is not None:
+        notes.append("note: --controller: a joint_velocity reference drives the joints itself; no controller is used")
+    scenario = Scenario(
+        name=model.name or path.stem,
+        robot=robot,
+        start=start,
+        dt=model.dt,
+        duration=model.duration,
+        reference=reference,
+        weights=weights,
+        controller=_controller(model.controller),
+        plant=model.plant,
+    )
+    return scenario, notes
