@@ -12,7 +12,16 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
 
 from .arm import SerialArm, _number, load_arm
 from .controllers import CONTROLLERS
@@ -41,7 +50,7 @@ def _angle(value: Any) -> Any:
     return value
 
 
-Angle = Annotated[float, Field(allow_inf_nan=False)]
+Angle = Annotated[float, BeforeValidator(_angle), Field(allow_inf_nan=False)]
 Vector3 = Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=3, max_length=3)]
 
 
@@ -94,16 +103,16 @@ class WaypointsReference(_Model):
     times: Annotated[list[Annotated[float, Field(gt=0)]], Field(min_length=1)]
     interpolation: Literal["linear", "smooth"] = "linear"
 
-    @model_validator(mode="after")
-    def _times(self) -> WaypointsReference:
-        if len(self.times) != len(self.points):
-            raise ValueError(f"times must hold one time per point ({len(self.points)}); got {len(self.times)}")
-        for i in range(1, len(self.times)):
-            if self.times[i] <= self.times[i - 1]:
-                raise ValueError(
-                    f"times must be strictly increasing; times[{i}] = {self.times[i]} follows {self.times[i - 1]}"
-                )
-        return self
+    @field_validator("times")
+    @classmethod
+    def _increasing(cls, times: list[float], info: ValidationInfo) -> list[float]:
+        points = info.data.get("points")
+        if points is not None and len(times) != len(points):
+            raise ValueError(f"must hold one time per point ({len(points)} points) [s]")
+        for i in range(1, len(times)):
+            if times[i] <= times[i - 1]:
+                raise ValueError(f"must be strictly increasing [s]; times[{i}] = {times[i]} follows {times[i - 1]}")
+        return times
 
 
 class JointVelocityReference(_Model):
@@ -141,7 +150,7 @@ class ControllerModel(_Model):
     closed_loop: bool = True
     gain: Annotated[float, Field(ge=0)] = 10.0
     feedforward: Literal["secant", "analytic"] = "secant"
-    damping: Annotated[float, Field(ge=0)] | Literal["adaptive"] | AdaptiveDampingModel | None = None
+    damping: Any = None
     solver: str | None = None
     position_gain: Annotated[float, Field(gt=0, le=1)] | None = None
 
@@ -152,15 +161,31 @@ class ControllerModel(_Model):
             raise ValueError(f"must be one of {available_solvers()}")
         return value
 
+    @field_validator("damping", mode="before")
+    @classmethod
+    def _damping(cls, value: Any) -> Any:
+        """A number >= 0 (constant lambda), 'adaptive', or a mapping of AdaptiveDampingModel's keys."""
+        if value is None or value == "adaptive":
+            return value
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"must be a finite number >= 0; got {value!r}")
+            return float(value)
+        if isinstance(value, dict):
+            accepted = list(AdaptiveDampingModel.model_fields)
+            for key, entry in value.items():
+                if key not in accepted:
+                    raise ValueError(f"unknown key {key!r}; accepted keys: {accepted}")
+                if isinstance(entry, bool) or not isinstance(entry, (int, float)) or not entry >= 0:
+                    raise ValueError(f"{key}: must be a finite number >= 0; got {entry!r}")
+            return AdaptiveDampingModel(**value)
+        raise ValueError(
+            f"must be a number >= 0 (constant lambda), 'adaptive' or a mapping with keys "
+            f"{list(AdaptiveDampingModel.model_fields)}; got {_show(value)}"
+        )
+
     @model_validator(mode="after")
-    def _options_of_type(self) -> ControllerModel:
-        allowed = OPTIONS[self.type]
-        for key in self.model_fields_set:
-            if key not in COMMON_CONTROLLER_KEYS and key not in allowed:
-                raise ValueError(
-                    f"{key!r} is not an option of controller type {self.type!r}; "
-                    f"its keys: {[*COMMON_CONTROLLER_KEYS, *allowed]}"
-                )
+    def _damping_of_type(self) -> ControllerModel:
         if self.type in ("dls", "mink") and isinstance(self.damping, (str, AdaptiveDampingModel)):
             raise ValueError(f"damping of {self.type} must be a number >= 0")
         return self
@@ -172,11 +197,6 @@ class LimitsModel(_Model):
     dq_max: Annotated[float, Field(gt=0)] | list[Annotated[float, Field(gt=0)]] | None = None
     q_min: list[Angle] | None = None
     q_max: list[Angle] | None = None
-
-    @field_validator("q_min", "q_max", mode="before")
-    @classmethod
-    def _angles(cls, value: Any) -> Any:
-        return [_angle(v) for v in value] if isinstance(value, list) else value
 
 
 Weight = Annotated[float, Field(ge=0)] | None
@@ -195,11 +215,6 @@ class TaskFileModel(_Model):
     controller: ControllerModel = ControllerModel()
     limits: LimitsModel | None = None
     plant: Literal["kinematic", "mujoco"] = "kinematic"
-
-    @field_validator("start", mode="before")
-    @classmethod
-    def _angles(cls, value: Any) -> Any:
-        return [_angle(v) for v in value] if isinstance(value, list) else value
 
 
 # -- loading ---------------------------------------------------------------------------------
@@ -307,6 +322,7 @@ def _accepted_keys(loc: tuple[Any, ...], data: dict[str, Any]) -> list[str]:
     return []
 
 
+_VECTOR_KEYS = ("center", "normal", "velocity", "to")
 _KIND_WORDS = {
     "float_type": "a number",
     "float_parsing": "a number",
@@ -338,22 +354,28 @@ def _message(error: Any, data: dict[str, Any]) -> tuple[tuple[Any, ...], str]:
         tag = given.get("type") if isinstance(given, dict) else given
         return (*loc, "type"), f"must be one of {list(REFERENCE_MODELS)}; got {_show(tag)}"
     if kind == "greater_than":
-        text = f"must be > {context['gt']}"
+        text = f"must be > {context['gt']:g}"
     elif kind == "greater_than_equal":
-        text = f"must be >= {context['ge']}"
+        text = f"must be >= {context['ge']:g}"
     elif kind == "less_than_equal":
-        text = f"must be <= {context['le']}"
+        text = f"must be <= {context['le']:g}"
     elif kind in ("too_short", "too_long"):
-        low, high = context.get("min_length"), context.get("max_length")
-        if low == high:
-            count = f"exactly {low}"
+        exact = 6 if loc[-1] == "weights" else 3 if loc[-1] in _VECTOR_KEYS or loc[-2:-1] == ("points",) else None
+        if exact is not None:
+            count = f"exactly {exact}"
         else:
-            count = f"at least {low}" if kind == "too_short" else f"at most {high}"
+            count = (
+                f"at least {context.get('min_length')}"
+                if kind == "too_short"
+                else f"at most {context.get('max_length')}"
+            )
         text = f"must hold {count} entries"
     elif kind == "literal_error":
-        text = f"must be one of [{context.get('expected', '')}]"
+        text = f"must be one of [{str(context.get('expected', '')).replace(' or ', ', ')}]"
     elif kind == "value_error":
         text = str(context.get("error", error["msg"]))
+        if isinstance(given, dict) or "got" in text:
+            return loc, text
     elif kind in _KIND_WORDS:
         text = f"must be {_KIND_WORDS[kind]}"
     else:
@@ -374,8 +396,25 @@ def _required(loc: tuple[Any, ...], data: dict[str, Any]) -> list[str]:
     return [name for name, field in model.model_fields.items() if field.is_required()]
 
 
+def _check_options(data: dict[str, Any], source: str) -> None:
+    """Keys of `controller` that its type does not take (e.g. damping for pinv) are errors."""
+    controller = data.get("controller")
+    if not isinstance(controller, dict):
+        return
+    kind = controller.get("type", "qp")
+    if kind not in OPTIONS:
+        return  # the schema reports the type
+    allowed = [*COMMON_CONTROLLER_KEYS, *OPTIONS[kind]]
+    for key in controller:
+        if key in ControllerModel.model_fields and key not in allowed:
+            raise TaskFileError(
+                f"{source}: controller.{key}: not an option of controller type {kind!r}; its keys: {allowed}"
+            )
+
+
 def validate(data: dict[str, Any], source: str) -> TaskFileModel:
     """The task file's mapping checked against the schema, or TaskFileError (the first problem)."""
+    _check_options(data, source)
     try:
         return TaskFileModel.model_validate(data)
     except ValidationError as failure:

@@ -20,10 +20,10 @@ from .exceptions import InvalidInputError
 FloatArray = NDArray[np.float64]
 
 
-def _point(name: str, value: ArrayLike) -> FloatArray:
+def _point(name: str, value: ArrayLike, unit: str = "[m]") -> FloatArray:
     array = as_float_array(name, value)
     if array.shape != (3,):
-        raise InvalidInputError(f"{name} must have shape (3,) [m]; got shape {array.shape}")
+        raise InvalidInputError(f"{name} must have shape (3,) {unit}; got shape {array.shape}")
     check_finite(name, array)
     return array.copy()
 
@@ -68,7 +68,7 @@ class Line(Reference):
 
     def __init__(self, start: ArrayLike, velocity: ArrayLike, until: float = math.inf) -> None:
         self.start = _point("start", start)
-        self.velocity = _point("velocity", velocity)
+        self.velocity = _point("velocity", velocity, "[m/s]")
         self.until = float(until)
 
     @classmethod
@@ -97,7 +97,7 @@ class Circle(Reference):
         self.center = _point("center", center)
         self.radius = _positive("radius", radius, "[m]")
         self.period = _positive("period", period, "[s]")
-        n = _point("normal", normal)
+        n = _point("normal", normal, "(a direction)")
         length = float(np.linalg.norm(n))
         if length < 1e-12:
             raise InvalidInputError(f"normal must be a non-zero vector; got {n}")

@@ -1,0 +1,20 @@
+# The course's circle (circle.yaml) on the dynamic plant: MuJoCo simulates the arm with its
+# masses and gravity, its actuators follow the commanded dq, and the controller sees the q
+# the simulation reaches.
+name: circle_mujoco
+robot: lynx                  # the built-in Lynx; or an arm file, relative to this file
+start: [0, 0, 0, 0, 0]       # [rad]; the end effector is at (0.255325, 0, 0.22225) m
+dt: 0.01                     # control period [s]
+duration: 10.0               # [s]
+reference:
+  type: circle
+  center: [0.255325, 0.0, 0.19225]   # [m], base frame: 3 cm below the start
+  radius: 0.03                       # [m]
+  normal: [1, 0, 0]                  # the circle turns right-handed about +x
+  period: 5.0                        # [s] per turn
+weights: [1, 1, 1, 0, 1, 0]  # vx vy vz wx wy wz; 0 (or null) = unconstrained, the course's NaN
+controller:
+  type: qp                   # pinv | dls | qp | mink
+  closed_loop: true          # false: the course's open loop (the reference's twist only)
+  gain: 10                   # closed-loop gain [1/s]
+plant: mujoco               # the MuJoCo model: masses, gravity, velocity actuators (kv 5 N m s/rad)

@@ -1,0 +1,19 @@
+# Elbow singularity: out past full stretch and back. The reference leaves the reachable
+# sphere (0.401 m about the shoulder) at about t = 2 s, reaches 0.467 m at t = 3 s and is back
+# inside at about t = 4 s; it ends well inside at t = 6 s and holds.
+name: stretch
+robot: lynx
+start: [0, 0, 0, 0, 0]            # [rad]
+dt: 0.01                          # [s]
+duration: 8.0                     # [s]
+reference:
+  type: waypoints
+  points:
+    - [0.45, 0.0, 0.20]           # [m]: beyond full stretch
+    - [0.20, 0.0, 0.20]           # back inside
+  times: [3.0, 6.0]               # [s]
+  interpolation: linear
+weights: [1, 1, 1, 0, 0, 0]
+controller:
+  type: qp
+  gain: 10                        # [1/s]

@@ -1,0 +1,16 @@
+# Wrist singularity: the tool points straight down (approach axis parallel to the base axis)
+# and the end effector moves along -x over the base axis, where the wrist roll and the base
+# yaw turn the tool about the same line. Position and the tool's pointing (wx, wy) are
+# tracked; the turn about the vertical (wz) is free.
+name: wrist
+robot: lynx
+start: [0, 0, 0, pi/2, 0]         # [rad]; end effector at (0.187325, 0, 0.15425) m, pointing down
+dt: 0.01                          # [s]
+duration: 8.0                     # [s]
+reference:
+  type: line
+  velocity: [-0.04, 0.0, 0.0]     # [m/s]: over the base axis at t = 4.7 s
+weights: [1, 1, 1, 1, 1, 0]
+controller:
+  type: qp
+  gain: 10                        # [1/s]

@@ -1,0 +1,182 @@
+"""The rollout engine: tracking, the record and its metrics, controllers and plants."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lynx_qp as lq
+from lynx_qp import rollout as rollout_module
+from lynx_qp.cli import main
+from lynx_qp.controllers import Controller, make_controller
+from lynx_qp.rollout import ControllerSpec, Scenario, csv_text, rollout, summarize
+from lynx_qp.taskfile import load_task
+from lynx_qp.trajectories import Circle, Hold
+
+TASKS = Path(__file__).resolve().parent.parent / "tasks"
+SUMMARY_KEYS = {
+    "task", "controller", "plant", "steps", "dt", "max_position_error_m", "rms_position_error_m",
+    "max_orientation_error_rad", "peak_joint_speed_ratio", "velocity_limit_violations",
+    "position_limit_violations", "min_singular_value", "step_time_us_median", "step_time_us_p99",
+    "nan_steps", "statuses",
+}
+
+
+def circle_scenario(robot: lq.LynxArm, controller: str = "qp", closed_loop: bool = True, duration: float = 10.0) -> Scenario:
+    q0 = np.zeros(5)
+    reference = Circle([0.255325, 0.0, 0.19225], 0.03, [1, 0, 0], 5.0, robot.fk(q0)[:3, 3])
+    spec = ControllerSpec(type=controller, closed_loop=closed_loop)
+    return Scenario("circle", robot, q0, 0.01, duration, reference, np.array([1.0, 1, 1, 0, 1, 0]), spec)
+
+
+def test_closed_loop_qp_circle_stays_within_10_micrometres(robot: lq.LynxArm) -> None:
+    record = rollout(circle_scenario(robot))
+    summary = summarize(record)
+    assert summary["max_position_error_m"] <= 1e-5
+    assert summary["steps"] == 1000 and summary["statuses"] == {"optimal": 1000}
+    # the whole circle was drawn: the end effector visited both sides of the centre in y and z
+    assert record.p[:, 1].min() < -0.029 and record.p[:, 1].max() > 0.029
+    assert record.p[:, 2].min() < 0.19225 - 0.029
+
+
+def test_open_loop_circle_drifts_and_says_so(robot: lq.LynxArm) -> None:
+    closed = summarize(rollout(circle_scenario(robot)))
+    opened = summarize(rollout(circle_scenario(robot, closed_loop=False)))
+    assert opened["max_position_error_m"] > 20 * closed["max_position_error_m"]
+    assert opened["max_position_error_m"] > 1e-4
+
+
+def test_csv_positions_are_the_fk_of_its_q_columns_and_summary_matches_its_errors(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    assert main(["run", str(TASKS / "circle.yaml"), "--out", str(out), "--no-plots", "--duration", "3"]) == 0
+    with (out / "trajectory.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    summary = json.loads((out / "summary.json").read_text())
+    assert len(rows) == summary["steps"] + 1 == 301
+    Q = np.array([[float(row[f"q{i}"]) for i in range(5)] for row in rows])
+    xyz = np.array([[float(row[c]) for c in ("x", "y", "z")] for row in rows])
+    np.testing.assert_allclose(lq.lynx().fk(Q)[:, :3, 3], xyz, rtol=0, atol=1e-9)
+    errors = np.array([float(row["position_error"]) for row in rows])
+    assert summary["max_position_error_m"] == pytest.approx(errors.max(), rel=1e-11)
+    xyz_ref = np.array([[float(row[c]) for c in ("x_ref", "y_ref", "z_ref")] for row in rows])
+    np.testing.assert_allclose(np.linalg.norm(xyz - xyz_ref, axis=1), errors, rtol=1e-9, atol=1e-12)
+    t = np.array([float(row["t"]) for row in rows])
+    np.testing.assert_allclose(t, np.arange(301) * 0.01, atol=1e-12)
+    assert rows[0]["status"] == "start" and {row["status"] for row in rows[1:]} == {"optimal"}
+    assert SUMMARY_KEYS <= set(summary)
+
+
+def test_recorded_dq_moves_the_kinematic_plant_to_the_next_row(robot: lq.LynxArm) -> None:
+    record = rollout(circle_scenario(robot, "pinv", duration=1.0))
+    np.testing.assert_allclose(record.q[1:], record.q[:-1] + record.dq[1:] * 0.01, atol=1e-15)
+    np.testing.assert_array_equal(record.dq[0], 0.0)
+
+
+def test_pinv_steps_are_the_course_ik_velocity(robot: lq.LynxArm) -> None:
+    controller = make_controller("pinv", robot, 0.01, [1, 1, 1, 0, 1, 0], closed_loop=False)
+    rng = np.random.default_rng(5)
+    for q in robot.random_configurations(20, rng, margin=0.1):
+        twist = rng.normal(size=6) * 0.05
+        dq, status = controller.step(q, np.eye(4), twist)
+        expected = lq.ik_velocity(robot, q, twist[:3], [np.nan, twist[4], np.nan])
+        np.testing.assert_allclose(dq, expected, atol=1e-12)
+        assert status == "ok"
+
+
+def test_weighted_pinv_and_dls_minimise_the_weighted_residual(robot: lq.LynxArm) -> None:
+    weights = np.array([2.0, 1.0, 0.5, 0.0, 3.0, 0.0])
+    rng = np.random.default_rng(6)
+    q = robot.random_configurations(1, rng, margin=0.1)[0]
+    twist = rng.normal(size=6) * 0.05
+    J = robot.jacobian(q)
+    A, b = weights[:, None] * J, weights * twist
+    pinv_dq, _ = make_controller("pinv", robot, 0.01, weights, closed_loop=False).step(q, np.eye(4), twist)
+    np.testing.assert_allclose(pinv_dq, np.linalg.lstsq(A, b, rcond=None)[0], atol=1e-10)
+    dls_dq, _ = make_controller("dls", robot, 0.01, weights, closed_loop=False, options={"damping": 0.1}).step(q, np.eye(4), twist)
+    np.testing.assert_allclose(dls_dq, np.linalg.solve(A.T @ A + 0.01 * np.eye(5), A.T @ b), atol=1e-10)
+
+
+def test_closed_loop_adds_gain_times_the_pose_error(robot: lq.LynxArm) -> None:
+    q = np.array([0.1, 0.2, -0.3, 0.2, 0.0])
+    target = robot.fk(q)
+    target[:3, 3] += [0.001, -0.002, 0.0005]
+    twist = np.array([0.01, 0.0, 0.0, 0.0, 0.0, 0.0])
+    closed = make_controller("pinv", robot, 0.01, [1, 1, 1, 0, 0, 0], gain=4.0)
+    dq, _ = closed.step(q, target, twist)
+    expected = lq.ik_velocity(robot, q, twist[:3] + 4.0 * np.array([0.001, -0.002, 0.0005]), [np.nan] * 3)
+    np.testing.assert_allclose(dq, expected, atol=1e-12)
+
+
+@pytest.mark.parametrize("path", sorted(TASKS.glob("*.yaml")), ids=lambda p: p.stem)
+def test_every_task_file_with_the_qp_keeps_every_limit(path: Path) -> None:
+    scenario, _ = load_task(path, controller="qp")
+    if scenario.plant != "kinematic":
+        pytest.skip("the limits are the kinematic plant's promise; the MuJoCo run is tested below")
+    summary = summarize(rollout(scenario))
+    assert summary["velocity_limit_violations"] == 0
+    assert summary["position_limit_violations"] == 0
+    assert summary["nan_steps"] == 0
+    assert summary["peak_joint_speed_ratio"] <= 1.0 + 1e-9
+
+
+def test_pinv_violations_are_counted_as_they_are() -> None:
+    scenario, _ = load_task(TASKS / "singular_start.yaml", controller="pinv")
+    record = rollout(scenario)
+    summary = summarize(record)
+    over_speed = np.any(np.abs(record.dq[1:]) > scenario.robot.dq_max + 1e-9, axis=1)
+    outside = np.any((record.q[1:] < scenario.robot.q_min - 1e-9) | (record.q[1:] > scenario.robot.q_max + 1e-9), axis=1)
+    assert summary["velocity_limit_violations"] == int(over_speed.sum()) > 0
+    assert summary["position_limit_violations"] == int(outside.sum()) > 0
+    assert summary["peak_joint_speed_ratio"] == pytest.approx(np.max(np.abs(record.dq[1:]) / scenario.robot.dq_max))
+
+
+def test_mujoco_plant_adds_tracking_error_and_time() -> None:
+    scenario, _ = load_task(TASKS / "circle_mujoco.yaml")
+    scenario.duration = 2.0
+    dynamic = summarize(rollout(scenario))
+    scenario.plant = "kinematic"
+    kinematic = summarize(rollout(scenario))
+    assert dynamic["plant"] == "mujoco" and dynamic["steps"] == 200
+    assert dynamic["max_position_error_m"] > 10 * kinematic["max_position_error_m"]
+    assert dynamic["max_position_error_m"] < 0.01  # still following the circle
+    assert dynamic["velocity_limit_violations"] == 0
+
+
+def test_mink_tracks_the_circle_closed_loop(robot: lq.LynxArm) -> None:
+    summary = summarize(rollout(circle_scenario(robot, "mink", duration=2.0)))
+    assert summary["max_position_error_m"] < 1e-4
+    assert summary["statuses"] == {"ok": 200}
+    assert summary["velocity_limit_violations"] == summary["position_limit_violations"] == 0
+
+
+def test_joint_velocity_reference_moves_the_joints_at_their_speed() -> None:
+    scenario, _ = load_task(TASKS / "spiral.yaml")
+    scenario.duration = 5.0
+    record = rollout(scenario)
+    np.testing.assert_allclose(record.q[-1], np.array([0.0072, 0.006, -0.009, 0.009, 0.012]) * 5.0, atol=1e-12)
+    assert summarize(record)["controller"] == "joint_velocity"
+    assert record.position_error.max() < 1e-12
+
+
+class _NanEveryThird(Controller):
+    name = "nan"
+
+    def step(self, q: np.ndarray, target: np.ndarray, twist_ff: np.ndarray) -> tuple[np.ndarray, str]:
+        self.calls = getattr(self, "calls", -1) + 1  # -1: the rollout's warm-up call
+        dq = np.full(self.robot.n, np.nan) if self.calls % 3 == 2 else np.full(self.robot.n, 0.01)
+        return dq, "ok"
+
+
+def test_a_nan_command_is_counted_and_the_plant_does_not_move(robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(rollout_module, "make_controller", lambda *a, **k: _NanEveryThird(robot, 0.01, np.ones(6), True, 1.0))
+    scenario = Scenario("h", robot, np.zeros(5), 0.01, 0.06, Hold(robot.fk(np.zeros(5))[:3, 3]), np.ones(6))
+    record = rollout(scenario)
+    summary = summarize(record)
+    assert summary["nan_steps"] == 2 and summary["statuses"] == {"ok": 4, "nan": 2}
+    np.testing.assert_allclose(record.q[-1], np.full(5, 0.01 * 4 * 0.01))
+    assert np.isfinite(record.q).all()
+    assert "nan" in csv_text(record).splitlines()[3]

@@ -1,0 +1,280 @@
+"""Task files: the schema, the scenario built from a file, and the errors of malformed files."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lynx_qp as lq
+from lynx_qp.cli import main
+from lynx_qp.controllers import PinvController
+from lynx_qp.taskfile import load_task
+from lynx_qp.trajectories import Circle, JointVelocity, Line, Waypoints
+
+TASKS = Path(__file__).resolve().parent.parent / "tasks"
+GOOD = "duration: 1\nreference: {type: hold}\n"
+
+# (file name, text or None for "does not exist", the exact error line after "error: <file>: ")
+MALFORMED = [
+    (
+        "top_unknown.yaml",
+        GOOD + "foo: 1\n",
+        "foo: unknown key; accepted keys: ['name', 'robot', 'start', 'dt', 'duration', 'reference', 'weights', 'controller', 'limits', 'plant']",
+    ),
+    (
+        "nested_unknown.yaml",
+        "duration: 1\nreference: {type: circle, center: [0.2, 0, 0.2], radius: 0.03, period: 5, spin: 2}\n",
+        "reference.spin: unknown key; accepted keys: ['type', 'center', 'radius', 'normal', 'period']",
+    ),
+    (
+        "controller_unknown.yaml",
+        GOOD + "controller: {type: qp, lambda: 2}\n",
+        "controller.lambda: unknown key; accepted keys: ['type', 'closed_loop', 'gain', 'feedforward', 'damping', 'solver', 'position_gain']",
+    ),
+    ("wrong_type.yaml", "duration: one\nreference: {type: hold}\n", "duration: must be a number; got 'one'"),
+    ("bool_type.yaml", GOOD + "controller: {closed_loop: 1}\n", "controller.closed_loop: must be true or false; got 1"),
+    ("negative_dt.yaml", GOOD + "dt: -0.01\n", "dt: must be > 0; got -0.01"),
+    ("short_weights.yaml", GOOD + "weights: [1, 1, 1]\n", "weights: must hold exactly 6 entries; got [1, 1, 1]"),
+    ("negative_weight.yaml", GOOD + "weights: [1, 1, 1, 0, -1, 0]\n", "weights[4]: must be >= 0; got -1"),
+    (
+        "radius_zero.yaml",
+        "duration: 1\nreference: {type: circle, center: [0.2, 0, 0.2], radius: 0, period: 5}\n",
+        "reference.radius: must be > 0; got 0",
+    ),
+    (
+        "normal_zero.yaml",
+        "duration: 1\nreference: {type: circle, center: [0.2, 0, 0.2], radius: 0.1, normal: [0, 0, 0], period: 5}\n",
+        "reference.normal: must be a non-zero vector; got [0, 0, 0]",
+    ),
+    (
+        "center_short.yaml",
+        "duration: 1\nreference: {type: circle, center: [0.2, 0], radius: 0.1, period: 5}\n",
+        "reference.center: must hold exactly 3 entries; got [0.2, 0]",
+    ),
+    (
+        "times_decreasing.yaml",
+        "duration: 1\nreference: {type: waypoints, points: [[0.2, 0, 0.2], [0.2, 0.1, 0.2]], times: [2, 1]}\n",
+        "reference.times: must be strictly increasing [s]; times[1] = 1.0 follows 2.0; got [2, 1]",
+    ),
+    (
+        "times_count.yaml",
+        "duration: 1\nreference: {type: waypoints, points: [[0.2, 0, 0.2], [0.2, 0.1, 0.2]], times: [2]}\n",
+        "reference.times: must hold one time per point (2 points) [s]; got [2]",
+    ),
+    (
+        "start_length.yaml",
+        GOOD + "start: [0, 0, 0]\n",
+        "start: must hold 5 or 6 entries ([rad]); got 3: [0.0, 0.0, 0.0]",
+    ),
+    ("start_nan.yaml", GOOD + "start: [0, 0, .nan, 0, 0]\n", "start[2]: must be a finite number; got nan"),
+    (
+        "start_expression.yaml",
+        GOOD + "start: [0, 0, pie/2, 0, 0]\n",
+        "start[2]: must be a number or an expression like 'pi/2'; got 'pie/2'",
+    ),
+    (
+        "missing_arm.yaml",
+        GOOD + "robot: nothere.yaml\n",
+        "robot: {dir}/nothere.yaml: cannot read arm file (No such file or directory)",
+    ),
+    (
+        "invalid_yaml.yaml",
+        "duration: [1\nreference: {type: hold}\n",
+        "invalid YAML at line 2, column 10: expected ',' or ']', but got ':'",
+    ),
+    (
+        "empty.yaml",
+        "",
+        "the file is empty; a task file is a mapping with keys ['name', 'robot', 'start', 'dt', 'duration', 'reference', 'weights', 'controller', 'limits', 'plant']",
+    ),
+    (
+        "a_list.yaml",
+        "- 1\n- 2\n",
+        "expected a mapping with keys ['name', 'robot', 'start', 'dt', 'duration', 'reference', 'weights', 'controller', 'limits', 'plant']; got a list: [1, 2]",
+    ),
+    (
+        "unknown_controller.yaml",
+        GOOD + "controller: {type: lqr}\n",
+        "controller.type: must be one of ['pinv', 'dls', 'qp', 'mink']; got 'lqr'",
+    ),
+    (
+        "unknown_solver.yaml",
+        GOOD + "controller: {type: qp, solver: foo}\n",
+        "controller.solver: must be one of {solvers}; got 'foo'",
+    ),
+    (
+        "option_of_other_type.yaml",
+        GOOD + "controller: {type: pinv, damping: 0.1}\n",
+        "controller.damping: not an option of controller type 'pinv'; its keys: ['type', 'closed_loop', 'gain', 'feedforward']",
+    ),
+    (
+        "damping_key.yaml",
+        GOOD + "controller: {type: qp, damping: {threshold: 0.1, lamda: 2}}\n",
+        "controller.damping: unknown key 'lamda'; accepted keys: ['threshold', 'lambda_max', 'floor']",
+    ),
+    (
+        "unknown_reference.yaml",
+        "duration: 1\nreference: {type: spline}\n",
+        "reference.type: must be one of ['hold', 'line', 'circle', 'waypoints', 'joint_velocity']; got 'spline'",
+    ),
+    (
+        "no_reference_type.yaml",
+        "duration: 1\nreference: {center: [0, 0, 0]}\n",
+        "reference.type: must be one of ['hold', 'line', 'circle', 'waypoints', 'joint_velocity']; got None",
+    ),
+    (
+        "line_neither.yaml",
+        "duration: 1\nreference: {type: line}\n",
+        "reference: give exactly one of 'velocity' [m/s] or 'to' [m]",
+    ),
+    (
+        "missing_duration.yaml",
+        "reference: {type: hold}\n",
+        "duration: missing required key; required keys here: ['duration', 'reference']",
+    ),
+    (
+        "limits_length.yaml",
+        GOOD + "limits: {dq_max: [1, 2]}\n",
+        "limits.dq_max: must hold 5 entries ([rad/s], one per joint); got 2: [1.0, 2.0]",
+    ),
+    (
+        "dq_length.yaml",
+        "duration: 1\nreference: {type: joint_velocity, dq: [1, 2]}\n",
+        "reference.dq: must hold 5 entries ([rad/s], one per joint); got 2: [1.0, 2.0]",
+    ),
+    ("unknown_plant.yaml", GOOD + "plant: gazebo\n", "plant: must be one of ['kinematic', 'mujoco']; got 'gazebo'"),
+    (
+        "too_long.yaml",
+        "duration: 1.0e6\ndt: 0.001\nreference: {type: hold}\n",
+        "duration: 1000000.0 s at dt 0.001 s is 1e+09 steps; at most 10,000,000",
+    ),
+    ("binary.yaml", None, "not a text file (invalid UTF-8); a task file is YAML text"),
+    ("does_not_exist.yaml", None, "cannot read task file (No such file or directory)"),
+]
+
+
+@pytest.mark.parametrize(("name", "text", "expected"), MALFORMED, ids=[case[0] for case in MALFORMED])
+def test_malformed_task_file_exits_2_with_one_line_naming_file_and_key(
+    name: str, text: str | None, expected: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / name
+    if text is not None:
+        path.write_text(text)
+    elif name == "binary.yaml":
+        path.write_bytes(b"\x89PNG\x00\xff\xfe")
+    out = tmp_path / "out"
+    code = main(["run", str(path), "--out", str(out), "--no-plots"])
+    captured = capsys.readouterr()
+    wanted = expected.format(dir=tmp_path, solvers=lq.available_solvers())
+    assert code == 2
+    assert captured.err == f"error: {path}: {wanted}\n"
+    assert captured.out == ""
+    assert sorted(p.name for p in tmp_path.iterdir()) == ([name] if path.exists() else [])
+
+
+def test_distinct_malformed_cases_are_at_least_fifteen() -> None:
+    assert len({text for _, text, _ in MALFORMED}) >= 15
+
+
+def test_existing_folder_that_is_not_a_run_is_not_touched(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    task = tmp_path / "t.yaml"
+    task.write_text(GOOD)
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "notes.txt").write_text("keep me")
+    assert main(["run", str(task), "--out", str(out), "--no-plots"]) == 2
+    assert "is not an earlier run's folder" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine", "t.yaml"]
+
+
+def test_a_second_run_replaces_the_first_whole(tmp_path: Path) -> None:
+    task = tmp_path / "t.yaml"
+    task.write_text(GOOD)
+    out = tmp_path / "run"
+    assert main(["run", str(task), "--out", str(out), "--no-plots"]) == 0
+    (out / "stale.txt").write_text("from before")
+    assert main(["run", str(task), "--out", str(out), "--no-plots"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["summary.json", "trajectory.csv"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run", "t.yaml"]
+
+
+def test_circle_file_builds_the_scenario_it_says(robot: lq.LynxArm) -> None:
+    scenario, notes = load_task(TASKS / "circle.yaml")
+    assert notes == []
+    assert scenario.name == "circle" and scenario.dt == 0.01 and scenario.steps == 1000
+    assert scenario.plant == "kinematic"
+    assert isinstance(scenario.reference, Circle)
+    np.testing.assert_array_equal(scenario.reference.center, [0.255325, 0.0, 0.19225])
+    assert scenario.reference.radius == 0.03 and scenario.reference.period == 5.0
+    np.testing.assert_array_equal(scenario.weights, [1, 1, 1, 0, 1, 0])
+    assert scenario.controller.type == "qp" and scenario.controller.closed_loop and scenario.controller.gain == 10
+
+
+def test_null_weight_angles_and_yaml_exponents(tmp_path: Path) -> None:
+    path = tmp_path / "t.yaml"
+    path.write_text(
+        "duration: 1e-2\nstart: [0, 0, -pi/2, 0, 0, 12]\nweights: [1, 1, 1, null, 0.5, null]\n"
+        "reference: {type: line, to: [0.1, 0.0, 0.4]}\ncontroller: {type: qp, damping: 1e-4}\n"
+        "limits: {dq_max: 1.5}\n"
+    )
+    scenario, _ = load_task(path)
+    assert scenario.duration == 0.01
+    np.testing.assert_array_equal(scenario.start, [0, 0, -math.pi / 2, 0, 0])
+    np.testing.assert_array_equal(scenario.weights, [1, 1, 1, 0, 0.5, 0])
+    assert scenario.controller.options == {"damping": 1e-4}
+    np.testing.assert_array_equal(scenario.robot.dq_max, [1.5] * 5)
+    assert isinstance(scenario.reference, Line)
+    np.testing.assert_allclose(scenario.reference.positions(np.array([0.01]))[0], [0.1, 0.0, 0.4], atol=1e-15)
+
+
+def test_controller_override_drops_options_the_new_type_lacks(tmp_path: Path) -> None:
+    path = tmp_path / "t.yaml"
+    path.write_text(GOOD + "controller: {type: qp, damping: 0.01, solver: osqp, gain: 3}\n")
+    scenario, notes = load_task(path, controller="pinv")
+    assert scenario.controller.type == "pinv" and scenario.controller.gain == 3
+    assert scenario.controller.options == {}
+    assert notes == ["note: --controller pinv: ignoring the file's controller options ['damping', 'solver']"]
+    scenario, notes = load_task(path, controller="mink")
+    assert scenario.controller.options == {"damping": 0.01, "solver": "osqp"} and notes == []
+
+
+def test_arm_file_named_relative_to_the_task_file(tmp_path: Path) -> None:
+    (tmp_path / "arms").mkdir()
+    (tmp_path / "arms" / "two.yaml").write_text(
+        "name: two_link\njoints:\n"
+        "  - {a: 0.3, alpha: 0, d: 0, q_min: -3, q_max: 3}\n"
+        "  - {a: 0.2, alpha: 0, d: 0, q_min: -3, q_max: 3}\n"
+    )
+    path = tmp_path / "t.yaml"
+    path.write_text(
+        "robot: arms/two.yaml\nstart: [0.1, 0.2]\nduration: 1\nreference: {type: joint_velocity, dq: [0.1, -0.1]}\n"
+    )
+    scenario, _ = load_task(path)
+    assert scenario.robot.name == "two_link" and scenario.robot.n == 2
+    assert isinstance(scenario.reference, JointVelocity)
+
+
+def test_every_shipped_task_file_loads() -> None:
+    files = sorted(TASKS.glob("*.yaml"))
+    assert len(files) >= 8
+    for path in files:
+        scenario, _ = load_task(path)
+        assert scenario.name == path.stem
+
+
+def test_waypoints_file_keeps_its_timing() -> None:
+    scenario, _ = load_task(TASKS / "waypoints.yaml")
+    assert isinstance(scenario.reference, Waypoints) and scenario.reference.interpolation == "smooth"
+    np.testing.assert_array_equal(scenario.reference.times, [0, 2, 4, 6])
+
+
+def test_pinv_controller_from_a_file_is_the_course_pinv(tmp_path: Path) -> None:
+    path = tmp_path / "t.yaml"
+    path.write_text(GOOD + "controller: {type: pinv}\n")
+    scenario, _ = load_task(path)
+    assert scenario.controller.type == "pinv"
+    assert PinvController.name == "pinv"
