@@ -19,14 +19,28 @@ from lynx_qp.trajectories import Circle, Hold
 
 TASKS = Path(__file__).resolve().parent.parent / "tasks"
 SUMMARY_KEYS = {
-    "task", "controller", "plant", "steps", "dt", "max_position_error_m", "rms_position_error_m",
-    "max_orientation_error_rad", "peak_joint_speed_ratio", "velocity_limit_violations",
-    "position_limit_violations", "min_singular_value", "step_time_us_median", "step_time_us_p99",
-    "nan_steps", "statuses",
+    "task",
+    "controller",
+    "plant",
+    "steps",
+    "dt",
+    "max_position_error_m",
+    "rms_position_error_m",
+    "max_orientation_error_rad",
+    "peak_joint_speed_ratio",
+    "velocity_limit_violations",
+    "position_limit_violations",
+    "min_singular_value",
+    "step_time_us_median",
+    "step_time_us_p99",
+    "nan_steps",
+    "statuses",
 }
 
 
-def circle_scenario(robot: lq.LynxArm, controller: str = "qp", closed_loop: bool = True, duration: float = 10.0) -> Scenario:
+def circle_scenario(
+    robot: lq.LynxArm, controller: str = "qp", closed_loop: bool = True, duration: float = 10.0
+) -> Scenario:
     q0 = np.zeros(5)
     reference = Circle([0.255325, 0.0, 0.19225], 0.03, [1, 0, 0], 5.0, robot.fk(q0)[:3, 3])
     spec = ControllerSpec(type=controller, closed_loop=closed_loop)
@@ -96,7 +110,9 @@ def test_weighted_pinv_and_dls_minimise_the_weighted_residual(robot: lq.LynxArm)
     A, b = weights[:, None] * J, weights * twist
     pinv_dq, _ = make_controller("pinv", robot, 0.01, weights, closed_loop=False).step(q, np.eye(4), twist)
     np.testing.assert_allclose(pinv_dq, np.linalg.lstsq(A, b, rcond=None)[0], atol=1e-10)
-    dls_dq, _ = make_controller("dls", robot, 0.01, weights, closed_loop=False, options={"damping": 0.1}).step(q, np.eye(4), twist)
+    dls_dq, _ = make_controller("dls", robot, 0.01, weights, closed_loop=False, options={"damping": 0.1}).step(
+        q, np.eye(4), twist
+    )
     np.testing.assert_allclose(dls_dq, np.linalg.solve(A.T @ A + 0.01 * np.eye(5), A.T @ b), atol=1e-10)
 
 
@@ -128,7 +144,9 @@ def test_pinv_violations_are_counted_as_they_are() -> None:
     record = rollout(scenario)
     summary = summarize(record)
     over_speed = np.any(np.abs(record.dq[1:]) > scenario.robot.dq_max + 1e-9, axis=1)
-    outside = np.any((record.q[1:] < scenario.robot.q_min - 1e-9) | (record.q[1:] > scenario.robot.q_max + 1e-9), axis=1)
+    outside = np.any(
+        (record.q[1:] < scenario.robot.q_min - 1e-9) | (record.q[1:] > scenario.robot.q_max + 1e-9), axis=1
+    )
     assert summary["velocity_limit_violations"] == int(over_speed.sum()) > 0
     assert summary["position_limit_violations"] == int(outside.sum()) > 0
     assert summary["peak_joint_speed_ratio"] == pytest.approx(np.max(np.abs(record.dq[1:]) / scenario.robot.dq_max))
@@ -171,8 +189,12 @@ class _NanEveryThird(Controller):
         return dq, "ok"
 
 
-def test_a_nan_command_is_counted_and_the_plant_does_not_move(robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(rollout_module, "make_controller", lambda *a, **k: _NanEveryThird(robot, 0.01, np.ones(6), True, 1.0))
+def test_a_nan_command_is_counted_and_the_plant_does_not_move(
+    robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(
+        rollout_module, "make_controller", lambda *a, **k: _NanEveryThird(robot, 0.01, np.ones(6), True, 1.0)
+    )
     scenario = Scenario("h", robot, np.zeros(5), 0.01, 0.06, Hold(robot.fk(np.zeros(5))[:3, 3]), np.ones(6))
     record = rollout(scenario)
     summary = summarize(record)

@@ -61,7 +61,10 @@ def test_waypoints_meet_every_point_at_its_time_and_smooth_stops_there() -> None
 
 def test_line_to_reaches_its_end_at_the_duration_then_holds() -> None:
     line = Line.to(START, [0.2, 0.1, 0.3], 4.0)
-    np.testing.assert_allclose(line.positions(np.array([2.0, 4.0, 6.0])), [(START + [0.2, 0.1, 0.3]) / 2, [0.2, 0.1, 0.3], [0.2, 0.1, 0.3]])
+    np.testing.assert_allclose(
+        line.positions(np.array([2.0, 4.0, 6.0])),
+        [(START + np.array([0.2, 0.1, 0.3])) / 2, [0.2, 0.1, 0.3], [0.2, 0.1, 0.3]],
+    )
     np.testing.assert_array_equal(line.velocities(np.array([4.5])), [[0, 0, 0]])
 
 
@@ -69,7 +72,9 @@ def test_joint_velocity_positions_are_the_fk_of_the_moving_joints(robot: lq.Lynx
     reference = JointVelocity(robot, np.zeros(5), [0.1, -0.2, 0.3, 0.1, 0.5])
     t = np.array([0.0, 1.5, 3.0])
     for k, tk in enumerate(t):
-        np.testing.assert_allclose(reference.positions(t)[k], robot.fk(np.array([0.1, -0.2, 0.3, 0.1, 0.5]) * tk)[:3, 3], atol=1e-15)
+        np.testing.assert_allclose(
+            reference.positions(t)[k], robot.fk(np.array([0.1, -0.2, 0.3, 0.1, 0.5]) * tk)[:3, 3], atol=1e-15
+        )
 
 
 @pytest.mark.parametrize(
@@ -77,8 +82,14 @@ def test_joint_velocity_positions_are_the_fk_of_the_moving_joints(robot: lq.Lynx
     [
         (lambda: Circle([0, 0, 0], -0.03, [1, 0, 0], 5, START), "radius must be a finite number > 0 [m]; got -0.03"),
         (lambda: Circle([0, 0, 0], 0.03, [0, 0, 0], 5, START), "normal must be a non-zero vector; got [0. 0. 0.]"),
-        (lambda: Waypoints(START, [[0, 0, 0], [1, 0, 0]], [2, 2], "linear"), "times must be strictly increasing and > 0 [s]; got [2. 2.]"),
-        (lambda: Waypoints(START, [[0, 0, 0]], [1], "cubic"), "interpolation must be one of ['linear', 'smooth']; got 'cubic'"),
+        (
+            lambda: Waypoints(START, [[0, 0, 0], [1, 0, 0]], [2, 2], "linear"),
+            "times must be strictly increasing and > 0 [s]; got [2. 2.]",
+        ),
+        (
+            lambda: Waypoints(START, [[0, 0, 0]], [1], "cubic"),
+            "interpolation must be one of ['linear', 'smooth']; got 'cubic'",
+        ),
         (lambda: Line(START, [0, 0]), "velocity must have shape (3,) [m/s]; got shape (2,)"),
     ],
 )

@@ -75,23 +75,60 @@ def _normal_equations(J: FloatArray, xi: FloatArray, w: FloatArray) -> tuple[Flo
 
 
 def orientation_error(R_target: FloatArray, R: FloatArray) -> FloatArray:
-    """Rotation vector (3,) [rad] of R_target R^T in the base frame: the turn from R to R_target."""
-    E = R_target @ R.T
-    cos_angle = max(-1.0, min(1.0, (E[0, 0] + E[1, 1] + E[2, 2] - 1.0) / 2.0))
-    skew = np.array([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]]) / 2.0
-    angle = math.acos(cos_angle)
-    sin_angle = math.sin(angle)
-    if sin_angle > 1e-6:
-        return skew * (angle / sin_angle)
-    if cos_angle > 0:  # small angle: the skew part is the rotation vector to first order
-        return skew
-    # Near pi: the axis from the symmetric part, E + I = 2 a a^T, sign from the skew part.
-    B = (E + np.eye(3)) / 2.0
-    column = int(np.argmax(np.diag(B)))
-    axis = B[:, column] / math.sqrt(max(B[column, column], 1e-300))
-    if skew @ axis < 0:
-        axis = -axis
-    return axis * angle
+    """Rotation vector (3,) [rad] of R_target R^T in the base frame: the turn from R to R_target.
+
+    Accurate to working precision at every angle, a half turn included (angle by atan2 of the
+    skew and symmetric parts; near pi the axis comes from the symmetric part).
+    """
+    return _rotation_vector(np.ascontiguousarray(R_target) @ np.ascontiguousarray(R).T)
+
+
+@njit
+def _rotation_vector(E: FloatArray) -> FloatArray:
+    """log(E) as a rotation vector (3,) [rad] of a rotation matrix E (3, 3)."""
+    sx = (E[2, 1] - E[1, 2]) / 2.0
+    sy = (E[0, 2] - E[2, 0]) / 2.0
+    sz = (E[1, 0] - E[0, 1]) / 2.0
+    sin_angle = math.sqrt(sx * sx + sy * sy + sz * sz)
+    cos_angle = (E[0, 0] + E[1, 1] + E[2, 2] - 1.0) / 2.0
+    angle = math.atan2(sin_angle, cos_angle)
+    out = np.empty(3)
+    if cos_angle > -0.9:  # angle below ~2.69 rad: the skew part fixes the axis well
+        factor = 1.0 if sin_angle < 1e-300 else angle / sin_angle
+        out[0] = factor * sx
+        out[1] = factor * sy
+        out[2] = factor * sz
+        return out
+    # Near a half turn: (E + E^T) / 2 = cos I + (1 - cos) a a^T; the column of the largest
+    # diagonal entry of a a^T gives the axis, the skew part (sin a) its sign.
+    best = 0
+    for i in range(3):
+        if E[i, i] > E[best, best]:
+            best = i
+    scale = 1.0 - cos_angle
+    for i in range(3):
+        symmetric = (E[i, best] + E[best, i]) / 2.0
+        out[i] = (symmetric - (cos_angle if i == best else 0.0)) / scale
+    norm = math.sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2])
+    sign = 1.0 if out[0] * sx + out[1] * sy + out[2] * sz >= 0.0 else -1.0
+    for i in range(3):
+        out[i] *= sign * angle / norm
+    return out
+
+
+@njit
+def _pose_twist(T: FloatArray, T_target: FloatArray, gain: float) -> FloatArray:
+    """gain [p* - p; log(R* R^T)] (6,) for poses T, T_target (4, 4)."""
+    E = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            E[i, j] = T_target[i, 0] * T[j, 0] + T_target[i, 1] * T[j, 1] + T_target[i, 2] * T[j, 2]
+    rotation = _rotation_vector(E)
+    twist = np.empty(6)
+    for i in range(3):
+        twist[i] = gain * (T_target[i, 3] - T[i, 3])
+        twist[3 + i] = gain * rotation[i]
+    return twist
 
 
 class PoseTask:
@@ -106,10 +143,7 @@ class PoseTask:
 
     def compute_twist(self, T: FloatArray, T_target: FloatArray, twist_ff: FloatArray | None) -> FloatArray:
         """Commanded twist (6,) [m/s, rad/s] from pose T (4, 4) toward T_target (4, 4)."""
-        error = np.empty(6)
-        error[:3] = T_target[:3, 3] - T[:3, 3]
-        error[3:] = orientation_error(T_target[:3, :3], T[:3, :3])
-        twist = self.gain * error
+        twist = _pose_twist(T, T_target, self.gain)
         return twist if twist_ff is None else twist + twist_ff
 
 
