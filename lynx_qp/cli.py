@@ -113,6 +113,9 @@ def _replace_folder(out: Path, write: Callable[[Path], None]) -> None:
     out.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
     try:
+        umask = os.umask(0)
+        os.umask(umask)
+        staging.chmod(0o777 & ~umask)  # mkdtemp's folder is private (0700); a run's is not
         write(staging)
         if out.exists():
             old = out.with_name(f".{out.name}.old-{os.getpid()}")
