@@ -9,7 +9,17 @@ from .exceptions import (
     TaskFileError,
 )
 from .lynx import LynxArm, lynx
-from .qp import AdaptiveDamping, ConstantDamping, PostureTask, QPController, Solution, available_solvers
+from .qp import (
+    AdaptiveDamping,
+    ConstantDamping,
+    Limit,
+    PostureTask,
+    QPController,
+    Solution,
+    StepState,
+    Task,
+    available_solvers,
+)
 from .singularity import condition_number, manipulability, numerical_rank, select_rows, singular_values
 from .velocity import dls_velocity, fk_velocity, ik_velocity
 
@@ -21,6 +31,7 @@ __all__ = [
     "ArmFileError",
     "ConstantDamping",
     "InvalidInputError",
+    "Limit",
     "LynxArm",
     "LynxQPError",
     "PostureTask",
@@ -28,6 +39,8 @@ __all__ = [
     "SerialArm",
     "Solution",
     "SolverNotFoundError",
+    "StepState",
+    "Task",
     "TaskFileError",
     "arm_from_dict",
     "available_solvers",

@@ -82,3 +82,15 @@ def as_index(name: str, value: object, count: int) -> int:
     if not 0 <= value < count:
         raise InvalidInputError(f"{name} must be an integer from 0 to {count - 1} or None; got {value}")
     return int(value)
+
+
+def as_bounded(name: str, value: object, upper: float, unit: str = "") -> float:
+    """A finite real number in [0, upper] as a float (bool refused); `unit` goes in the message."""
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, numbers.Real)
+        or not math.isfinite(value)
+        or not 0 <= float(value) <= upper
+    ):
+        raise InvalidInputError(f"{name} must be a finite number from 0 to {upper:g}{unit}; got {value!r}")
+    return float(value)

@@ -320,9 +320,11 @@ def load_arm(path: str | Path) -> SerialArm:
 
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_bytes().decode("utf-8")
     except OSError as error:
         raise ArmFileError(f"{path}: cannot read arm file ({error.strerror or error})") from None
+    except UnicodeDecodeError:
+        raise ArmFileError(f"{path}: not a text file (invalid UTF-8); an arm file is YAML text") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as error:

@@ -175,8 +175,9 @@ def test_solver_failure_falls_back(robot: lq.LynxArm) -> None:
 
     class Failing:
         name = "failing"
+        exact = True
 
-        def solve(self, H, c, lb, ub):  # type: ignore[no-untyped-def]
+        def solve(self, H, c, lb, ub, G, h):  # type: ignore[no-untyped-def]
             return None
 
     controller._backend = Failing()  # type: ignore[assignment]
@@ -253,8 +254,8 @@ def test_every_readme_python_block_runs() -> None:
         ({"damping": -1.0}, "damping must be a finite number >= 0; got -1.0"),
         ({"position_gain": 2.0}, "position_gain must be a number in (0, 1]; got 2.0"),
         ({"frame": "world"}, "frame must be one of ['base', 'tool']; got 'world'"),
-        ({"tracking_gain": "x"}, "tracking_gain must be a finite number >= 0 [1/s]; got 'x'"),
-        ({"ddq_max": [1, 2]}, "ddq_max must be a positive finite scalar or (5,) array [rad/s^2]; got [1, 2]"),
+        ({"tracking_gain": "x"}, "tracking_gain must be a finite number from 0 to 1e+06 [1/s]; got 'x'"),
+        ({"ddq_max": [1, 2]}, "ddq_max must be a positive finite scalar or (5,) array, at most 1e6 [rad/s^2]; got [1, 2]"),
         ({"weights": [1, 1, 1]}, "weights must have shape (6,); got shape (3,)"),
         ({"weights": [1, 1, 1, -1, 0, 0]}, "weights must be >= 0 (0 = unconstrained)"),
     ],

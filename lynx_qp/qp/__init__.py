@@ -1,5 +1,6 @@
 """The QP controller: tasks emit objective terms, limits emit bounds, solvers see only matrices."""
 
+from .base import Limit, StepState, Task
 from .controller import QPController, Solution
 from .damping import AdaptiveDamping, ConstantDamping
 from .limits import JointLimits
@@ -10,10 +11,13 @@ __all__ = [
     "AdaptiveDamping",
     "ConstantDamping",
     "JointLimits",
+    "Limit",
     "PoseTask",
     "PostureTask",
     "QPController",
     "Solution",
+    "StepState",
+    "Task",
     "TwistTask",
     "available_solvers",
     "orientation_error",

@@ -1,13 +1,15 @@
 """QPController: one differential-IK step as a QP over the joint velocity dq.
 
-minimise   1/2 ||W (J dq - xi*)||^2 + 1/2 lambda^2 ||dq||^2 (+ posture)
-subject to lb <= dq <= ub   (velocity, position through dt, optional acceleration)
+minimise   1/2 ||W (J dq - xi*)||^2 + 1/2 lambda^2 ||dq||^2 + sum of the tasks' terms
+subject to lb <= dq <= ub   (velocity, position through dt, optional acceleration; the limits' boxes)
+           G dq <= h        (the limits' rows, if any)
 """
 
 from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,6 +19,7 @@ from .._checks import as_configuration, as_float_array
 from .._jit import njit
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
+from .base import Limit, StepState, Task
 from .damping import AdaptiveDamping, ConstantDamping
 from .limits import JointLimits, check_dt
 from .solvers import DEFAULT_SOLVER, make_backend
@@ -29,6 +32,7 @@ FALLBACK = "fallback"
 """Solution.solver when the solver failed and clipped DLS produced dq."""
 _POSITION_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
 _BOUND_TOL = 1e-9
+_ROW_TOL = 1e-9
 
 
 def _vector3(name: str, value: ArrayLike) -> FloatArray:
@@ -48,7 +52,10 @@ class Solution:
     dq: (n,) joint velocity [rad/s], always finite, within [lb, ub].
     status: "optimal" when nothing was repaired; otherwise "+"-joined flags among
     "outside_limits" (q started outside its position limits; the bounds only move it back),
-    "acceleration_relaxed", "solver_fallback" (the solver failed; clipped DLS was used).
+    "acceleration_relaxed" (only after a start outside the limits), "solver_fallback" (the
+    solver failed or the QP was not finite; clipped DLS was used, and rows G dq <= h may not
+    hold), "solver_inaccurate" (an iterative solver's answer could not be refined to the
+    exact optimum; it is used as the solver gave it).
     solve_time_s: the whole step [s]. sigma_min: the smallest of the min(k, n) singular
     values of W J that k weighted axes can have non-zero (NaN when no axis is weighted).
     damping: lambda used. lb, ub: (n,) bounds [rad/s]. active_lower, active_upper: (n,) bools,
@@ -83,10 +90,13 @@ class QPController:
     solver: a name from `available_solvers()`; default "daqp" (exact, persistent workspace).
     weights: default 6 per-axis weights (vx vy vz wx wy wz) of the twist task; frame: "base"
     or "tool" axes. position_gain: fraction (0, 1] of the distance to a position limit one step
-    may cover. ddq_max: optional joint acceleration limit [rad/s^2]. posture: optional
-    PostureTask. tracking_gain: PoseTask gain [1/s] used by `track`. try_unconstrained: first
-    try the unconstrained minimiser (one Cholesky solve) and call the solver only when it
-    breaks a bound; the result is the same QP optimum either way.
+    may cover. ddq_max: optional joint acceleration limit [rad/s^2] (the arm is taken to
+    start at rest; `reset` forgets the previous dq). posture: optional PostureTask.
+    tracking_gain: PoseTask gain [1/s] used by `track`. try_unconstrained: first try the
+    unconstrained minimiser (one Cholesky solve) and call the solver only when it breaks a
+    bound; the result is the same QP optimum either way. tasks: further objective terms
+    (`Task` objects); limits: further constraints (`Limit` objects): a user's own task or
+    limit needs no change here.
     """
 
     def __init__(
@@ -103,6 +113,8 @@ class QPController:
         posture: PostureTask | None = None,
         tracking_gain: float = 10.0,
         try_unconstrained: bool = True,
+        tasks: Sequence[Task] = (),
+        limits: Sequence[Limit] = (),
     ) -> None:
         if not isinstance(robot, SerialArm):
             raise InvalidInputError(f"robot must be a SerialArm (e.g. lynx_qp.lynx()); got {type(robot).__name__}")
@@ -116,20 +128,33 @@ class QPController:
             self.damping = ConstantDamping(damping)
         self.twist_task = TwistTask(weights, frame)
         self._position_weights = self.twist_task.weights * _POSITION_AXES
-        self.limits = JointLimits(robot, self.dt, position_gain, ddq_max)
+        self.joint_limits = JointLimits(robot, self.dt, position_gain, ddq_max)
         if posture is not None and posture.q_rest.shape != (robot.n,):
             raise InvalidInputError(f"posture q_rest must have shape ({robot.n},); got {posture.q_rest.shape}")
         self.posture = posture
+        for k, task in enumerate(tasks):
+            if not callable(getattr(task, "compute_objective", None)):
+                raise InvalidInputError(f"tasks[{k}] must have a compute_objective(state) method; got {task!r}")
+        for k, limit in enumerate(limits):
+            if not (
+                callable(getattr(limit, "compute_bounds", None))
+                or callable(getattr(limit, "compute_inequalities", None))
+            ):
+                raise InvalidInputError(f"limits[{k}] must have compute_bounds or compute_inequalities; got {limit!r}")
+        self.tasks: list[Task] = [*([posture] if posture is not None else []), *tasks]
+        self.limits: list[Limit] = [self.joint_limits, *limits]
+        self._bounds = [getattr(x, "compute_bounds", None) for x in limits]
+        self._rows = [getattr(x, "compute_inequalities", None) for x in limits]
         self.pose_task = PoseTask(tracking_gain, argument="tracking_gain")
         self._backend = make_backend(solver, robot.n)
         self.solver = self._backend.name
         self._n = robot.n
-        self._dq_prev: FloatArray | None = None
+        self._dq_prev = np.zeros(robot.n)
         self.try_unconstrained = bool(try_unconstrained)
 
     def reset(self) -> None:
-        """Forget the previous dq (the acceleration limit's reference)."""
-        self._dq_prev = None
+        """Forget the previous dq (the acceleration limit's reference): the arm is at rest."""
+        self._dq_prev = np.zeros(self._n)
 
     # -- boundary -----------------------------------------------------------------------------
 
@@ -188,6 +213,14 @@ class QPController:
         T_target = as_float_array("target", target)
         if T_target.shape != (4, 4) or not np.all(np.isfinite(T_target)):
             raise InvalidInputError(f"target must be a finite (4, 4) pose; got shape {T_target.shape}")
+        bottom, orthonormality, determinant = _pose_defects(T_target)
+        if bottom > 1e-9:
+            raise InvalidInputError(f"target's last row must be [0, 0, 0, 1]; got {T_target[3].tolist()}")
+        if orthonormality > 1e-6 or determinant < 0.0:
+            raise InvalidInputError(
+                f"target's rotation is not a rotation: max |R^T R - I| = {orthonormality:.3g}, det R = "
+                f"{determinant:.6g} (allowed: 1e-6 and > 0); orthonormalise it"
+            )
         ff = None
         if twist_ff is not None:
             ff = as_float_array("twist_ff", twist_ff)
@@ -206,31 +239,48 @@ class QPController:
     def _step(
         self, q: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray, w: FloatArray, start: float
     ) -> Solution:
+        state = StepState(q, T, J, self.dt, self._dq_prev)
         H, c, weighted = self.twist_task.compute_objective(J, T, xi, w)
         weighted = min(weighted, self._n)
         sigma_min = _singular_value(H, weighted) if weighted else math.nan
         damping = self.damping.compute(sigma_min)
         diagonal = damping * damping
-        if self.posture is not None:
-            weight, c_posture = self.posture.compute_objective(q)
-            diagonal += weight
-            c += c_posture
-        lb, ub, outside, relaxed = self.limits.compute_bounds(q, self._dq_prev)
+        for task in self.tasks:
+            H_task, c_task = task.compute_objective(state)
+            if isinstance(H_task, float):
+                diagonal += H_task
+            else:
+                H += H_task
+            c += c_task
+        lb, ub = self.joint_limits.compute_bounds(state)
+        G = h = None
+        if self._bounds:
+            lb, ub, G, h = self._stack_limits(state, lb, ub)
         minimiser, within = _damp_and_minimise(H, c, diagonal, lb, ub)
+        if within and G is not None and h is not None:
+            within = bool(np.all(G @ minimiser <= h + _ROW_TOL))
+        inaccurate = False
         if within and self.try_unconstrained:
             dq, producer = minimiser, UNCONSTRAINED  # meets every bound: it is the QP's solution
         else:
-            solved = self._backend.solve(H, c, lb, ub)
+            solved = self._backend.solve(H, c, lb, ub, G, h) if _finite_sum(H, c) else None
             if solved is None:
                 dq, producer = self._fallback(H, c, lb, ub), FALLBACK
-            else:  # solver tolerances: never report a bound violated (a fresh array: clip in place)
+            else:
                 dq, producer = solved, self.solver
-                np.maximum(dq, lb, out=dq)
+                if not self._backend.exact and G is None:
+                    inaccurate = not _refine(H, c, lb, ub, dq)  # in place: the exact optimum when it succeeds
+                np.maximum(dq, lb, out=dq)  # solver tolerances: never report a bound violated
                 np.minimum(dq, ub, out=dq)
-        fallback = producer == FALLBACK
-        self._dq_prev = dq
-        if outside or relaxed or fallback:
-            flags = (("outside_limits", outside), ("acceleration_relaxed", relaxed), ("solver_fallback", fallback))
+        self._dq_prev = dq.copy()  # the caller owns dq
+        outside, relaxed, fallback = self.joint_limits.outside, self.joint_limits.relaxed, producer == FALLBACK
+        if outside or relaxed or fallback or inaccurate:
+            flags = (
+                ("outside_limits", outside),
+                ("acceleration_relaxed", relaxed),
+                ("solver_fallback", fallback),
+                ("solver_inaccurate", inaccurate),
+            )
             status = "+".join(name for name, on in flags if on)
         else:
             status = "optimal"
@@ -245,10 +295,31 @@ class QPController:
             solver=producer,
         )
 
+    def _stack_limits(
+        self, state: StepState, lb: FloatArray, ub: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray | None, FloatArray | None]:
+        """The joint limits' box intersected with the further limits' boxes; their rows stacked."""
+        rows, rhs = [], []
+        for bounds, inequalities in zip(self._bounds, self._rows, strict=True):
+            box = bounds(state) if bounds is not None else None
+            if box is not None:
+                lb = np.maximum(lb, box[0])
+                ub = np.minimum(ub, box[1])
+            row = inequalities(state) if inequalities is not None else None
+            if row is not None:
+                rows.append(np.atleast_2d(row[0]))
+                rhs.append(np.atleast_1d(row[1]))
+        if not rows:
+            return lb, ub, None, None
+        return lb, ub, np.vstack(rows), np.concatenate(rhs)
+
     @staticmethod
     def _fallback(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -> FloatArray:
         """Clipped damped least squares: the minimum-norm minimiser of the (damped) objective,
-        by lstsq with singular values below 1e-10 of the largest dropped, clipped into the bounds."""
+        by lstsq with singular values below 1e-10 of the largest dropped, clipped into the bounds;
+        a QP that is not finite gives the point of the box nearest zero."""
+        if not _finite_sum(H, c):
+            return np.clip(np.zeros(len(c)), lb, ub)
         dq = np.linalg.lstsq(H, -c, rcond=1e-10)[0]
         return np.clip(np.nan_to_num(dq, nan=0.0, posinf=0.0, neginf=0.0), lb, ub)
 
@@ -299,6 +370,78 @@ def _damp_and_minimise(
         x[i] = s / L[i, i]
     within = True
     for i in range(n):
-        if x[i] < lb[i] or x[i] > ub[i]:
+        if not (lb[i] <= x[i] <= ub[i]):  # also False for NaN
             within = False
     return x, within
+
+
+def _finite_sum(H: FloatArray, c: FloatArray) -> bool:
+    """Whether every entry of H and c is finite (a sum is NaN or inf otherwise, or overflows)."""
+    return math.isfinite(float(H.sum()) + float(c.sum()))
+
+
+@njit
+def _pose_defects(T: FloatArray) -> tuple[float, float, float]:
+    """(max |last row - [0 0 0 1]|, max |R^T R - I|, det R) of a (4, 4) matrix."""
+    bottom = max(abs(T[3, 0]), abs(T[3, 1]), abs(T[3, 2]), abs(T[3, 3] - 1.0))
+    worst = 0.0
+    for i in range(3):
+        for j in range(3):
+            dot = T[0, i] * T[0, j] + T[1, i] * T[1, j] + T[2, i] * T[2, j]
+            worst = max(worst, abs(dot - (1.0 if i == j else 0.0)))
+    det = (
+        T[0, 0] * (T[1, 1] * T[2, 2] - T[1, 2] * T[2, 1])
+        - T[0, 1] * (T[1, 0] * T[2, 2] - T[1, 2] * T[2, 0])
+        + T[0, 2] * (T[1, 0] * T[2, 1] - T[1, 1] * T[2, 0])
+    )
+    return bottom, worst, det
+
+
+@njit
+def _refine(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, x: FloatArray) -> bool:
+    """Turn an iterative solver's x (n,) into the exact optimum of the box QP, in place.
+
+    Primal-dual active-set iterations started from x's active set: fix the variables at their
+    bounds, solve the rest exactly, free a bound whose multiplier has the wrong sign, fix a
+    variable that left its box. True when x meets the KKT conditions (to 1e-12 relative);
+    False (x unchanged) if that takes more than 3 n iterations.
+    """
+    n = x.shape[0]
+    state = np.zeros(n, dtype=np.int64)  # -1 at lb, +1 at ub, 0 free
+    g = H @ x + c
+    scale = 1.0
+    for i in range(n):
+        scale = max(scale, abs(c[i]), abs(H[i, i]))
+        tol_x = 1e-7 * (1.0 + abs(x[i]))
+        if x[i] <= lb[i] + tol_x and g[i] > 0.0:
+            state[i] = -1
+        elif x[i] >= ub[i] - tol_x and g[i] < 0.0:
+            state[i] = 1
+    tol = 1e-12 * scale
+    y = np.empty(n)
+    for _ in range(3 * n + 1):
+        free = np.flatnonzero(state == 0)
+        for i in range(n):
+            y[i] = lb[i] if state[i] < 0 else (ub[i] if state[i] > 0 else 0.0)
+        if free.size:
+            rhs = -c[free] - H[free][:, state != 0] @ y[state != 0]
+            y[free] = np.linalg.solve(H[free][:, free], rhs)
+        changed = False
+        for j in free:
+            if y[j] < lb[j] - tol:
+                state[j] = -1
+                changed = True
+            elif y[j] > ub[j] + tol:
+                state[j] = 1
+                changed = True
+        if changed:
+            continue
+        g = H @ y + c
+        for i in range(n):
+            if (state[i] < 0 and g[i] < -tol) or (state[i] > 0 and g[i] > tol):
+                state[i] = 0
+                changed = True
+        if not changed:
+            x[:] = y
+            return True
+    return False

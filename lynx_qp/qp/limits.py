@@ -11,11 +11,14 @@ from .._checks import as_float_array
 from .._jit import njit
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
+from .base import Limit, StepState
 
 FloatArray = NDArray[np.float64]
+_TOUCH = 1e-12
+"""Gap [rad/s] between the acceleration and position bounds taken as rounding, not a conflict."""
 
 
-class JointLimits:
+class JointLimits(Limit):
     """Bounds lb <= dq <= ub [rad/s] from the arm's limits, for control period dt [s].
 
     Velocity and position: lb = clip(k (q_min - q) / dt, -dq_max, dq_max),
@@ -23,8 +26,14 @@ class JointLimits:
     distance to a position limit that one step may cover. Clipping the position bound into the
     velocity box keeps lb <= ub even when q starts outside its limits: then both bounds point
     back inside, at up to dq_max.
-    Acceleration (optional): |dq - dq_prev| <= ddq_max dt [rad/s^2]; where it conflicts with the
-    bounds above (after a start outside the limits) it is relaxed for that joint.
+    Acceleration (optional, ddq_max = a [rad/s^2]): |dq - dq_prev| <= a dt, and the position
+    bound becomes the braking bound, ub = sqrt(2 a (q_max - q)) - a dt / 2 (lb alike): the
+    fastest dq from which the joint, decelerating at a one step at a time, still stops before
+    its limit. Step after step the two never conflict from a start inside the limits (the
+    braking bound of the next step is never below dq - a dt), so the acceleration limit holds
+    exactly; only after a start outside the limits can they conflict, and then the
+    acceleration limit is relaxed for that joint and `relaxed` says so.
+    After each `compute_bounds`, `outside` and `relaxed` tell what happened at that step.
     """
 
     def __init__(self, robot: SerialArm, dt: float, gain: float = 0.5, ddq_max: ArrayLike | None = None) -> None:
@@ -33,50 +42,77 @@ class JointLimits:
         self.q_min = robot.q_min
         self.q_max = robot.q_max
         self.dq_max = robot.dq_max
-        self._k_over_dt = gain / dt
-        self._k_limits = np.vstack([robot.q_min, robot.q_max]) * self._k_over_dt
+        self.dt = dt
         self.gain = float(gain)
+        self._k_over_dt = gain / dt
         self.ddq_max: FloatArray | None = None
+        self._brake = np.zeros(robot.n)
         self._dv_max: FloatArray | None = None
         if ddq_max is not None:
             values = as_float_array("ddq_max", ddq_max)
             if values.ndim == 0:
                 values = np.full(robot.n, float(values))
-            if values.shape != (robot.n,) or not np.all(np.isfinite(values) & (values > 0)):
+            if values.shape != (robot.n,) or not np.all(np.isfinite(values) & (values > 0) & (values <= 1e6)):
                 raise InvalidInputError(
-                    f"ddq_max must be a positive finite scalar or ({robot.n},) array [rad/s^2]; got {ddq_max!r}"
+                    f"ddq_max must be a positive finite scalar or ({robot.n},) array, at most 1e6 [rad/s^2]; "
+                    f"got {ddq_max!r}"
                 )
             self.ddq_max = values
+            self._brake = values.copy()
             self._dv_max = values * dt
+        self.outside = False
+        self.relaxed = False
 
-    def compute_bounds(self, q: FloatArray, dq_prev: FloatArray | None) -> tuple[FloatArray, FloatArray, bool, bool]:
-        """(lb, ub, started outside the position limits, acceleration limit relaxed)."""
-        lb, ub, outside = _box_bounds(self._k_limits, self._k_over_dt, q, self.dq_max)
-        relaxed = False
-        if self._dv_max is not None and dq_prev is not None:
-            lb_acc = np.maximum(lb, dq_prev - self._dv_max)
-            ub_acc = np.minimum(ub, dq_prev + self._dv_max)
-            conflict = lb_acc > ub_acc
-            if conflict.any():
-                relaxed = True
-                lb_acc[conflict] = lb[conflict]
-                ub_acc[conflict] = ub[conflict]
+    def compute_bounds(self, state: StepState) -> tuple[FloatArray, FloatArray]:
+        """(lb, ub) (n,) [rad/s] at state.q, with state.dq_prev the acceleration reference."""
+        lb, ub, self.outside = _box_bounds(
+            self.q_min, self.q_max, self._k_over_dt, state.q, self.dq_max, self._brake, self.dt
+        )
+        self.relaxed = False
+        if self._dv_max is not None:
+            lb_acc = np.maximum(lb, state.dq_prev - self._dv_max)
+            ub_acc = np.minimum(ub, state.dq_prev + self._dv_max)
+            gap = lb_acc - ub_acc
+            if (gap > 0.0).any():
+                # On the braking curve the two meet exactly; rounding may open a gap of ~1e-16.
+                touching = (gap > 0.0) & (gap <= _TOUCH)
+                lb_acc[touching] = ub_acc[touching]
+                conflict = gap > _TOUCH
+                if conflict.any():
+                    self.relaxed = True
+                    lb_acc[conflict] = lb[conflict]
+                    ub_acc[conflict] = ub[conflict]
             lb, ub = lb_acc, ub_acc
-        return lb, ub, outside, relaxed
+        return lb, ub
 
 
 @njit
 def _box_bounds(
-    k_limits: FloatArray, k_over_dt: float, q: FloatArray, dq_max: FloatArray
+    q_min: FloatArray,
+    q_max: FloatArray,
+    k_over_dt: float,
+    q: FloatArray,
+    dq_max: FloatArray,
+    brake: FloatArray,
+    dt: float,
 ) -> tuple[FloatArray, FloatArray, bool]:
     n = q.shape[0]
     lb = np.empty(n)
     ub = np.empty(n)
     outside = False
     for i in range(n):
-        low = k_limits[0, i] - k_over_dt * q[i]
-        high = k_limits[1, i] - k_over_dt * q[i]
-        outside = outside or low > 0.0 or high < 0.0  # inside the limits: low <= 0 <= high
+        room_up = q_max[i] - q[i]
+        room_down = q[i] - q_min[i]
+        outside = outside or room_up < 0.0 or room_down < 0.0
+        a = brake[i]
+        if a > 0.0 and room_up >= 0.0:
+            high = math.sqrt(2.0 * a * room_up) - 0.5 * a * dt
+        else:
+            high = k_over_dt * room_up
+        if a > 0.0 and room_down >= 0.0:
+            low = 0.5 * a * dt - math.sqrt(2.0 * a * room_down)
+        else:
+            low = -k_over_dt * room_down
         lb[i] = min(max(low, -dq_max[i]), dq_max[i])
         ub[i] = min(max(high, -dq_max[i]), dq_max[i])
     return lb, ub, outside

@@ -1,7 +1,9 @@
-"""QP backends for min 1/2 x^T H x + c^T x s.t. lb <= x <= ub: they see only matrices.
+"""QP backends for min 1/2 x^T H x + c^T x s.t. lb <= x <= ub, G x <= h: they see only matrices.
 
 "daqp" and "osqp" keep a workspace across steps; any other name qpsolvers knows goes through
 qpsolvers.solve_qp (set up on every call). "qpsolvers:NAME" forces the qpsolvers path.
+Backends whose answer is exact (active-set solvers) say so in `exact`; the controller refines
+the others' answers on box-only QPs to the exact optimum, or reports that it could not.
 """
 
 from __future__ import annotations
@@ -18,44 +20,74 @@ FloatArray = NDArray[np.float64]
 DEFAULT_SOLVER = "daqp"
 
 
+# DAQP's exit flags (daqp's documentation): 1 optimal, 2 soft optimal; negative: failure.
+DAQP_OPTIMAL = 1
+DAQP_SOFT_OPTIMAL = 2
+EXACT_SOLVERS = ("daqp", "qpsolvers:daqp", "quadprog", "qpsolvers:quadprog")
+
+
 class Backend(Protocol):
     name: str
+    exact: bool
 
-    def solve(self, H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -> FloatArray | None:
-        """The minimiser (n,), or None when the solver reports failure."""
+    def solve(
+        self, H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, G: FloatArray | None, h: FloatArray | None
+    ) -> FloatArray | None:
+        """The minimiser (n,), finite, or None when the solver fails or answers non-finite."""
         ...
 
 
+def _finite_or_none(x: FloatArray | None) -> FloatArray | None:
+    return x if x is not None and bool(np.all(np.isfinite(x))) else None
+
+
 class DaqpBackend:
-    """DAQP (dual active set, exact) with a persistent workspace: bounds only, no A rows."""
+    """DAQP (dual active set, exact) with a persistent workspace; rows G are set up anew when
+    their count changes."""
 
     name = "daqp"
+    exact = True
 
     def __init__(self, n: int) -> None:
         import daqp
 
+        self._daqp = daqp
+        self._n = n
         self._model = daqp.Model()
-        self._no_rows = np.zeros((0, n))
-        self._ready = False
+        self._rows = -1  # rows of G in the current workspace; -1: none set up
 
-    def solve(self, H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -> FloatArray | None:
-        if self._ready:
-            flag = self._model.update(H=H, f=c, bupper=ub, blower=lb)
+    def solve(
+        self, H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, G: FloatArray | None, h: FloatArray | None
+    ) -> FloatArray | None:
+        rows = 0 if G is None else G.shape[0]
+        if rows:
+            assert G is not None and h is not None
+            A, upper, lower = G, np.concatenate([ub, h]), np.concatenate([lb, np.full(rows, -1e30)])
         else:
-            flag, _ = self._model.setup(H, c, self._no_rows, ub, lb)
-            self._ready = flag >= 0
+            A, upper, lower = np.zeros((0, self._n)), ub, lb
+        if self._rows == rows:
+            flag = (
+                self._model.update(H=H, f=c, A=A, bupper=upper, blower=lower)
+                if rows
+                else self._model.update(H=H, f=c, bupper=upper, blower=lower)
+            )
+        else:
+            self._model = self._daqp.Model()
+            flag, _ = self._model.setup(H, c, A, upper, lower)
+            self._rows = rows if flag >= 0 else -1
         if flag < 0:
-            self._ready = False
+            self._rows = -1
             return None
         x, _, exitflag, _ = self._model.solve()
-        return x if exitflag > 0 else None
+        return _finite_or_none(x) if exitflag in (DAQP_OPTIMAL, DAQP_SOFT_OPTIMAL) else None
 
 
 class OsqpBackend:
-    """OSQP with a persistent, warm-started workspace and tolerances tight enough (1e-10) to
-    agree with the exact solvers to about 1e-8 rad/s."""
+    """OSQP with a persistent, warm-started workspace (tolerances 1e-10, polishing on); its
+    answer is refined by the controller (box-only QPs) or taken as OSQP gives it (with rows)."""
 
     name = "osqp"
+    exact = False
 
     def __init__(self, n: int, eps: float = 1e-10) -> None:
         import osqp
@@ -64,34 +96,46 @@ class OsqpBackend:
         self._osqp = osqp
         self._sp = sp
         self._n = n
-        self._upper = np.triu_indices(n)
         self._eps = eps
         self._solver: Any = None
+        self._rows = -1
+        self._accepted = (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE)
         # CSC order of a dense upper triangle: column by column, rows 0..j.
         rows, cols = np.triu_indices(n)
         order = np.lexsort((rows, cols))
         self._csc_rows, self._csc_cols = rows[order], cols[order]
 
-    def _setup(self, H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -> None:
+    def _setup(self, H: FloatArray, c: FloatArray, A: Any, lower: FloatArray, upper: FloatArray) -> None:
         sp = self._sp
         P = sp.csc_matrix((H[self._csc_rows, self._csc_cols], (self._csc_rows, self._csc_cols)), shape=H.shape)
         solver = self._osqp.OSQP()
         solver.setup(
-            P, c, sp.identity(self._n, format="csc"), lb, ub,
-            eps_abs=self._eps, eps_rel=self._eps, max_iter=20000, polishing=False, verbose=False, warm_starting=True,
+            P, c, A, lower, upper,
+            eps_abs=self._eps, eps_rel=self._eps, max_iter=20000, polishing=True, verbose=False, warm_starting=True,
         )  # fmt: skip
         self._solver = solver
 
-    def solve(self, H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -> FloatArray | None:
-        if self._solver is None:
-            self._setup(H, c, lb, ub)
+    def solve(
+        self, H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, G: FloatArray | None, h: FloatArray | None
+    ) -> FloatArray | None:
+        rows = 0 if G is None else G.shape[0]
+        lower, upper = (lb, ub) if not rows else (np.concatenate([lb, np.full(rows, -np.inf)]), np.concatenate([ub, h]))
+        if self._rows != rows:
+            A = self._sp.identity(self._n, format="csc")
+            if rows:
+                A = self._sp.vstack([A, self._sp.csc_matrix(G)], format="csc")
+            self._setup(H, c, A, lower, upper)
+            self._rows = rows
         else:
-            self._solver.update(Px=H[self._csc_rows, self._csc_cols], q=c, l=lb, u=ub)
+            update: dict[str, Any] = {"Px": H[self._csc_rows, self._csc_cols], "q": c, "l": lower, "u": upper}
+            if rows:
+                assert G is not None
+                update["Ax"] = self._sp.vstack([self._sp.identity(self._n), self._sp.csc_matrix(G)], format="csc").data
+            self._solver.update(**update)
         result = self._solver.solve()
-        if result.info.status_val not in (1, 2):  # solved, solved inaccurate
+        if result.info.status_val not in self._accepted:
             return None
-        x: FloatArray = np.array(result.x)  # a copy: the caller keeps and clips it
-        return x if np.all(np.isfinite(x)) else None
+        return _finite_or_none(np.array(result.x))  # a copy: the caller keeps and clips it
 
 
 # Tolerances that make the iterative solvers agree with the exact ones to ~1e-8 rad/s.
@@ -115,13 +159,16 @@ class QpsolversBackend:
         self._solver = solver
         self._settings = TIGHT_SETTINGS.get(solver, {})
         self.name = f"qpsolvers:{solver}"
+        self.exact = solver in EXACT_SOLVERS
 
-    def solve(self, H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -> FloatArray | None:
+    def solve(
+        self, H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, G: FloatArray | None, h: FloatArray | None
+    ) -> FloatArray | None:
         try:
-            x = self._solve_qp(H, c, lb=lb, ub=ub, solver=self._solver, **self._settings)
+            x = self._solve_qp(H, c, G=G, h=h, lb=lb, ub=ub, solver=self._solver, **self._settings)
         except Exception:  # a backend's own failure is a failed solve, not a crash of the loop
             return None
-        return x if x is not None and np.all(np.isfinite(x)) else None
+        return _finite_or_none(x)
 
 
 def _qpsolvers_names() -> list[str]:
@@ -151,4 +198,5 @@ def make_backend(name: str, n: int) -> Backend:
         return OsqpBackend(n)
     backend = QpsolversBackend(name.removeprefix("qpsolvers:"))
     backend.name = name
+    backend.exact = name in EXACT_SOLVERS
     return backend

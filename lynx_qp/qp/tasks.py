@@ -7,19 +7,26 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import as_float_array, as_non_negative, as_vector, check_finite
+from .._checks import as_bounded, as_float_array, as_vector, check_finite
 from .._jit import njit
 from ..exceptions import InvalidInputError
+from .base import StepState, Task
 
 FloatArray = NDArray[np.float64]
 FRAMES = ("base", "tool")
+MAX_WEIGHT = 1e6
+"""Largest task or posture weight accepted: far beyond any use, far from overflowing the QP."""
+MAX_GAIN = 1e6
+"""Largest gain [1/s] accepted (a gain above 1 / dt already overshoots)."""
 
 
 def as_weights(value: ArrayLike) -> FloatArray:
-    """6 per-axis weights (vx vy vz wx wy wz), finite and >= 0; 0 = unconstrained axis."""
+    """6 per-axis weights (vx vy vz wx wy wz), finite, from 0 (unconstrained axis) to MAX_WEIGHT."""
     weights = as_vector("weights", value, 6)
     if np.any(weights < 0):
         raise InvalidInputError(f"weights must be >= 0 (0 = unconstrained); got {weights}")
+    if np.any(weights > MAX_WEIGHT):
+        raise InvalidInputError(f"weights must be finite, from 0 (unconstrained) to {MAX_WEIGHT:g}; got {weights}")
     return weights
 
 
@@ -139,7 +146,7 @@ class PoseTask:
     """
 
     def __init__(self, gain: float = 10.0, *, argument: str = "gain") -> None:
-        self.gain = as_non_negative(argument, gain, " [1/s]")
+        self.gain = as_bounded(argument, gain, MAX_GAIN, " [1/s]")
 
     def compute_twist(self, T: FloatArray, T_target: FloatArray, twist_ff: FloatArray | None) -> FloatArray:
         """Commanded twist (6,) [m/s, rad/s] from pose T (4, 4) toward T_target (4, 4)."""
@@ -147,13 +154,14 @@ class PoseTask:
         return twist if twist_ff is None else twist + twist_ff
 
 
-class PostureTask:
+class PostureTask(Task):
     """Pull toward a rest configuration: minimise weight/2 ||dq - k (q_rest - q)||^2.
 
     q_rest: (n,) [rad]; weight >= 0: well below the task's J^T W^2 J (~1e-2 for the Lynx's
     position rows) so it mostly moves the task's null space, well above the damping floor^2
     (1e-6) so damping does not cancel it; the default 1e-4 leaks ~1e-3 of its motion into the
-    task. gain k [1/s]. Adds weight I to H and -weight k (q_rest - q) to c.
+    task; at most 1e6. gain k [1/s], at most 1e6. Adds weight I to H and -weight k (q_rest - q)
+    to c.
     """
 
     def __init__(self, q_rest: ArrayLike, weight: float = 1e-4, gain: float = 1.0) -> None:
@@ -162,9 +170,9 @@ class PostureTask:
             raise InvalidInputError(f"q_rest must be a 1-D configuration; got shape {rest.shape}")
         check_finite("q_rest", rest)
         self.q_rest = rest
-        self.weight = as_non_negative("posture weight", weight)
-        self.gain = as_non_negative("posture gain", gain)
+        self.weight = as_bounded("posture weight", weight, MAX_WEIGHT)
+        self.gain = as_bounded("posture gain", gain, MAX_GAIN, " [1/s]")
 
-    def compute_objective(self, q: FloatArray) -> tuple[float, FloatArray]:
+    def compute_objective(self, state: StepState) -> tuple[float, FloatArray]:
         """(diagonal weight added to H, term added to c (n,))."""
-        return self.weight, -self.weight * self.gain * (self.q_rest - q)
+        return self.weight, -self.weight * self.gain * (self.q_rest - state.q)
