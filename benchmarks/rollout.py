@@ -103,7 +103,8 @@ def main() -> None:
         "kinematic plant; the record and its post-processing included, plots excluded; "
         f"medians over {rounds} interleaved rounds.",
         "",
-        "| controller | steps/s (median) | steps/s (slowest round) | controller step [us] (median) | max position error [m] |",
+        "| controller | steps/s (median) | steps/s (slowest round) | controller step [us] (median) "
+        "| max position error [m] |",
         "|---|---|---|---|---|",
         *(
             f"| {row['controller']} | {row['steps_per_s_median']:,.0f} | {row['steps_per_s_min']:,.0f} | "

@@ -255,7 +255,10 @@ def test_every_readme_python_block_runs() -> None:
         ({"position_gain": 2.0}, "position_gain must be a number in (0, 1]; got 2.0"),
         ({"frame": "world"}, "frame must be one of ['base', 'tool']; got 'world'"),
         ({"tracking_gain": "x"}, "tracking_gain must be a finite number from 0 to 1e+06 [1/s]; got 'x'"),
-        ({"ddq_max": [1, 2]}, "ddq_max must be a positive finite scalar or (5,) array, at most 1e6 [rad/s^2]; got [1, 2]"),
+        (
+            {"ddq_max": [1, 2]},
+            "ddq_max must be a positive finite scalar or (5,) array, at most 1e6 [rad/s^2]; got [1, 2]",
+        ),
         ({"weights": [1, 1, 1]}, "weights must have shape (6,); got shape (3,)"),
         ({"weights": [1, 1, 1, -1, 0, 0]}, "weights must be >= 0 (0 = unconstrained)"),
     ],
