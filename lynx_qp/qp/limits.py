@@ -14,7 +14,7 @@ from ..exceptions import InvalidInputError
 from .base import Limit, StepState
 
 FloatArray = NDArray[np.float64]
-_TOUCH = 1e-12
+_TOUCH = 1e-9
 """Gap [rad/s] between the acceleration and position bounds taken as rounding, not a conflict."""
 
 
@@ -74,7 +74,8 @@ class JointLimits(Limit):
             ub_acc = np.minimum(ub, state.dq_prev + self._dv_max)
             gap = lb_acc - ub_acc
             if (gap > 0.0).any():
-                # On the braking curve the two meet exactly; rounding may open a gap of ~1e-16.
+                # On the braking curve the two meet exactly; rounding (amplified by the square root near
+                # a limit) may open a gap of up to ~1e-11.
                 touching = (gap > 0.0) & (gap <= _TOUCH)
                 lb_acc[touching] = ub_acc[touching]
                 conflict = gap > _TOUCH

@@ -1,0 +1,79 @@
+"""A user's own task and limit, written here outside the package, run in QPController unchanged."""
+
+from __future__ import annotations
+
+import numpy as np
+
+import lynx_qp as lq
+
+
+class AbovePlaneLimit(lq.Limit):
+    """Keep the end effector above the plane z = z_min [m]: -J_z dq <= k (z - z_min) / dt."""
+
+    def __init__(self, z_min: float, gain: float = 0.5) -> None:
+        self.z_min = z_min
+        self.gain = gain
+
+    def compute_inequalities(self, state: lq.StepState) -> tuple[np.ndarray, np.ndarray]:
+        G = -state.J[2:3]
+        h = np.array([self.gain * (state.T[2, 3] - self.z_min) / state.dt])
+        return G, h
+
+
+class ManipulabilityTask(lq.Task):
+    """Climb the manipulability m(q) = sqrt(det(J_p J_p^T)) of the position rows:
+    minimise weight/2 ||dq - gain grad m(q)||^2 (like the posture task, toward a gradient step)."""
+
+    def __init__(self, robot: lq.SerialArm, weight: float = 1e-4, gain: float = 20.0) -> None:
+        self.robot = robot
+        self.weight = weight
+        self.gain = gain
+
+    def compute_objective(self, state: lq.StepState) -> tuple[float, np.ndarray]:
+        h = 1e-6
+        steps = state.q + h * np.eye(len(state.q))
+        values = [lq.manipulability(self.robot.jacobian(q), "position") for q in (*steps, state.q)]
+        gradient = (np.array(values[:-1]) - values[-1]) / h
+        return self.weight, -self.weight * self.gain * gradient
+
+
+def test_plane_limit_holds_where_the_command_would_cross_it(robot: lq.LynxArm) -> None:
+    plane = 0.15
+    for solver in ("daqp", "osqp", "quadprog"):
+        controller = lq.QPController(robot, 0.01, limits=[AbovePlaneLimit(plane)], solver=solver)
+        free = lq.QPController(robot, 0.01, solver=solver)
+        q = q_free = np.zeros(5)
+        lowest, lowest_free = 1.0, 1.0
+        for _ in range(300):  # 0.1 m/s straight down for 3 s: 0.3 m, through the plane
+            q = q + controller.solve(q, [0.0, 0.0, -0.1]).dq * 0.01
+            q_free = q_free + free.solve(q_free, [0.0, 0.0, -0.1]).dq * 0.01
+            lowest = min(lowest, robot.fk(q)[2, 3])
+            lowest_free = min(lowest_free, robot.fk(q_free)[2, 3])
+        assert lowest >= plane - 1e-9, solver
+        assert lowest < plane + 1e-4, solver  # it did press against the plane
+        assert lowest_free < plane - 0.05  # without the limit the command goes through it
+
+
+def test_manipulability_task_raises_manipulability_in_the_null_space(robot: lq.LynxArm) -> None:
+    q0 = np.array([0.2, 0.2, -1.4, 1.2, 0.0])
+    target = robot.fk(q0)
+    weights = [1, 1, 1, 0, 0, 0]
+    with_task = lq.QPController(robot, 0.01, tasks=[ManipulabilityTask(robot)])
+    without = lq.QPController(robot, 0.01)
+    q_a = q_b = q0
+    for _ in range(200):  # hold the position: only the null space can move
+        q_a = q_a + with_task.track(q_a, target, weights=weights).dq * 0.01
+        q_b = q_b + without.track(q_b, target, weights=weights).dq * 0.01
+    m0 = lq.manipulability(robot.jacobian(q0), "position")
+    assert lq.manipulability(robot.jacobian(q_a), "position") > m0 * 1.01
+    assert abs(lq.manipulability(robot.jacobian(q_b), "position") - m0) < 1e-3 * m0
+    assert np.linalg.norm(robot.fk(q_a)[:3, 3] - target[:3, 3]) < 1e-4
+
+
+def test_an_object_without_the_methods_is_refused(robot: lq.LynxArm) -> None:
+    import pytest
+
+    with pytest.raises(lq.InvalidInputError, match=r"tasks\[0\] must have a compute_objective\(state\) method"):
+        lq.QPController(robot, tasks=[object()])  # type: ignore[list-item]
+    with pytest.raises(lq.InvalidInputError, match=r"limits\[0\] must have compute_bounds or compute_inequalities"):
+        lq.QPController(robot, limits=[42])  # type: ignore[list-item]
