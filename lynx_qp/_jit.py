@@ -1,15 +1,72 @@
-"""The one place that imports numba: `njit` compiles the per-step kernels (cached on disk)."""
+"""The one place that imports numba: `njit` compiles a per-step kernel once, at import.
+
+Each kernel gets one explicit signature whose arrays have any layout ("A") and, where the
+kernel only reads them, are read-only: one compiled version serves C, Fortran, strided and
+frozen arrays alike, so no call in a control loop ever triggers a compilation. Compiled code
+is cached on disk beside the module where that folder (or numba's user-wide cache) is
+writable; where nothing is (a read-only install, no HOME), the kernels compile in memory at
+every import instead of failing. The command line prints a notice before a compilation that
+the cache cannot spare.
+"""
 
 from __future__ import annotations
 
+import inspect
+import sys
+import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, TypeVar, cast
 
 import numba
+from numba import types
 
 F = TypeVar("F", bound=Callable[..., Any])
 
+f8 = types.float64
+i8 = types.int64
+boolean = types.boolean
+R1 = types.Array(f8, 1, "A", readonly=True)
+"""A read-only float64 vector of any layout (accepts writable ones too)."""
+R2 = types.Array(f8, 2, "A", readonly=True)
+W1 = types.Array(f8, 1, "A")
+"""A writable float64 vector of any layout."""
+W2 = types.Array(f8, 2, "A")
 
-def njit(function: F) -> F:
-    """Compile `function` in nopython mode, cached beside the module, no GIL needed."""
-    return cast(F, numba.njit(cache=True, nogil=True)(function))
+compile_seconds = 0.0
+"""Seconds spent compiling or loading kernels in this process (loading from the cache: ms)."""
+_noticed = False
+
+
+def _from_cli() -> bool:
+    name = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else ""
+    return name == "lynx-qp" or sys.argv[0].endswith(("lynx_qp/cli.py", "lynx_qp\\cli.py"))
+
+
+def _cached(function: Callable[..., Any]) -> bool:
+    """Whether numba's in-tree cache index of `function` exists (its usual cache)."""
+    source = Path(inspect.getfile(function))
+    line = function.__code__.co_firstlineno
+    tag = f"py{sys.version_info.major}{sys.version_info.minor}"
+    index = source.parent / "__pycache__" / f"{source.stem}.{function.__qualname__}-{line}.{tag}.nbi"
+    return index.exists()
+
+
+def njit(*argument_types: Any) -> Callable[[F], F]:
+    """Compile the decorated function now for `argument_types`, nopython, no GIL, cached if possible."""
+
+    def decorate(function: F) -> F:
+        global compile_seconds, _noticed
+        if not _noticed and _from_cli() and not _cached(function):
+            print("lynx-qp: compiling the numba kernels (about 10 s, once per install)...", file=sys.stderr, flush=True)
+            _noticed = True
+        start = time.perf_counter()
+        signature = tuple(argument_types)
+        try:
+            compiled = numba.njit(signature, cache=True, nogil=True)(function)
+        except RuntimeError:  # "cannot cache ... no locator available": nowhere writable
+            compiled = numba.njit(signature, cache=False, nogil=True)(function)
+        compile_seconds += time.perf_counter() - start
+        return cast(F, compiled)
+
+    return decorate

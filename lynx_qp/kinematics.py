@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from ._jit import njit
+from ._jit import R1, R2, i8, njit
 
 FloatArray = NDArray[np.float64]
 
@@ -93,7 +93,7 @@ def dh_transform(a: float, alpha: float, d: float, theta: float) -> FloatArray:
     )
 
 
-@njit
+@njit(R2, R1, i8, R1)
 def point_pose_jacobian(dh: FloatArray, q: FloatArray, frame: int, offset: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Pose (4, 4) of frame `frame` moved to the point at `offset` (3,) [m] in it, and that
     point's geometric Jacobian (6, n), for one configuration q (n,) [rad].
@@ -119,7 +119,7 @@ def point_pose_jacobian(dh: FloatArray, q: FloatArray, frame: int, offset: Float
         o = o + dh[i, 2] * R[:, 2] + dh[i, 0] * x
         R = np.empty((3, 3))
         R[:, 0], R[:, 1], R[:, 2] = x, y, z
-    p = o + R @ offset
+    p = o + R[:, 0] * offset[0] + R[:, 1] * offset[1] + R[:, 2] * offset[2]
     T = np.eye(4)
     T[:3, :3] = R
     T[:3, 3] = p

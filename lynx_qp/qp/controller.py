@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_configuration, as_float_array
-from .._jit import njit
+from .._jit import R1, R2, W1, W2, f8, i8, njit
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
 from .base import Limit, StepState, Task
@@ -324,14 +324,14 @@ class QPController:
         return np.clip(np.nan_to_num(dq, nan=0.0, posinf=0.0, neginf=0.0), lb, ub)
 
 
-@njit
+@njit(R2, i8)
 def _singular_value(H: FloatArray, k: int) -> float:
     """sigma_k, the k-th largest singular value of W J, from H = (W J)^T W J (n, n), 1 <= k <= n."""
     eigenvalues = np.linalg.eigvalsh(H)  # ascending: sigma_i^2
     return math.sqrt(max(eigenvalues[H.shape[0] - k], 0.0))
 
 
-@njit
+@njit(W2, R1, f8, R1, R1)
 def _damp_and_minimise(
     H: FloatArray, c: FloatArray, diagonal: float, lb: FloatArray, ub: FloatArray
 ) -> tuple[FloatArray, bool]:
@@ -380,7 +380,7 @@ def _finite_sum(H: FloatArray, c: FloatArray) -> bool:
     return math.isfinite(float(H.sum()) + float(c.sum()))
 
 
-@njit
+@njit(R2)
 def _pose_defects(T: FloatArray) -> tuple[float, float, float]:
     """(max |last row - [0 0 0 1]|, max |R^T R - I|, det R) of a (4, 4) matrix."""
     bottom = max(abs(T[3, 0]), abs(T[3, 1]), abs(T[3, 2]), abs(T[3, 3] - 1.0))
@@ -397,7 +397,20 @@ def _pose_defects(T: FloatArray) -> tuple[float, float, float]:
     return bottom, worst, det
 
 
-@njit
+@njit(R2, R1, R1)
+def _gradient(H: FloatArray, c: FloatArray, x: FloatArray) -> FloatArray:
+    """H x + c (n,)."""
+    n = x.shape[0]
+    g = np.empty(n)
+    for i in range(n):
+        total = c[i]
+        for j in range(n):
+            total += H[i, j] * x[j]
+        g[i] = total
+    return g
+
+
+@njit(R2, R1, R1, R1, W1)
 def _refine(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, x: FloatArray) -> bool:
     """Turn an iterative solver's x (n,) into the exact optimum of the box QP, in place.
 
@@ -408,7 +421,7 @@ def _refine(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, x: Flo
     """
     n = x.shape[0]
     state = np.zeros(n, dtype=np.int64)  # -1 at lb, +1 at ub, 0 free
-    g = H @ x + c
+    g = _gradient(H, c, x)
     scale = 1.0
     for i in range(n):
         scale = max(scale, abs(c[i]), abs(H[i, i]))
@@ -424,8 +437,21 @@ def _refine(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, x: Flo
         for i in range(n):
             y[i] = lb[i] if state[i] < 0 else (ub[i] if state[i] > 0 else 0.0)
         if free.size:
-            rhs = -c[free] - H[free][:, state != 0] @ y[state != 0]
-            y[free] = np.linalg.solve(H[free][:, free], rhs)
+            m = free.size
+            A = np.empty((m, m))
+            rhs = np.empty(m)
+            for a in range(m):
+                i = free[a]
+                total = -c[i]
+                for j in range(n):
+                    if state[j] != 0:
+                        total -= H[i, j] * y[j]
+                rhs[a] = total
+                for b in range(m):
+                    A[a, b] = H[i, free[b]]
+            solution = np.linalg.solve(A, rhs)
+            for a in range(m):
+                y[free[a]] = solution[a]
         changed = False
         for j in free:
             if y[j] < lb[j] - tol:
@@ -436,7 +462,7 @@ def _refine(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, x: Flo
                 changed = True
         if changed:
             continue
-        g = H @ y + c
+        g = _gradient(H, c, y)
         for i in range(n):
             if (state[i] < 0 and g[i] < -tol) or (state[i] > 0 and g[i] > tol):
                 state[i] = 0

@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_float_array
-from .._jit import njit
+from .._jit import R1, f8, njit
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
 from .base import Limit, StepState
@@ -87,7 +87,7 @@ class JointLimits(Limit):
         return lb, ub
 
 
-@njit
+@njit(R1, R1, f8, R1, R1, R1, f8)
 def _box_bounds(
     q_min: FloatArray,
     q_max: FloatArray,

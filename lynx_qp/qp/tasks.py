@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._checks import as_bounded, as_float_array, as_vector, check_finite
-from .._jit import njit
+from .._jit import R1, R2, f8, njit
 from ..exceptions import InvalidInputError
 from .base import StepState, Task
 
@@ -59,7 +59,7 @@ class TwistTask:
         return _normal_equations(J, xi, weights)
 
 
-@njit
+@njit(R2, R1, R1)
 def _normal_equations(J: FloatArray, xi: FloatArray, w: FloatArray) -> tuple[FloatArray, FloatArray, int]:
     n = J.shape[1]
     H = np.zeros((n, n))
@@ -90,7 +90,7 @@ def orientation_error(R_target: FloatArray, R: FloatArray) -> FloatArray:
     return _rotation_vector(np.ascontiguousarray(R_target) @ np.ascontiguousarray(R).T)
 
 
-@njit
+@njit(R2)
 def _rotation_vector(E: FloatArray) -> FloatArray:
     """log(E) as a rotation vector (3,) [rad] of a rotation matrix E (3, 3)."""
     sx = (E[2, 1] - E[1, 2]) / 2.0
@@ -123,7 +123,7 @@ def _rotation_vector(E: FloatArray) -> FloatArray:
     return out
 
 
-@njit
+@njit(R2, R2, f8)
 def _pose_twist(T: FloatArray, T_target: FloatArray, gain: float) -> FloatArray:
     """gain [p* - p; log(R* R^T)] (6,) for poses T, T_target (4, 4)."""
     E = np.empty((3, 3))
