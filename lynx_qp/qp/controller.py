@@ -453,12 +453,13 @@ def _refine(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, x: Flo
             for a in range(m):
                 y[free[a]] = solution[a]
         changed = False
-        for j in free:
-            if y[j] < lb[j] - tol:
-                state[j] = -1
+        for a in range(free.size):
+            k = free[a]
+            if y[k] < lb[k] - tol:
+                state[k] = -1
                 changed = True
-            elif y[j] > ub[j] + tol:
-                state[j] = 1
+            elif y[k] > ub[k] + tol:
+                state[k] = 1
                 changed = True
         if changed:
             continue
