@@ -316,7 +316,7 @@ def arm_from_dict(data: Any, source: str = "arm") -> SerialArm:
 
 def load_arm(path: str | Path) -> SerialArm:
     """Read an arm file (YAML, see `arm_from_dict` for the format) into a SerialArm."""
-    import yaml
+    from ._yaml import parse
 
     path = Path(path)
     try:
@@ -325,11 +325,4 @@ def load_arm(path: str | Path) -> SerialArm:
         raise ArmFileError(f"{path}: cannot read arm file ({error.strerror or error})") from None
     except UnicodeDecodeError:
         raise ArmFileError(f"{path}: not a text file (invalid UTF-8); an arm file is YAML text") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(error, "problem", None) or str(error)
-        raise ArmFileError(f"{path}: invalid YAML{where}: {problem}") from None
-    return arm_from_dict(data, source=str(path))
+    return arm_from_dict(parse(text, str(path), ArmFileError), source=str(path))

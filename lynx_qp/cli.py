@@ -101,17 +101,52 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+RUN_FILES = {
+    "summary.json",
+    "trajectory.csv",
+    "path.png",
+    "joint_speeds.png",
+    "errors.png",
+    "sigma.png",
+    "animation.gif",
+}
+"""The files `lynx-qp run` writes: a folder holding only these (or nothing) may be replaced."""
+
+
+def _check_out(out: Path) -> Path:
+    """`out` resolved, or LynxQPError if a run could not be written there (checked before the run)."""
+    out = out.resolve()
+    if out.exists():
+        if not out.is_dir():
+            raise LynxQPError(f"--out: {out} is a file, not a folder")
+        foreign = sorted(p.name for p in out.iterdir() if p.name not in RUN_FILES)
+        if foreign:
+            raise LynxQPError(
+                f"--out: {out} holds files lynx-qp did not write ({', '.join(foreign[:5])}); "
+                "choose another folder or move them"
+            )
+    ancestor = out.parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise LynxQPError(f"--out: {ancestor} is a file, so {out} cannot be created")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise LynxQPError(f"--out: {ancestor} is not writable, so {out} cannot be created")
+    return out
+
+
 def _replace_folder(out: Path, write: Callable[[Path], None]) -> None:
     """Write a folder's files elsewhere, then move the folder into place at `out` when complete.
 
-    An existing `out` is replaced only if it is empty or an earlier run's (it has summary.json),
+    An existing `out` is replaced only if it holds nothing but a run's files (`_check_out`),
     so nothing else a user keeps there is lost.
     """
-    out = out.resolve()
-    if out.exists() and not (out.is_dir() and (not any(out.iterdir()) or (out / "summary.json").is_file())):
-        raise LynxQPError(f"--out: {out} exists and is not an earlier run's folder (no summary.json); choose another")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    out = _check_out(out)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    except OSError as error:
+        raise LynxQPError(f"--out: cannot create {out} ({error.strerror or error})") from None
     try:
         umask = os.umask(0)
         os.umask(umask)
@@ -124,6 +159,9 @@ def _replace_folder(out: Path, write: Callable[[Path], None]) -> None:
             shutil.rmtree(old, ignore_errors=True)
         else:
             staging.rename(out)
+    except OSError as error:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise LynxQPError(f"--out: cannot write {out} ({error.strerror or error})") from None
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
@@ -141,14 +179,12 @@ def _run(args: argparse.Namespace) -> int:
     from .rollout import rollout, summarize, write_record
     from .taskfile import load_task
 
-    scenario, notes = load_task(args.taskfile, args.controller)
-    if args.duration is not None:
-        if not args.duration > 0 or args.duration == float("inf"):
-            raise LynxQPError(f"--duration: must be a finite number > 0 [s]; got {args.duration}")
-        scenario.duration = args.duration
+    if args.duration is not None and not 0 < args.duration < float("inf"):
+        raise LynxQPError(f"--duration: must be a finite number > 0 [s]; got {args.duration}")
+    scenario, notes = load_task(args.taskfile, args.controller, args.duration)
     for note in notes:
         print(note, file=sys.stderr)
-    out = args.out if args.out is not None else Path("runs") / scenario.name
+    out = _check_out(args.out if args.out is not None else Path("runs") / scenario.name)
     record = rollout(scenario, progress=True)
     summary = summarize(record)
 
@@ -167,18 +203,33 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _one_line(error: BaseException) -> str:
+    return " ".join(str(error).split())
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of `lynx-qp`; returns the exit code (2 on bad input)."""
     args = _parser().parse_args(argv)
     try:
-        if args.command == "run":
-            return _run(args)
-        robot = lynx() if args.arm is None else load_arm(args.arm)
-        q = np.array(args.q if args.q else [0.0] * robot.n, dtype=float)
-        print(_pose_report(robot, q, args.joint, args.json))
+        return _command(args)
     except LynxQPError as error:
-        print(f"error: {error}", file=sys.stderr)
+        print(f"error: {_one_line(error)}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("error: interrupted; nothing was written", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # `lynx-qp pose | head`: the reader left; say nothing more
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
+
+
+def _command(args: argparse.Namespace) -> int:
+    if args.command == "run":
+        return _run(args)
+    robot = lynx() if args.arm is None else load_arm(args.arm)
+    q = np.array(args.q if args.q else [0.0] * robot.n, dtype=float)
+    print(_pose_report(robot, q, args.joint, args.json))
     return 0
 
 

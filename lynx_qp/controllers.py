@@ -17,11 +17,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import as_non_negative
+from ._checks import as_bounded
 from .arm import SerialArm
 from .exceptions import InvalidInputError
 from .qp import QPController
-from .qp.tasks import PoseTask, as_weights
+from .qp.damping import MAX_DAMPING
+from .qp.tasks import MAX_GAIN, PoseTask, as_weights
 
 FloatArray = NDArray[np.float64]
 
@@ -39,7 +40,7 @@ class Controller:
         self.dt = float(dt)
         self.weights = as_weights(weights).copy()
         self.closed_loop = bool(closed_loop)
-        self.gain = as_non_negative("gain", gain, " [1/s]")
+        self.gain = as_bounded("gain", gain, MAX_GAIN, " [1/s]")
         self._pose_task = PoseTask(self.gain)
 
     def command(self, T: FloatArray, target: FloatArray, twist_ff: FloatArray) -> FloatArray:
@@ -96,7 +97,7 @@ class DLSController(_RowController):
         self, robot: SerialArm, dt: float, weights: ArrayLike, closed_loop: bool, gain: float, damping: float = 0.05
     ) -> None:
         super().__init__(robot, dt, weights, closed_loop, gain)
-        self.damping = as_non_negative("damping", damping)
+        self.damping = as_bounded("damping", damping, MAX_DAMPING)
         self._damping_matrix = self.damping**2 * np.eye(len(self._rows))
 
     def _solve(self, A: FloatArray, b: FloatArray) -> FloatArray:
@@ -178,7 +179,7 @@ class MinkController(Controller):
         if solver not in available_solvers():
             raise InvalidInputError(f"mink solver must be one of {available_solvers()}; got {solver!r}")
         self.solver = solver
-        self.damping = as_non_negative("damping", damping)
+        self.damping = as_bounded("damping", damping, MAX_DAMPING)
         self._model = build_model(robot)
         self._configuration = mink.Configuration(self._model)
         self._site = END_EFFECTOR_SITE

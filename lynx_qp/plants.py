@@ -25,6 +25,8 @@ class KinematicPlant:
     """q_next = q + dq dt [rad], dt the control period [s]."""
 
     name = "kinematic"
+    unstable = False
+    """Never: the integrator cannot blow up on finite input."""
 
     def __init__(self, robot: SerialArm, dt: float) -> None:
         self.dt = float(dt)
@@ -44,7 +46,8 @@ class MujocoPlant:
     kv: actuator gain [N m s/rad] (default 5); gravity on (-9.81 m/s^2 along base z); the
     physics timestep is the largest at most `max_timestep` [s] (default 0.002) that divides
     the control period dt [s]. Joint ranges are the model's (MuJoCo's soft limits), so a
-    command past a limit is resisted rather than followed.
+    command past a limit is resisted rather than followed. When MuJoCo finds the simulation
+    unstable (a huge command: it warns and resets its state), `unstable` is True after that step.
     """
 
     name = "mujoco"
@@ -58,6 +61,9 @@ class MujocoPlant:
         self.substeps = max(1, math.ceil(dt / max_timestep - 1e-9))
         self.model = build_model(robot, velocity_gain=kv, gravity=True, timestep=dt / self.substeps)
         self.data = mujoco.MjData(self.model)
+        self._warnings = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL,
+                          mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS)]  # fmt: skip
+        self.unstable = False
 
     def reset(self, q: FloatArray) -> FloatArray:
         """Start at rest at q (n,) [rad]; returns it."""
@@ -71,8 +77,11 @@ class MujocoPlant:
 
         `q` is ignored: the simulation keeps its own state.
         """
+        warnings = self.data.warning
+        before = sum(warnings[w].number for w in self._warnings)
         self.data.ctrl[:] = dq
         self._mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+        self.unstable = sum(warnings[w].number for w in self._warnings) > before
         return np.array(self.data.qpos)
 
 

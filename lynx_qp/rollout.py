@@ -119,11 +119,11 @@ def rollout(scenario: Scenario, progress: bool = False) -> Record:
     plant = make_plant(scenario.plant, robot, dt)
     q = plant.reset(q)
     Q[0] = q
-    steps_range = _progress(range(steps), progress, f"{scenario.name} ({scenario.controller_name})")
+    label = f"{scenario.name} ({scenario.controller_name})"
     perf = time.perf_counter
     if isinstance(scenario.reference, JointVelocity):
         dq = scenario.reference.dq
-        for k in steps_range:
+        for k in _progress(range(steps), progress, label):
             q = plant.step(q, dq)
             Q[k + 1] = q
             DQ[k + 1] = dq
@@ -149,9 +149,9 @@ def rollout(scenario: Scenario, progress: bool = False) -> Record:
         else:
             feedforward[:, :3] = np.diff(p_ref, axis=0) / dt
         step = controller.step
-        step(q, targets[0], feedforward[0])  # warm-up (compiled kernels, caches): step times are steady state
+        step(q, targets[0], feedforward[0])  # warm-up (first-call caches): step times are steady state
         controller.reset()
-        for k in steps_range:
+        for k in _progress(range(steps), progress, label):
             start = perf()
             dq, state = step(q, targets[k], feedforward[k])
             times[k + 1] = perf() - start
@@ -163,12 +163,15 @@ def rollout(scenario: Scenario, progress: bool = False) -> Record:
                 DQ[k + 1] = dq
             q = plant.step(q, dq)
             Q[k + 1] = q
-            status[k + 1] = state
+            status[k + 1] = state + "+plant_unstable" if plant.unstable else state
     return _record(scenario, t, Q, DQ, p_ref, R0, times, status)
 
 
 def _progress(steps: range, enabled: bool, label: str) -> Any:
-    if not enabled:
+    """A progress bar on stderr for a run that lasts over a second, if stderr is a terminal."""
+    import sys
+
+    if not enabled or not sys.stderr.isatty():
         return steps
     from tqdm import tqdm
 
@@ -233,7 +236,11 @@ def _nan_min(values: FloatArray) -> float | None:
 
 
 def summarize(record: Record) -> dict[str, Any]:
-    """The metrics of summary.json, from the record (steps 1..N for commands and limits)."""
+    """The metrics of summary.json, from the record (steps 1..N for commands and limits).
+
+    The position-error figures are null when the error was not finite at some step (a command
+    that blew up); nan_steps counts the steps with a non-finite dq, q or error.
+    """
     dq, q = record.dq[1:], record.q[1:]
     finite_steps = np.isfinite(dq).all(axis=1) & np.isfinite(q).all(axis=1)
     speed_ratio = np.abs(dq) / record.dq_max
@@ -241,7 +248,8 @@ def summarize(record: Record) -> dict[str, Any]:
     position_violations = np.any((q < record.q_min - LIMIT_TOLERANCE) | (q > record.q_max + LIMIT_TOLERANCE), axis=1)
     times_us = record.step_time_s[1:] * 1e6
     error = record.position_error
-    finite_error = error[np.isfinite(error)]
+    finite_steps &= np.isfinite(error[1:])
+    all_finite = bool(np.isfinite(error).all())
     sigma = record.sigma_min
     return {
         "task": record.scenario,
@@ -250,8 +258,8 @@ def summarize(record: Record) -> dict[str, Any]:
         "steps": len(record.t) - 1,
         "dt": record.dt,
         "duration_s": float(record.t[-1]),
-        "max_position_error_m": _nan_max(error),
-        "rms_position_error_m": float(np.sqrt(np.mean(finite_error**2))) if len(finite_error) else None,
+        "max_position_error_m": float(error.max()) if all_finite else None,
+        "rms_position_error_m": float(np.sqrt(np.mean(error**2))) if all_finite else None,
         "final_position_error_m": float(error[-1]) if math.isfinite(error[-1]) else None,
         "max_orientation_error_rad": _nan_max(record.orientation_error) or 0.0,
         "peak_joint_speed_ratio": _nan_max(speed_ratio.max(axis=1)) if len(dq) else 0.0,

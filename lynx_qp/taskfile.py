@@ -8,6 +8,7 @@ message names the file, the key path, the value received and what is allowed.
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -23,12 +24,15 @@ from pydantic import (
     model_validator,
 )
 
+from ._yaml import parse
 from .arm import SerialArm, _number, load_arm
 from .controllers import CONTROLLERS
 from .exceptions import ArmFileError, LynxQPError, TaskFileError
 from .lynx import lynx
 from .qp import AdaptiveDamping
+from .qp.damping import MAX_DAMPING
 from .qp.solvers import available_solvers
+from .qp.tasks import MAX_GAIN, MAX_WEIGHT
 from .rollout import ControllerSpec, Scenario
 from .trajectories import Circle, Hold, JointVelocity, Line, Reference, Waypoints
 
@@ -50,8 +54,13 @@ def _angle(value: Any) -> Any:
     return value
 
 
-Angle = Annotated[float, BeforeValidator(_angle), Field(allow_inf_nan=False)]
-Vector3 = Annotated[list[Annotated[float, Field(allow_inf_nan=False)]], Field(min_length=3, max_length=3)]
+# Ranges far beyond any arm of this kind, so that no accepted value can overflow the maths.
+MAX_LENGTH = 1e3  # [m], and [m/s] for speeds
+MAX_ANGLE = 1e3  # [rad], and [rad/s] for joint speeds
+MAX_TIME = 1e7  # [s]
+Angle = Annotated[float, BeforeValidator(_angle), Field(allow_inf_nan=False, ge=-MAX_ANGLE, le=MAX_ANGLE)]
+Length = Annotated[float, Field(allow_inf_nan=False, ge=-MAX_LENGTH, le=MAX_LENGTH)]
+Vector3 = Annotated[list[Length], Field(min_length=3, max_length=3)]
 
 
 class _Model(BaseModel):
@@ -83,14 +92,14 @@ class CircleReference(_Model):
 
     type: Literal["circle"]
     center: Vector3
-    radius: Annotated[float, Field(gt=0)]
+    radius: Annotated[float, Field(gt=0, le=MAX_LENGTH)]
     normal: Vector3 = [0.0, 0.0, 1.0]
-    period: Annotated[float, Field(gt=0)]
+    period: Annotated[float, Field(gt=0, le=MAX_TIME)]
 
     @field_validator("normal")
     @classmethod
     def _non_zero(cls, value: list[float]) -> list[float]:
-        if math.hypot(*value) < 1e-12:
+        if max(abs(x) for x in value) < 1e-9:
             raise ValueError("must be a non-zero vector")
         return value
 
@@ -100,7 +109,7 @@ class WaypointsReference(_Model):
 
     type: Literal["waypoints"]
     points: Annotated[list[Vector3], Field(min_length=1)]
-    times: Annotated[list[Annotated[float, Field(gt=0)]], Field(min_length=1)]
+    times: Annotated[list[Annotated[float, Field(gt=0, le=MAX_TIME)]], Field(min_length=1)]
     interpolation: Literal["linear", "smooth"] = "linear"
 
     @field_validator("times")
@@ -119,7 +128,7 @@ class JointVelocityReference(_Model):
     """The course's constant joint velocity `dq` [rad/s]; no controller."""
 
     type: Literal["joint_velocity"]
-    dq: list[Annotated[float, Field(allow_inf_nan=False)]]
+    dq: list[Annotated[float, Field(allow_inf_nan=False, ge=-MAX_ANGLE, le=MAX_ANGLE)]]
 
 
 ReferenceModel = Annotated[
@@ -138,9 +147,9 @@ REFERENCE_MODELS: dict[str, type[_Model]] = {
 class AdaptiveDampingModel(_Model):
     """lambda rising from `floor` to `lambda_max` as sigma_min falls below `threshold`."""
 
-    threshold: Annotated[float, Field(ge=0)] = 0.04
-    lambda_max: Annotated[float, Field(ge=0)] = 0.05
-    floor: Annotated[float, Field(ge=0)] = 1e-3
+    threshold: Annotated[float, Field(ge=0, le=MAX_DAMPING)] = 0.04
+    lambda_max: Annotated[float, Field(ge=0, le=MAX_DAMPING)] = 0.05
+    floor: Annotated[float, Field(ge=0, le=MAX_DAMPING)] = 1e-3
 
 
 class ControllerModel(_Model):
@@ -148,7 +157,7 @@ class ControllerModel(_Model):
 
     type: Literal["pinv", "dls", "qp", "mink"] = "qp"
     closed_loop: bool = True
-    gain: Annotated[float, Field(ge=0)] = 10.0
+    gain: Annotated[float, Field(ge=0, le=MAX_GAIN)] = 10.0
     feedforward: Literal["secant", "analytic"] = "secant"
     damping: Any = None
     solver: str | None = None
@@ -168,16 +177,16 @@ class ControllerModel(_Model):
         if value is None or value == "adaptive":
             return value
         if isinstance(value, (int, float)) and not isinstance(value, bool):
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"must be a finite number >= 0; got {value!r}")
+            if not (math.isfinite(value) and 0 <= value <= MAX_DAMPING):
+                raise ValueError(f"must be a finite number from 0 to {MAX_DAMPING:g}; got {value!r}")
             return float(value)
         if isinstance(value, dict):
             accepted = list(AdaptiveDampingModel.model_fields)
             for key, entry in value.items():
                 if key not in accepted:
                     raise ValueError(f"unknown key {key!r}; accepted keys: {accepted}")
-                if isinstance(entry, bool) or not isinstance(entry, (int, float)) or not entry >= 0:
-                    raise ValueError(f"{key}: must be a finite number >= 0; got {entry!r}")
+                if isinstance(entry, bool) or not isinstance(entry, (int, float)) or not 0 <= entry <= MAX_DAMPING:
+                    raise ValueError(f"{key}: must be a finite number from 0 to {MAX_DAMPING:g}; got {entry!r}")
             return AdaptiveDampingModel(**value)
         raise ValueError(
             f"must be a number >= 0 (constant lambda), 'adaptive' or a mapping with keys "
@@ -194,12 +203,27 @@ class ControllerModel(_Model):
 class LimitsModel(_Model):
     """Overrides of the robot's limits: dq_max [rad/s] (one or per joint), q_min, q_max [rad]."""
 
-    dq_max: Annotated[float, Field(gt=0)] | list[Annotated[float, Field(gt=0)]] | None = None
+    dq_max: Any = None
     q_min: list[Angle] | None = None
     q_max: list[Angle] | None = None
 
+    @field_validator("dq_max", mode="before")
+    @classmethod
+    def _speeds(cls, value: Any) -> Any:
+        """One number or a list of numbers, each in (0, MAX_ANGLE] [rad/s]."""
+        if value is None:
+            return None
+        entries = value if isinstance(value, list) else [value]
+        for i, entry in enumerate(entries):
+            where = f"entry {i} " if isinstance(value, list) else ""
+            if isinstance(entry, bool) or not isinstance(entry, (int, float)) or not 0 < entry <= MAX_ANGLE:
+                raise ValueError(
+                    f"{where}must be a number > 0 and <= {MAX_ANGLE:g} [rad/s] (one, or one per joint); got {entry!r}"
+                )
+        return [float(x) for x in value] if isinstance(value, list) else float(value)
 
-Weight = Annotated[float, Field(ge=0)] | None
+
+Weight = Annotated[float, Field(ge=0, le=MAX_WEIGHT)] | None
 
 
 class TaskFileModel(_Model):
@@ -208,46 +232,44 @@ class TaskFileModel(_Model):
     name: str | None = None
     robot: str = "lynx"
     start: list[Angle] | None = None
-    dt: Annotated[float, Field(gt=0)] = 0.01
-    duration: Annotated[float, Field(gt=0)]
+    dt: Annotated[float, Field(gt=0, le=1.0)] = 0.01
+    duration: Annotated[float, Field(gt=0, le=MAX_TIME)]
     reference: ReferenceModel
     weights: Annotated[list[Weight], Field(min_length=6, max_length=6)] = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]
     controller: ControllerModel = ControllerModel()
     limits: LimitsModel | None = None
     plant: Literal["kinematic", "mujoco"] = "kinematic"
 
+    @field_validator("name")
+    @classmethod
+    def _folder_name(cls, name: str | None) -> str | None:
+        if name is not None and (name in (".", "..") or not re.fullmatch(r"[A-Za-z0-9_.-]+", name)):
+            raise ValueError(
+                f"must be a plain folder name (letters, digits, '_', '-', '.'; not '.' or '..'); got {name!r}"
+            )
+        return name
+
+    @field_validator("duration")
+    @classmethod
+    def _at_least_one_step(cls, duration: float, info: ValidationInfo) -> float:
+        dt = info.data.get("dt")
+        if dt is not None and duration < dt:
+            raise ValueError(f"must be at least dt ({dt} s), one control step")
+        return duration
+
+    @field_validator("weights")
+    @classmethod
+    def _something_weighted(cls, weights: list[float | None]) -> list[float | None]:
+        if not any(w for w in weights):
+            raise ValueError("at least one axis must have a weight > 0 (all 0 or null tracks nothing)")
+        return weights
+
 
 # -- loading ---------------------------------------------------------------------------------
 
 
-def _yaml_loader() -> Any:
-    """PyYAML's safe loader, also reading 1e-3 (no dot) as a float, as YAML 1.2 does."""
-    import re
-
-    import yaml
-
-    class Loader(yaml.SafeLoader):
-        pass
-
-    Loader.add_implicit_resolver(
-        "tag:yaml.org,2002:float",
-        re.compile(
-            r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-            |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-            |\.[0-9_]+(?:[eE][-+][0-9]+)?
-            |[-+]?\.(?:inf|Inf|INF)
-            |\.(?:nan|NaN|NAN))$""",
-            re.X,
-        ),
-        list("-+0123456789."),
-    )
-    return Loader
-
-
 def read_task_data(path: Path) -> dict[str, Any]:
     """The parsed YAML mapping of a task file, or TaskFileError naming the file."""
-    import yaml
-
     try:
         raw = path.read_bytes()
     except OSError as error:
@@ -256,13 +278,7 @@ def read_task_data(path: Path) -> dict[str, Any]:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise TaskFileError(f"{path}: not a text file (invalid UTF-8); a task file is YAML text") from None
-    try:
-        data = yaml.load(text, Loader=_yaml_loader())  # a SafeLoader subclass
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(error, "problem", None) or str(error)
-        raise TaskFileError(f"{path}: invalid YAML{where}: {problem}") from None
+    data = parse(text, str(path), TaskFileError)
     if data is None:
         raise TaskFileError(f"{path}: the file is empty; a task file is a mapping with keys {_keys(TaskFileModel)}")
     if not isinstance(data, dict):
@@ -331,6 +347,7 @@ _KIND_WORDS = {
     "string_type": "a string",
     "list_type": "a list",
     "model_type": "a mapping",
+    "model_attributes_type": "a mapping",
     "dict_type": "a mapping",
     "finite_number": "a finite number",
 }
@@ -498,16 +515,21 @@ def _controller(model: ControllerModel) -> ControllerSpec:
     return ControllerSpec(model.type, model.closed_loop, model.gain, model.feedforward, options)
 
 
-def load_task(path: str | Path, controller: str | None = None) -> tuple[Scenario, list[str]]:
+def load_task(
+    path: str | Path, controller: str | None = None, duration: float | None = None
+) -> tuple[Scenario, list[str]]:
     """The scenario of task file `path`, and notes for the user (options dropped by `controller`).
 
     controller: overrides the file's controller type (its options that the new type does
-    not take are dropped and named in the notes).
+    not take are dropped and named in the notes). duration: overrides the file's duration [s]
+    (checked like it; a line's `to` is then reached at the new duration).
     """
     path = Path(path)
     source = str(path)
     data = read_task_data(path)
     notes: list[str] = []
+    if duration is not None:
+        data["duration"] = duration
     if controller is not None:
         dropped = override_controller(data, controller)
         if dropped:

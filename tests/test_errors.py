@@ -139,3 +139,9 @@ def test_arm_file_angle_expressions(tmp_path: Path) -> None:
     np.testing.assert_allclose(arm.q_min, [-np.pi, -1])
     np.testing.assert_allclose(arm.dq_max, [2.0, 3.0])
     assert arm.name == "two" and arm.joint_names == ("q0", "q1")
+
+
+def test_arm_files_read_yaml_12_floats(tmp_path: Path) -> None:
+    path = tmp_path / "arm.yaml"
+    path.write_text("joints:\n  - {a: 1e-1, alpha: 0, d: 0, q_min: -3, q_max: 3}\n")
+    assert lq.load_arm(path).dh[0, 0] == 0.1

@@ -251,7 +251,7 @@ def test_every_readme_python_block_runs() -> None:
     ("kwargs", "message"),
     [
         ({"dt": 0.0}, "dt must be a positive finite number [s]; got 0.0"),
-        ({"damping": -1.0}, "damping must be a finite number >= 0; got -1.0"),
+        ({"damping": -1.0}, "damping must be a finite number from 0 to 1000; got -1.0"),
         ({"position_gain": 2.0}, "position_gain must be a number in (0, 1]; got 2.0"),
         ({"frame": "world"}, "frame must be one of ['base', 'tool']; got 'world'"),
         ({"tracking_gain": "x"}, "tracking_gain must be a finite number from 0 to 1e+06 [1/s]; got 'x'"),

@@ -202,3 +202,27 @@ def test_a_nan_command_is_counted_and_the_plant_does_not_move(
     np.testing.assert_allclose(record.q[-1], np.full(5, 0.01 * 4 * 0.01))
     assert np.isfinite(record.q).all()
     assert "nan" in csv_text(record).splitlines()[3]
+
+
+def test_a_non_finite_error_is_not_reported_as_a_small_one(robot: lq.LynxArm) -> None:
+    record = rollout(circle_scenario(robot, "pinv", duration=0.1))
+    record.position_error[5] = np.inf
+    summary = summarize(record)
+    assert summary["max_position_error_m"] is None and summary["rms_position_error_m"] is None
+    assert summary["nan_steps"] == 1
+
+
+class _Huge(Controller):
+    name = "huge"
+
+    def step(self, q: np.ndarray, target: np.ndarray, twist_ff: np.ndarray) -> tuple[np.ndarray, str]:
+        return np.full(self.robot.n, 1e12), "ok"
+
+
+def test_an_unstable_mujoco_step_is_flagged(robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(rollout_module, "make_controller", lambda *a, **k: _Huge(robot, 0.01, np.ones(6), True, 1.0))
+    scenario = Scenario(
+        "h", robot, np.zeros(5), 0.01, 0.03, Hold(robot.fk(np.zeros(5))[:3, 3]), np.ones(6), plant="mujoco"
+    )
+    record = rollout(scenario)
+    assert all("plant_unstable" in status for status in record.status[1:])

@@ -151,6 +151,59 @@ MALFORMED = [
         "duration: 1.0e6\ndt: 0.001\nreference: {type: hold}\n",
         "duration: 1000000.0 s at dt 0.001 s is 1e+09 steps; at most 10,000,000",
     ),
+    (
+        "name_dot.yaml",
+        GOOD + "name: '.'\n",
+        "name: must be a plain folder name (letters, digits, '_', '-', '.'; not '.' or '..'); got '.'",
+    ),
+    (
+        "name_path.yaml",
+        GOOD + "name: ../x\n",
+        "name: must be a plain folder name (letters, digits, '_', '-', '.'; not '.' or '..'); got '../x'",
+    ),
+    ("huge_weight.yaml", GOOD + "weights: [1.0e300, 1, 1, 0, 0, 0]\n", "weights[0]: must be <= 1e+06; got 1e+300"),
+    (
+        "no_weight.yaml",
+        GOOD + "weights: [0, 0, null, 0, 0, 0]\n",
+        "weights: at least one axis must have a weight > 0 (all 0 or null tracks nothing); got [0, 0, None, 0, 0, 0]",
+    ),
+    (
+        "duplicate_key.yaml",
+        GOOD + "duration: 2\n",
+        "invalid YAML: duplicate key 'duration' (line 3); each key may appear once",
+    ),
+    (
+        "huge_damping.yaml",
+        GOOD + "controller: {damping: 1.0e300}\n",
+        "controller.damping: must be a finite number from 0 to 1000; got 1e+300",
+    ),
+    (
+        "huge_gain.yaml",
+        GOOD + "controller: {type: mink, gain: 1.0e300}\n",
+        "controller.gain: must be <= 1e+06; got 1e+300",
+    ),
+    (
+        "dt_over_duration.yaml",
+        "duration: 0.001\nreference: {type: hold}\n",
+        "duration: must be at least dt (0.01 s), one control step; got 0.001",
+    ),
+    ("dt_huge.yaml", GOOD + "dt: 1.0e9\n", "dt: must be <= 1; got 1000000000.0"),
+    (
+        "huge_velocity.yaml",
+        "duration: 1\nreference: {type: line, velocity: [1.0e300, 0, 0]}\n",
+        "reference.velocity[0]: must be <= 1000; got 1e+300",
+    ),
+    (
+        "huge_radius.yaml",
+        "duration: 1\nreference: {type: circle, center: [0.2, 0, 0.2], radius: 1.0e6, period: 5}\n",
+        "reference.radius: must be <= 1000; got 1000000.0",
+    ),
+    (
+        "negative_speed_limit.yaml",
+        GOOD + "limits: {dq_max: [1, -1, 1, 1, 1]}\n",
+        "limits.dq_max: entry 1 must be a number > 0 and <= 1000 [rad/s] (one, or one per joint); got -1",
+    ),
+    ("reference_list.yaml", "duration: 1\nreference: [hold]\n", "reference: must be a mapping; got ['hold']"),
     ("binary.yaml", None, "not a text file (invalid UTF-8); a task file is YAML text"),
     ("does_not_exist.yaml", None, "cannot read task file (No such file or directory)"),
 ]
@@ -186,7 +239,9 @@ def test_existing_folder_that_is_not_a_run_is_not_touched(tmp_path: Path, capsys
     out.mkdir()
     (out / "notes.txt").write_text("keep me")
     assert main(["run", str(task), "--out", str(out), "--no-plots"]) == 2
-    assert "is not an earlier run's folder" in capsys.readouterr().err
+    assert capsys.readouterr().err == (
+        f"error: --out: {out} holds files lynx-qp did not write (notes.txt); choose another folder or move them\n"
+    )
     assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine", "t.yaml"]
 
@@ -195,11 +250,22 @@ def test_a_second_run_replaces_the_first_whole(tmp_path: Path) -> None:
     task = tmp_path / "t.yaml"
     task.write_text(GOOD)
     out = tmp_path / "run"
-    assert main(["run", str(task), "--out", str(out), "--no-plots"]) == 0
-    (out / "stale.txt").write_text("from before")
+    assert main(["run", str(task), "--out", str(out), "--no-animation"]) == 0
+    assert "path.png" in {p.name for p in out.iterdir()}
     assert main(["run", str(task), "--out", str(out), "--no-plots"]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["summary.json", "trajectory.csv"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run", "t.yaml"]
+
+
+def test_a_run_folder_with_a_users_file_in_it_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    task = tmp_path / "t.yaml"
+    task.write_text(GOOD)
+    out = tmp_path / "run"
+    assert main(["run", str(task), "--out", str(out), "--no-plots"]) == 0
+    (out / "notes.txt").write_text("mine")
+    assert main(["run", str(task), "--out", str(out), "--no-plots"]) == 2
+    assert "holds files lynx-qp did not write (notes.txt)" in capsys.readouterr().err
+    assert (out / "notes.txt").read_text() == "mine"
 
 
 def test_circle_file_builds_the_scenario_it_says(robot: lq.LynxArm) -> None:

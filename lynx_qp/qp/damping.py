@@ -4,14 +4,17 @@ from __future__ import annotations
 
 import math
 
-from .._checks import as_non_negative
+from .._checks import as_bounded
+
+MAX_DAMPING = 1e3
+"""Largest damping lambda (and threshold) accepted [units of J]."""
 
 
 class ConstantDamping:
     """lambda(sigma) = lambda_0 for every configuration; the QP adds lambda_0^2 ||dq||^2 / 2."""
 
     def __init__(self, value: float) -> None:
-        self.value = as_non_negative("damping", value)
+        self.value = as_bounded("damping", value, MAX_DAMPING)
 
     def compute(self, sigma_min: float) -> float:
         """Damping lambda [units of J] at smallest weighted singular value sigma_min."""
@@ -32,9 +35,9 @@ class AdaptiveDamping:
     """
 
     def __init__(self, threshold: float = 0.04, lambda_max: float = 0.05, floor: float = 1e-3) -> None:
-        self.threshold = as_non_negative("threshold", threshold)
-        self.lambda_max = as_non_negative("lambda_max", lambda_max)
-        self.floor = as_non_negative("floor", floor)
+        self.threshold = as_bounded("threshold", threshold, MAX_DAMPING)
+        self.lambda_max = as_bounded("lambda_max", lambda_max, MAX_DAMPING)
+        self.floor = as_bounded("floor", floor, MAX_DAMPING)
 
     def compute(self, sigma_min: float) -> float:
         """Damping lambda [units of J] at smallest weighted singular value sigma_min."""
