@@ -7,6 +7,10 @@ is cached on disk beside the module where that folder (or numba's user-wide cach
 writable; where nothing is (a read-only install, no HOME), the kernels compile in memory at
 every import instead of failing. The command line prints a notice before a compilation that
 the cache cannot spare.
+
+Kernels are compiled by assignment, `f = njit(...)(f)`, not with a decorator: the mutation
+tester (mutmut) leaves decorated functions alone, and these are the ones it most must see
+(it runs them as plain Python, with NUMBA_DISABLE_JIT=1).
 """
 
 from __future__ import annotations
@@ -53,7 +57,7 @@ def _cached(function: Callable[..., Any]) -> bool:
 
 
 def njit(*argument_types: Any) -> Callable[[F], F]:
-    """Compile the decorated function now for `argument_types`, nopython, no GIL, cached if possible."""
+    """Compile a function now for `argument_types`, nopython, no GIL, cached if possible."""
 
     def decorate(function: F) -> F:
         global compile_seconds, _noticed

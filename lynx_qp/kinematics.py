@@ -93,7 +93,6 @@ def dh_transform(a: float, alpha: float, d: float, theta: float) -> FloatArray:
     )
 
 
-@njit(R2, R1, i8, R1)
 def point_pose_jacobian(dh: FloatArray, q: FloatArray, frame: int, offset: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Pose (4, 4) of frame `frame` moved to the point at `offset` (3,) [m] in it, and that
     point's geometric Jacobian (6, n), for one configuration q (n,) [rad].
@@ -132,3 +131,6 @@ def point_pose_jacobian(dh: FloatArray, q: FloatArray, frame: int, offset: Float
         J[2, i] = z[0] * r[1] - z[1] * r[0]
         J[3:, i] = z
     return T, J
+
+
+point_pose_jacobian = njit(R2, R1, i8, R1)(point_pose_jacobian)

@@ -324,14 +324,15 @@ class QPController:
         return np.clip(np.nan_to_num(dq, nan=0.0, posinf=0.0, neginf=0.0), lb, ub)
 
 
-@njit(R2, i8)
 def _singular_value(H: FloatArray, k: int) -> float:
     """sigma_k, the k-th largest singular value of W J, from H = (W J)^T W J (n, n), 1 <= k <= n."""
     eigenvalues = np.linalg.eigvalsh(H)  # ascending: sigma_i^2
     return math.sqrt(max(eigenvalues[H.shape[0] - k], 0.0))
 
 
-@njit(W2, R1, f8, R1, R1)
+_singular_value = njit(R2, i8)(_singular_value)
+
+
 def _damp_and_minimise(
     H: FloatArray, c: FloatArray, diagonal: float, lb: FloatArray, ub: FloatArray
 ) -> tuple[FloatArray, bool]:
@@ -375,12 +376,14 @@ def _damp_and_minimise(
     return x, within
 
 
+_damp_and_minimise = njit(W2, R1, f8, R1, R1)(_damp_and_minimise)
+
+
 def _finite_sum(H: FloatArray, c: FloatArray) -> bool:
     """Whether every entry of H and c is finite (a sum is NaN or inf otherwise, or overflows)."""
     return math.isfinite(float(H.sum()) + float(c.sum()))
 
 
-@njit(R2)
 def _pose_defects(T: FloatArray) -> tuple[float, float, float]:
     """(max |last row - [0 0 0 1]|, max |R^T R - I|, det R) of a (4, 4) matrix."""
     bottom = max(abs(T[3, 0]), abs(T[3, 1]), abs(T[3, 2]), abs(T[3, 3] - 1.0))
@@ -397,7 +400,9 @@ def _pose_defects(T: FloatArray) -> tuple[float, float, float]:
     return bottom, worst, det
 
 
-@njit(R2, R1, R1)
+_pose_defects = njit(R2)(_pose_defects)
+
+
 def _gradient(H: FloatArray, c: FloatArray, x: FloatArray) -> FloatArray:
     """H x + c (n,)."""
     n = x.shape[0]
@@ -410,7 +415,9 @@ def _gradient(H: FloatArray, c: FloatArray, x: FloatArray) -> FloatArray:
     return g
 
 
-@njit(R2, R1, R1, R1, W1)
+_gradient = njit(R2, R1, R1)(_gradient)
+
+
 def _refine(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, x: FloatArray) -> bool:
     """Turn an iterative solver's x (n,) into the exact optimum of the box QP, in place.
 
@@ -472,3 +479,6 @@ def _refine(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, x: Flo
             x[:] = y
             return True
     return False
+
+
+_refine = njit(R2, R1, R1, R1, W1)(_refine)

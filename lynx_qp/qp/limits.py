@@ -87,7 +87,6 @@ class JointLimits(Limit):
         return lb, ub
 
 
-@njit(R1, R1, f8, R1, R1, R1, f8)
 def _box_bounds(
     q_min: FloatArray,
     q_max: FloatArray,
@@ -117,6 +116,9 @@ def _box_bounds(
         lb[i] = min(max(low, -dq_max[i]), dq_max[i])
         ub[i] = min(max(high, -dq_max[i]), dq_max[i])
     return lb, ub, outside
+
+
+_box_bounds = njit(R1, R1, f8, R1, R1, R1, f8)(_box_bounds)
 
 
 def check_dt(dt: float) -> float:

@@ -59,7 +59,6 @@ class TwistTask:
         return _normal_equations(J, xi, weights)
 
 
-@njit(R2, R1, R1)
 def _normal_equations(J: FloatArray, xi: FloatArray, w: FloatArray) -> tuple[FloatArray, FloatArray, int]:
     n = J.shape[1]
     H = np.zeros((n, n))
@@ -81,6 +80,9 @@ def _normal_equations(J: FloatArray, xi: FloatArray, w: FloatArray) -> tuple[Flo
     return H, c, weighted
 
 
+_normal_equations = njit(R2, R1, R1)(_normal_equations)
+
+
 def orientation_error(R_target: FloatArray, R: FloatArray) -> FloatArray:
     """Rotation vector (3,) [rad] of R_target R^T in the base frame: the turn from R to R_target.
 
@@ -90,7 +92,6 @@ def orientation_error(R_target: FloatArray, R: FloatArray) -> FloatArray:
     return _rotation_vector(np.ascontiguousarray(R_target) @ np.ascontiguousarray(R).T)
 
 
-@njit(R2)
 def _rotation_vector(E: FloatArray) -> FloatArray:
     """log(E) as a rotation vector (3,) [rad] of a rotation matrix E (3, 3)."""
     sx = (E[2, 1] - E[1, 2]) / 2.0
@@ -123,7 +124,9 @@ def _rotation_vector(E: FloatArray) -> FloatArray:
     return out
 
 
-@njit(R2, R2, f8)
+_rotation_vector = njit(R2)(_rotation_vector)
+
+
 def _pose_twist(T: FloatArray, T_target: FloatArray, gain: float) -> FloatArray:
     """gain [p* - p; log(R* R^T)] (6,) for poses T, T_target (4, 4)."""
     E = np.empty((3, 3))
@@ -136,6 +139,9 @@ def _pose_twist(T: FloatArray, T_target: FloatArray, gain: float) -> FloatArray:
         twist[i] = gain * (T_target[i, 3] - T[i, 3])
         twist[3 + i] = gain * rotation[i]
     return twist
+
+
+_pose_twist = njit(R2, R2, f8)(_pose_twist)
 
 
 class PoseTask:
