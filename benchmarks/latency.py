@@ -1,9 +1,25 @@
-"""Control-step latency: the QP step per installed solver, pinv for scale, and a mink step.
+"""Control-step latency on the same work: the QP step against pinv, DLS and mink.
 
-Run: python benchmarks/latency.py [--quick] [--out DIR]. Every method steps through the same
-sequence of (q, commanded v) states; the methods take turns round by round, so that machine
-noise falls on all of them alike, and each call is timed on its own (median and p99).
-Results go to benchmarks/results/latency.json and .md.
+Run: python benchmarks/latency.py [--quick] [--out DIR]. The states are taken from
+trajectories, not drawn at random: the default QP runs every task file of tasks/ that has a
+controller (closed loop, kinematic plant), and each recorded step gives a state (q, v*), v*
+the position twist it commanded there [m/s]. Every method then computes dq for the same
+states and the same rows, the position rows vx vy vz (orientation free):
+
+- the QP step (`QPController.solve(q, v)`: checks, FK and Jacobian, the QP, the limits), by
+  default (the unconstrained minimiser first), with daqp on every step, and with OSQP;
+- pinv: `np.linalg.pinv(J_p) @ v` with the Jacobian computed in the call, and the course's
+  `ik_velocity` (its checks, its Jacobian, NaN rows deleted);
+- DLS: plain numpy `J_p^T (J_p J_p^T + lambda^2 I)^-1 v` (lambda 0.05, Jacobian in the call),
+  and `dls_velocity` (checks, SVD);
+- mink: update the configuration, set the frame target one period ahead (pose + v* dt), solve
+  with daqp; the same limits (ConfigurationLimit at the QP's position gain 0.5, VelocityLimit at
+  dq_max), the same dt, damping 1e-6 (the QP's floor squared).
+
+States are split by what the default QP met there: "easy" (no bound active: the unconstrained
+minimiser was the answer) and "bound-active" (a velocity or position bound is active). The
+methods take turns round by round; each call is timed alone; medians and p99 per class.
+No pass/fail targets: the figures are reported as measured.
 """
 
 from __future__ import annotations
@@ -21,133 +37,169 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _common import machine, save
 
 import lynx_qp as lq
+from lynx_qp.rollout import rollout
+from lynx_qp.taskfile import load_task
+from lynx_qp.trajectories import JointVelocity
 
+TASKS = Path(__file__).resolve().parent.parent / "tasks"
 DT = 0.01
-STATES = 200
+NAN3 = np.full(3, np.nan)
 
 
-def make_states(robot: lq.LynxArm, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    """STATES configurations inside the limits and commanded linear velocities [m/s]: most
-    0.05 m/s (bounds inactive), one in five 1 m/s (the velocity bounds become active)."""
-    Q = robot.random_configurations(STATES, rng, margin=0.05)
-    V = rng.normal(size=(STATES, 3))
-    V *= (np.where(rng.random(STATES) < 0.2, 1.0, 0.05) / np.linalg.norm(V, axis=1))[:, None]
-    return Q, V
+def trajectory_states(per_class: int, rng: np.random.Generator) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Up to `per_class` states (Q (N, 5), V (N, 3)) per class, taken from QP rollouts of tasks/."""
+    robot = lq.lynx()
+    Q_all, V_all = [], []
+    for path in sorted(TASKS.glob("*.yaml")):
+        scenario, _ = load_task(path, controller="qp")
+        if isinstance(scenario.reference, JointVelocity) or scenario.plant != "kinematic":
+            continue
+        record = rollout(scenario)
+        p_ref, p = record.p_ref[:-1], record.p[:-1]
+        feedforward = np.diff(record.p_ref, axis=0) / scenario.dt
+        V_all.append(feedforward + scenario.controller.gain * (p_ref - p))
+        Q_all.append(record.q[:-1])
+    Q, V = np.vstack(Q_all), np.vstack(V_all)
+    controller = lq.QPController(robot, DT)
+    easy = np.array([controller.solve(q, v).solver == "unconstrained" for q, v in zip(Q, V, strict=True)])
+    classes = {}
+    for name, mask in (("easy", easy), ("bound-active", ~easy)):
+        index = np.flatnonzero(mask)
+        chosen = np.sort(rng.choice(index, size=min(per_class, len(index)), replace=False))
+        classes[name] = (Q[chosen], V[chosen])
+    return classes
 
 
 def mink_step_factory(robot: lq.LynxArm, Q: np.ndarray, V: np.ndarray) -> Callable[[int], object]:
-    """A full mink step at state k: update(q), target = pose + v dt, solve_ik(daqp), integrate."""
+    """A mink step at state k: update(q), target = pose + v dt, solve_ik (daqp); no integration."""
     import mink
 
     from lynx_qp.mujoco_model import END_EFFECTOR_SITE, build_model
 
     model = build_model(robot)
     configuration = mink.Configuration(model)
-    task = mink.FrameTask(END_EFFECTOR_SITE, "site", position_cost=1.0, orientation_cost=0.0)
+    task = mink.FrameTask(END_EFFECTOR_SITE, "site", position_cost=1.0, orientation_cost=0.0, gain=1.0)
     velocities = {name: float(limit) for name, limit in zip(robot.joint_names, robot.dq_max, strict=True)}
-    limits = [mink.ConfigurationLimit(model), mink.VelocityLimit(model, velocities)]
-    targets = []
-    for q, v in zip(Q, V, strict=True):
-        T = robot.fk(q)
-        T[:3, 3] += v * DT
-        targets.append(mink.SE3.from_matrix(T))
+    limits = [mink.ConfigurationLimit(model, gain=0.5), mink.VelocityLimit(model, velocities)]
 
     def step(k: int) -> object:
         configuration.update(Q[k])
-        task.set_target(targets[k])
-        velocity = mink.solve_ik(configuration, [task], DT, "daqp", damping=1e-6, limits=limits)
-        configuration.integrate_inplace(velocity, DT)
-        return velocity
+        T = configuration.get_transform_frame_to_world(END_EFFECTOR_SITE, "site").as_matrix()
+        T[:3, 3] += V[k] * DT
+        task.set_target(mink.SE3.from_matrix(T))
+        return mink.solve_ik(configuration, [task], DT, "daqp", damping=1e-6, limits=limits)
 
     return step
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--quick", action="store_true", help="a few rounds only (a smoke run)")
-    parser.add_argument("--out", type=Path, default=None, help="folder for latency.json/.md (default: results/)")
-    args = parser.parse_args()
-    rounds = 6 if args.quick else 60
-    warnings.simplefilter("ignore")  # qpsolvers' dense-to-sparse conversion notes
-
-    robot = lq.lynx()
-    Q, V = make_states(robot, np.random.default_rng(0))
-    J_all = [robot.jacobian(q) for q in Q]
-    xi_all = [np.concatenate([v, np.zeros(3)]) for v in V]
-    nan3 = np.full(3, np.nan)
-
-    methods: dict[str, Callable[[int], object]] = {}
+def methods_for(robot: lq.LynxArm, Q: np.ndarray, V: np.ndarray) -> dict[str, Callable[[int], object]]:
     default = lq.QPController(robot, DT)
-    methods[f"QP step, default ({default.solver}, unconstrained minimiser tried first)"] = lambda k: default.solve(
-        Q[k], V[k]
-    )
-    for name in lq.available_solvers():
-        controller = lq.QPController(robot, DT, solver=name, try_unconstrained=False)
-        methods[f"QP step, {name}, solver on every step"] = lambda k, c=controller: c.solve(Q[k], V[k])
-    methods["np.linalg.pinv(J) @ v (J given)"] = lambda k: np.linalg.pinv(J_all[k]) @ xi_all[k]
-    methods["course ik_velocity (Jacobian + pinv)"] = lambda k: lq.ik_velocity(robot, Q[k], V[k], nan3)
-    methods["mink step (update, solve_ik daqp, integrate)"] = mink_step_factory(robot, Q, V)
+    every = lq.QPController(robot, DT, try_unconstrained=False)
+    osqp = lq.QPController(robot, DT, solver="osqp", try_unconstrained=False)
+    damping2 = np.eye(3) * 0.05**2
 
+    def pinv(k: int) -> object:
+        J = robot.fk_jacobian(Q[k])[1][:3]
+        return np.linalg.pinv(J) @ V[k]
+
+    def dls(k: int) -> object:
+        J = robot.fk_jacobian(Q[k])[1][:3]
+        return J.T @ np.linalg.solve(J @ J.T + damping2, V[k])
+
+    return {
+        "QP step, default (daqp; unconstrained minimiser first)": lambda k: default.solve(Q[k], V[k]),
+        "QP step, daqp on every step": lambda k: every.solve(Q[k], V[k]),
+        "QP step, OSQP (persistent, refined)": lambda k: osqp.solve(Q[k], V[k]),
+        "pinv(J_p) @ v (Jacobian in the call)": pinv,
+        "course ik_velocity (checks, Jacobian, pinv)": lambda k: lq.ik_velocity(robot, Q[k], V[k], NAN3),
+        "DLS, plain numpy solve (Jacobian in the call)": dls,
+        "dls_velocity (checks, Jacobian, SVD)": lambda k: lq.dls_velocity(robot, Q[k], V[k], NAN3, damping=0.05),
+        "mink step (update, target, solve_ik daqp)": mink_step_factory(robot, Q, V),
+    }
+
+
+def time_methods(methods: dict[str, Callable[[int], object]], count: int, rounds: int) -> dict[str, np.ndarray]:
+    """Per method, every call's time [us] over `rounds` interleaved passes through the states."""
     samples: dict[str, list[float]] = {name: [] for name in methods}
     for method in methods.values():  # warm-up
-        for k in range(STATES):
+        for k in range(count):
             method(k)
     perf = time.perf_counter
-    for r in range(rounds):
-        if r % max(1, rounds // 6) == 0:
-            print(f"  round {r + 1}/{rounds}", flush=True)
+    for _ in range(rounds):
         for name, method in methods.items():
             times = samples[name]
-            for k in range(STATES):
+            for k in range(count):
                 start = perf()
                 method(k)
                 times.append(perf() - start)
+    return {name: np.array(times) * 1e6 for name, times in samples.items()}
 
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--quick", action="store_true", help="few states and rounds (a smoke run)")
+    parser.add_argument("--out", type=Path, default=None, help="folder for latency.json/.md (default: results/)")
+    args = parser.parse_args()
+    per_class, rounds = (40, 3) if args.quick else (300, 30)
+    warnings.simplefilter("ignore")  # qpsolvers' dense-to-sparse conversion notes
+
+    robot = lq.lynx()
+    print("collecting states from the task files' trajectories...", flush=True)
+    classes = trajectory_states(per_class, np.random.default_rng(0))
     rows = []
-    for name, times in samples.items():
-        values = np.array(times) * 1e6
-        rows.append(
-            {
-                "name": name,
-                "calls": len(values),
-                "median_us": float(np.median(values)),
-                "p99_us": float(np.percentile(values, 99)),
-            }
-        )
-    by_name = {row["name"]: row for row in rows}
-    default_name = next(iter(methods))
-    pinv_us = by_name["np.linalg.pinv(J) @ v (J given)"]["median_us"]
-    mink_us = by_name["mink step (update, solve_ik daqp, integrate)"]["median_us"]
-    default_us = by_name[default_name]["median_us"]
-    daqp_every = by_name.get("QP step, daqp, solver on every step", {}).get("median_us", float("nan"))
-    unconstrained_share = float(np.mean([default.solve(Q[k], V[k]).solver == "unconstrained" for k in range(STATES)]))
-    summary = {
-        "default_step_over_pinv": default_us / pinv_us,
-        "daqp_every_step_over_pinv": daqp_every / pinv_us,
-        "mink_over_default_step": mink_us / default_us,
-        "share_of_states_solved_unconstrained": unconstrained_share,
-        "targets": {"default_step_over_pinv_at_most": 1.0, "mink_over_default_step_at_least": 4.0},
+    for label, (Q, V) in classes.items():
+        print(f"timing {len(Q)} {label} states x {rounds} rounds...", flush=True)
+        for name, times in time_methods(methods_for(robot, Q, V), len(Q), rounds).items():
+            rows.append(
+                {
+                    "class": label,
+                    "states": len(Q),
+                    "name": name,
+                    "calls": len(times),
+                    "median_us": float(np.median(times)),
+                    "p99_us": float(np.percentile(times, 99)),
+                }
+            )
+
+    def median(label: str, prefix: str) -> float:
+        return next(row["median_us"] for row in rows if row["class"] == label and row["name"].startswith(prefix))
+
+    ratios = {
+        label: {
+            "qp_default_over_pinv": median(label, "QP step, default") / median(label, "pinv(J_p)"),
+            "qp_default_over_numpy_dls": median(label, "QP step, default") / median(label, "DLS, plain"),
+            "mink_over_qp_default": median(label, "mink step") / median(label, "QP step, default"),
+        }
+        for label in classes
     }
     info = machine()
     lines = [
-        "# Control-step latency",
+        "# Control-step latency (position rows, states from trajectories)",
         "",
         f"Machine: {info['cpus']} CPUs, Python {info['python']}, numpy {info['numpy']}; "
-        f"{'quick run' if args.quick else 'full run'}; {STATES} states x {rounds} interleaved rounds, "
-        "each call timed alone.",
+        f"{'quick run' if args.quick else 'full run'}; {rounds} interleaved rounds, each call timed alone. "
+        "States: the default QP's closed-loop rollouts of tasks/ (kinematic plant), split by whether a bound "
+        "was active there.",
         "",
-        "| method | median [us] | p99 [us] |",
-        "|---|---|---|",
-        *(f"| {row['name']} | {row['median_us']:.1f} | {row['p99_us']:.1f} |" for row in rows),
-        "",
-        f"- Default QP step / pinv: {summary['default_step_over_pinv']:.2f} (target <= 1.0); with daqp called on "
-        f"every step: {summary['daqp_every_step_over_pinv']:.2f}.",
-        f"- mink step / default QP step: {summary['mink_over_default_step']:.1f} (target >= 4).",
-        f"- {unconstrained_share:.0%} of the states needed no solver call (no bound active).",
+        "| method | easy: median [us] | easy: p99 [us] | bound-active: median [us] | bound-active: p99 [us] |",
+        "|---|---|---|---|---|",
     ]
+    for name in dict.fromkeys(row["name"] for row in rows):
+        cells = []
+        for label in classes:
+            row = next(r for r in rows if r["name"] == name and r["class"] == label)
+            cells += [f"{row['median_us']:.1f}", f"{row['p99_us']:.1f}"]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    lines.append("")
+    for label, values in ratios.items():
+        lines.append(
+            f"- {label} ({len(classes[label][0])} states): default QP step / pinv "
+            f"{values['qp_default_over_pinv']:.2f}, / numpy DLS {values['qp_default_over_numpy_dls']:.2f}; "
+            f"mink step / default QP step {values['mink_over_qp_default']:.1f}."
+        )
     table = "\n".join(lines)
     name = "latency" + ("_quick" if args.quick else "")
-    folder = save(name, {"machine": info, "quick": args.quick, "rows": rows, "summary": summary}, table, args.out)
+    folder = save(name, {"machine": info, "quick": args.quick, "rows": rows, "ratios": ratios}, table, args.out)
     print()
     print(table)
     print(f"\nsaved to {folder}")
