@@ -46,6 +46,18 @@ class ControllerSpec:
     options: dict[str, Any] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class BenchmarkSpec:
+    """A scenario of the singularity benchmark: singular (crosses or starts at a singularity, or
+    leaves the reachable region) or an accuracy reference; returns_at [s]: when the reference
+    is back in the reachable, non-singular region (recovery is timed from there); note: what
+    the scenario shows."""
+
+    singular: bool = True
+    returns_at: float | None = None
+    note: str = ""
+
+
 @dataclass
 class Scenario:
     """One run: robot, start q (n,) [rad], control period dt [s], duration [s], reference,
@@ -60,6 +72,7 @@ class Scenario:
     weights: FloatArray
     controller: ControllerSpec = field(default_factory=ControllerSpec)
     plant: str = "kinematic"
+    benchmark: BenchmarkSpec | None = None
 
     @property
     def steps(self) -> int:

@@ -33,13 +33,18 @@ from .qp import AdaptiveDamping
 from .qp.damping import MAX_DAMPING
 from .qp.solvers import available_solvers
 from .qp.tasks import MAX_GAIN, MAX_WEIGHT
-from .rollout import ControllerSpec, Scenario
+from .rollout import BenchmarkSpec, ControllerSpec, Scenario
 from .trajectories import Circle, Hold, JointVelocity, Line, Reference, Waypoints
 
 MAX_STEPS = 10_000_000
 """Most control steps (duration / dt) a task file may ask for."""
 
-OPTIONS = {"pinv": (), "dls": ("damping",), "qp": ("damping", "solver", "position_gain"), "mink": ("damping", "solver")}
+OPTIONS = {
+    "pinv": (),
+    "dls": ("damping",),
+    "qp": ("damping", "solver", "position_gain", "rest"),
+    "mink": ("damping", "solver"),
+}
 """Controller keys beyond type, closed_loop, gain and feedforward, per controller type."""
 COMMON_CONTROLLER_KEYS = ("type", "closed_loop", "gain", "feedforward")
 
@@ -162,6 +167,7 @@ class ControllerModel(_Model):
     damping: Any = None
     solver: str | None = None
     position_gain: Annotated[float, Field(gt=0, le=1)] | None = None
+    rest: list[Angle] | Literal[False] | None = None
 
     @field_validator("solver")
     @classmethod
@@ -226,6 +232,14 @@ class LimitsModel(_Model):
 Weight = Annotated[float, Field(ge=0, le=MAX_WEIGHT)] | None
 
 
+class BenchmarkModel(_Model):
+    """Marks a task file as a scenario of `lynx-qp bench`."""
+
+    singular: bool = True
+    returns_at: Annotated[float, Field(gt=0, le=MAX_TIME)] | None = None
+    note: str = ""
+
+
 class TaskFileModel(_Model):
     """A whole task file."""
 
@@ -239,6 +253,7 @@ class TaskFileModel(_Model):
     controller: ControllerModel = ControllerModel()
     limits: LimitsModel | None = None
     plant: Literal["kinematic", "mujoco"] = "kinematic"
+    benchmark: BenchmarkModel | None = None
 
     @field_validator("name")
     @classmethod
@@ -330,6 +345,8 @@ def _accepted_keys(loc: tuple[Any, ...], data: dict[str, Any]) -> list[str]:
         return _keys(ControllerModel) if len(loc) == 1 else _keys(AdaptiveDampingModel)
     if head == "limits":
         return _keys(LimitsModel)
+    if head == "benchmark":
+        return _keys(BenchmarkModel)
     if head == "reference":
         reference = data.get("reference")
         kind = reference.get("type") if isinstance(reference, dict) else None
@@ -500,8 +517,13 @@ def _reference(model: TaskFileModel, robot: SerialArm, start: np.ndarray, source
     return JointVelocity(robot, start, dq)
 
 
-def _controller(model: ControllerModel) -> ControllerSpec:
+def _controller(model: ControllerModel, robot: SerialArm, source: str) -> ControllerSpec:
     options: dict[str, Any] = {}
+    if model.type == "qp" and model.rest is not False:
+        if model.rest is None:  # the zero configuration, clipped into the limits
+            options["rest"] = np.clip(np.zeros(robot.n), robot.q_min, robot.q_max)
+        else:
+            options["rest"] = _length(source, "controller.rest", model.rest, (robot.n,), "[rad]")
     if isinstance(model.damping, AdaptiveDampingModel):
         options["damping"] = AdaptiveDamping(**model.damping.model_dump())
     elif isinstance(model.damping, (int, float)):
@@ -555,7 +577,8 @@ def load_task(
         duration=model.duration,
         reference=reference,
         weights=weights,
-        controller=_controller(model.controller),
+        controller=_controller(model.controller, robot, source),
         plant=model.plant,
+        benchmark=None if model.benchmark is None else BenchmarkSpec(**model.benchmark.model_dump()),
     )
     return scenario, notes

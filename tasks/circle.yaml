@@ -18,3 +18,7 @@ controller:
   closed_loop: true          # false: the course's open loop (the reference's twist only)
   gain: 10                   # closed-loop gain [1/s]
 plant: kinematic             # kinematic (q += dq dt) | mujoco
+benchmark:                  # a scenario of `lynx-qp bench`
+  singular: false
+  note: >-
+    The course's circle: no singularity, the accuracy reference.

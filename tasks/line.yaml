@@ -14,3 +14,7 @@ controller:
   type: qp
   closed_loop: true
   gain: 10                        # [1/s]
+benchmark:                  # a scenario of `lynx-qp bench`
+  singular: false
+  note: >-
+    The course's line: no singularity, the accuracy reference.

@@ -14,3 +14,8 @@ weights: [1, 1, 1, 0, 0, 0]
 controller:
   type: qp
   gain: 10                        # [1/s]
+benchmark:                  # a scenario of `lynx-qp bench`
+  singular: true
+  returns_at: 5.5             # [s]: the reference is back in the reachable, non-singular region
+  note: >-
+    The -x line over the base axis (4.7-5.5 s within 2 cm of it): the base yaw loses the sideways direction there, and past the axis the arm must lean back.

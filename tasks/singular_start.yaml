@@ -1,6 +1,7 @@
 # Start exactly at the course's singular configuration (arm straight up, end effector on the
-# base axis; the position Jacobian has rank 1) and move sideways and forward at once, along
-# directions the arm has lost there.
+# base axis at full stretch; the position Jacobian has rank 1: only the arm's plane's
+# horizontal remains) and move sideways and down at once, along directions the arm has lost
+# there, to a point inside the workspace reached at 4 s.
 name: singular_start
 robot: lynx
 start: [0, 0, -pi/2, 0, 0]        # [rad]; angles may be written like pi/2
@@ -8,8 +9,13 @@ dt: 0.01                          # [s]
 duration: 4.0                     # [s]
 reference:
   type: line
-  velocity: [0.02, 0.02, 0.0]     # [m/s]
+  to: [0.1, 0.1, 0.40]            # [m], reached at the end of the duration
 weights: [1, 1, 1, 0, 0, 0]
 controller:
   type: qp
   gain: 10                        # [1/s]
+benchmark:                  # a scenario of `lynx-qp bench`
+  singular: true
+  returns_at: 0.01             # [s]: the reference is back in the reachable, non-singular region
+  note: >-
+    Start at the singular q = [0, 0, -pi/2, 0, 0] (position Jacobian of rank 1) and leave along lost directions; the reference is reachable from the first step.

@@ -17,3 +17,8 @@ weights: [1, 1, 1, 0, 0, 0]
 controller:
   type: qp
   gain: 10                        # [1/s]
+benchmark:                  # a scenario of `lynx-qp bench`
+  singular: true
+  returns_at: 4.0             # [s]: the reference is back in the reachable, non-singular region
+  note: >-
+    Out past full stretch (outside the reachable sphere from 1.7 to 4.0 s) and back.

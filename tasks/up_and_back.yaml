@@ -17,3 +17,8 @@ weights: [1, 1, 1, 0, 0, 0]
 controller:
   type: qp
   gain: 10                        # [1/s]
+benchmark:                  # a scenario of `lynx-qp bench`
+  singular: true
+  returns_at: 3.9             # [s]: the reference is back in the reachable, non-singular region
+  note: >-
+    Up past the straight-up configuration (unreachable from 2.2 to 3.9 s) and back down in front.

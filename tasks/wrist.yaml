@@ -14,3 +14,8 @@ weights: [1, 1, 1, 1, 1, 0]
 controller:
   type: qp
   gain: 10                        # [1/s]
+benchmark:                  # a scenario of `lynx-qp bench`
+  singular: true
+  returns_at: 5.2             # [s]: the reference is back in the reachable, non-singular region
+  note: >-
+    Tool pointing down, carried over the base axis (4.2-5.2 s within 2 cm of it), where the wrist roll and the base yaw turn the tool about the same line.

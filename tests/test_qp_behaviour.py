@@ -196,3 +196,33 @@ def test_acceleration_limit_is_relaxed_only_to_come_back_inside(robot: lq.LynxAr
     assert sol.status == "outside_limits+acceleration_relaxed"
     assert sol.ub[0] == -2.0 and sol.dq[0] == pytest.approx(-2.0)  # from rest, straight back at dq_max
     np.testing.assert_array_less(np.abs(sol.dq[1:]), 5.0 * 0.01 + 1e-12)  # the other joints keep the limit
+
+
+def test_rest_posture_costs_nothing_away_from_singularities(robot: lq.LynxArm) -> None:
+    rest = lq.QPController(robot, 0.01, rest=np.zeros(5))
+    plain = lq.QPController(robot, 0.01)
+    sol = rest.solve(Q, [0.05, 0, 0])
+    assert sol.sigma_min > 0.04
+    np.testing.assert_array_equal(sol.dq, plain.solve(Q, [0.05, 0, 0]).dq)
+
+
+def test_rest_posture_decides_the_way_out_of_full_stretch(robot: lq.LynxArm) -> None:
+    from lynx_qp import bench
+    from lynx_qp.rollout import rollout
+    from lynx_qp.taskfile import load_task
+
+    scenario, _ = load_task(bench_task("stretch.yaml"))
+    with_rest = rollout(scenario)
+    scenario.controller.options.pop("rest")
+    without = rollout(scenario)
+    assert bench.recovery_time(with_rest, 4.0) < 0.5
+    assert bench.recovery_time(without, 4.0) == "never"  # the elbow folds the wrong way and stays stuck
+    near = np.array([0.0, 0.1, -np.pi / 2 + 0.02, 0.1, 0.0])
+    sol = lq.QPController(robot, 0.01, rest=np.zeros(5)).solve(near, [0.0, 0.0, 0.0])
+    assert sol.damping > 0.01 and sol.dq[2] > 0.0  # at rest in the task, near stretch: back toward q2 = 0
+
+
+def bench_task(name: str) -> str:
+    from pathlib import Path
+
+    return str(Path(__file__).resolve().parent.parent / "tasks" / name)

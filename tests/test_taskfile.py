@@ -22,7 +22,7 @@ MALFORMED = [
     (
         "top_unknown.yaml",
         GOOD + "foo: 1\n",
-        "foo: unknown key; accepted keys: ['name', 'robot', 'start', 'dt', 'duration', 'reference', 'weights', 'controller', 'limits', 'plant']",
+        "foo: unknown key; accepted keys: ['name', 'robot', 'start', 'dt', 'duration', 'reference', 'weights', 'controller', 'limits', 'plant', 'benchmark']",
     ),
     (
         "nested_unknown.yaml",
@@ -32,7 +32,7 @@ MALFORMED = [
     (
         "controller_unknown.yaml",
         GOOD + "controller: {type: qp, lambda: 2}\n",
-        "controller.lambda: unknown key; accepted keys: ['type', 'closed_loop', 'gain', 'feedforward', 'damping', 'solver', 'position_gain']",
+        "controller.lambda: unknown key; accepted keys: ['type', 'closed_loop', 'gain', 'feedforward', 'damping', 'solver', 'position_gain', 'rest']",
     ),
     ("wrong_type.yaml", "duration: one\nreference: {type: hold}\n", "duration: must be a number; got 'one'"),
     ("bool_type.yaml", GOOD + "controller: {closed_loop: 1}\n", "controller.closed_loop: must be true or false; got 1"),
@@ -88,12 +88,12 @@ MALFORMED = [
     (
         "empty.yaml",
         "",
-        "the file is empty; a task file is a mapping with keys ['name', 'robot', 'start', 'dt', 'duration', 'reference', 'weights', 'controller', 'limits', 'plant']",
+        "the file is empty; a task file is a mapping with keys ['name', 'robot', 'start', 'dt', 'duration', 'reference', 'weights', 'controller', 'limits', 'plant', 'benchmark']",
     ),
     (
         "a_list.yaml",
         "- 1\n- 2\n",
-        "expected a mapping with keys ['name', 'robot', 'start', 'dt', 'duration', 'reference', 'weights', 'controller', 'limits', 'plant']; got a list: [1, 2]",
+        "expected a mapping with keys ['name', 'robot', 'start', 'dt', 'duration', 'reference', 'weights', 'controller', 'limits', 'plant', 'benchmark']; got a list: [1, 2]",
     ),
     (
         "unknown_controller.yaml",
@@ -291,7 +291,9 @@ def test_null_weight_angles_and_yaml_exponents(tmp_path: Path) -> None:
     assert scenario.duration == 0.01
     np.testing.assert_array_equal(scenario.start, [0, 0, -math.pi / 2, 0, 0])
     np.testing.assert_array_equal(scenario.weights, [1, 1, 1, 0, 0.5, 0])
-    assert scenario.controller.options == {"damping": 1e-4}
+    assert scenario.controller.options.pop("damping") == 1e-4
+    np.testing.assert_array_equal(scenario.controller.options.pop("rest"), np.zeros(5))  # the default rest
+    assert scenario.controller.options == {}
     np.testing.assert_array_equal(scenario.robot.dq_max, [1.5] * 5)
     assert isinstance(scenario.reference, Line)
     np.testing.assert_allclose(scenario.reference.positions(np.array([0.01]))[0], [0.1, 0.0, 0.4], atol=1e-15)

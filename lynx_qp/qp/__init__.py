@@ -5,7 +5,7 @@ from .controller import QPController, Solution
 from .damping import AdaptiveDamping, ConstantDamping
 from .limits import JointLimits
 from .solvers import available_solvers
-from .tasks import PoseTask, PostureTask, TwistTask, orientation_error
+from .tasks import PoseTask, PostureTask, RestPostureTask, TwistTask, orientation_error
 
 __all__ = [
     "AdaptiveDamping",
@@ -15,6 +15,7 @@ __all__ = [
     "PoseTask",
     "PostureTask",
     "QPController",
+    "RestPostureTask",
     "Solution",
     "StepState",
     "Task",

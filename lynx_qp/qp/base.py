@@ -7,6 +7,7 @@ and solves; a user's own task or limit is a small class with one method, written
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,7 +23,10 @@ class StepState:
     q: (n,) configuration [rad]; T: (4, 4) end-effector pose in the base frame [m];
     J: (6, n) end-effector Jacobian, rows vx vy vz [m/s] then wx wy wz [rad/s] per rad/s,
     base frame; dt: control period [s]; dq_prev: (n,) the previous step's dq [rad/s] (zeros
-    after a reset: the arm is taken to start at rest).
+    after a reset: the arm is taken to start at rest); sigma_min: the smallest weighted
+    singular value of the twist task (NaN when no axis is weighted); damping: the lambda the
+    controller's damping gives at sigma_min; singular_weight: lambda^2 - floor^2, the part of
+    the damping that is there because of a singularity (0 away from one).
     """
 
     q: FloatArray
@@ -30,6 +34,9 @@ class StepState:
     J: FloatArray
     dt: float
     dq_prev: FloatArray
+    sigma_min: float = math.nan
+    damping: float = 0.0
+    singular_weight: float = 0.0
 
 
 class Task:

@@ -23,7 +23,7 @@ from .base import Limit, StepState, Task
 from .damping import AdaptiveDamping, ConstantDamping
 from .limits import JointLimits, check_dt
 from .solvers import DEFAULT_SOLVER, make_backend
-from .tasks import PoseTask, PostureTask, TwistTask, as_weights
+from .tasks import PoseTask, PostureTask, RestPostureTask, TwistTask, as_weights
 
 FloatArray = NDArray[np.float64]
 UNCONSTRAINED = "unconstrained"
@@ -96,7 +96,9 @@ class QPController:
     unconstrained minimiser (one Cholesky solve) and call the solver only when it breaks a
     bound; the result is the same QP optimum either way. tasks: further objective terms
     (`Task` objects); limits: further constraints (`Limit` objects): a user's own task or
-    limit needs no change here.
+    limit needs no change here. rest: (n,) [rad], a configuration to fall back toward near
+    singularities (`RestPostureTask`: free away from them, so it costs no accuracy; near one
+    it decides the lost directions, e.g. which way the elbow bends when leaving full stretch).
     """
 
     def __init__(
@@ -115,6 +117,7 @@ class QPController:
         try_unconstrained: bool = True,
         tasks: Sequence[Task] = (),
         limits: Sequence[Limit] = (),
+        rest: ArrayLike | None = None,
     ) -> None:
         if not isinstance(robot, SerialArm):
             raise InvalidInputError(f"robot must be a SerialArm (e.g. lynx_qp.lynx()); got {type(robot).__name__}")
@@ -141,7 +144,11 @@ class QPController:
                 or callable(getattr(limit, "compute_inequalities", None))
             ):
                 raise InvalidInputError(f"limits[{k}] must have compute_bounds or compute_inequalities; got {limit!r}")
-        self.tasks: list[Task] = [*([posture] if posture is not None else []), *tasks]
+        self.rest = None if rest is None else RestPostureTask(rest)
+        if self.rest is not None and self.rest.q_rest.shape != (robot.n,):
+            raise InvalidInputError(f"rest must have shape ({robot.n},) [rad]; got {self.rest.q_rest.shape}")
+        builtin = [task for task in (posture, self.rest) if task is not None]
+        self.tasks: list[Task] = [*builtin, *tasks]
         self.limits: list[Limit] = [self.joint_limits, *limits]
         self._bounds = [getattr(x, "compute_bounds", None) for x in limits]
         self._rows = [getattr(x, "compute_inequalities", None) for x in limits]
@@ -239,12 +246,13 @@ class QPController:
     def _step(
         self, q: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray, w: FloatArray, start: float
     ) -> Solution:
-        state = StepState(q, T, J, self.dt, self._dq_prev)
         H, c, weighted = self.twist_task.compute_objective(J, T, xi, w)
         weighted = min(weighted, self._n)
         sigma_min = _singular_value(H, weighted) if weighted else math.nan
         damping = self.damping.compute(sigma_min)
         diagonal = damping * damping
+        floor = self.damping.floor
+        state = StepState(q, T, J, self.dt, self._dq_prev, sigma_min, damping, max(diagonal - floor * floor, 0.0))
         for task in self.tasks:
             H_task, c_task = task.compute_objective(state)
             if isinstance(H_task, float):

@@ -15,6 +15,7 @@ class ConstantDamping:
 
     def __init__(self, value: float) -> None:
         self.value = as_bounded("damping", value, MAX_DAMPING)
+        self.floor = self.value
 
     def compute(self, sigma_min: float) -> float:
         """Damping lambda [units of J] at smallest weighted singular value sigma_min."""

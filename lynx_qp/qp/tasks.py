@@ -182,3 +182,28 @@ class PostureTask(Task):
     def compute_objective(self, state: StepState) -> tuple[float, FloatArray]:
         """(diagonal weight added to H, term added to c (n,))."""
         return self.weight, -self.weight * self.gain * (self.q_rest - state.q)
+
+
+class RestPostureTask(Task):
+    """Near singularities, pull toward a rest configuration: minimise
+    s/2 ||dq - k (q_rest - q)||^2 with s = lambda^2 - floor^2, the part of the adaptive damping
+    that a singularity adds (state.singular_weight).
+
+    Away from singularities s = 0 and the task does nothing, so it costs no accuracy. Near one,
+    where the damping would pull the lost directions toward dq = 0 and leave the way out to
+    chance (an arm at full stretch may fold its elbow the wrong way and end pressed against
+    its limits), it pulls them toward q_rest instead. q_rest: (n,) [rad]; gain k [1/s].
+    """
+
+    def __init__(self, q_rest: ArrayLike, gain: float = 1.0) -> None:
+        rest = as_float_array("rest", q_rest)
+        if rest.ndim != 1:
+            raise InvalidInputError(f"rest must be a 1-D configuration [rad]; got shape {rest.shape}")
+        check_finite("rest", rest)
+        self.q_rest = rest.copy()
+        self.gain = as_bounded("rest gain", gain, MAX_GAIN, " [1/s]")
+
+    def compute_objective(self, state: StepState) -> tuple[float, FloatArray]:
+        """(state.singular_weight on the diagonal, -s k (q_rest - q) added to c (n,))."""
+        weight = state.singular_weight
+        return weight, -weight * self.gain * (self.q_rest - state.q)
