@@ -219,7 +219,8 @@ class _Huge(Controller):
         return np.full(self.robot.n, 1e12), "ok"
 
 
-def test_an_unstable_mujoco_step_is_flagged(robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_an_unstable_mujoco_step_is_flagged(robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT where it runs
     monkeypatch.setattr(rollout_module, "make_controller", lambda *a, **k: _Huge(robot, 0.01, np.ones(6), True, 1.0))
     scenario = Scenario(
         "h", robot, np.zeros(5), 0.01, 0.03, Hold(robot.fk(np.zeros(5))[:3, 3]), np.ones(6), plant="mujoco"

@@ -25,8 +25,9 @@ class StepState:
     base frame; dt: control period [s]; dq_prev: (n,) the previous step's dq [rad/s] (zeros
     after a reset: the arm is taken to start at rest); sigma_min: the smallest weighted
     singular value of the twist task (NaN when no axis is weighted); damping: the lambda the
-    controller's damping gives at sigma_min; singular_weight: lambda^2 - floor^2, the part of
-    the damping that is there because of a singularity (0 away from one).
+    controller's damping gives at sigma_min; singular_proximity: 1 - sigma_min / threshold
+    of the adaptive damping, clipped to [0, 1]: 0 away from a singularity (sigma_min above the
+    threshold, or constant damping), 1 at one.
     """
 
     q: FloatArray
@@ -36,7 +37,7 @@ class StepState:
     dq_prev: FloatArray
     sigma_min: float = math.nan
     damping: float = 0.0
-    singular_weight: float = 0.0
+    singular_proximity: float = 0.0
 
 
 class Task:

@@ -129,6 +129,7 @@ class QPController:
             self.damping = damping
         else:
             self.damping = ConstantDamping(damping)
+        self._threshold = self.damping.threshold if isinstance(self.damping, AdaptiveDamping) else 0.0
         self.twist_task = TwistTask(weights, frame)
         self._position_weights = self.twist_task.weights * _POSITION_AXES
         self.joint_limits = JointLimits(robot, self.dt, position_gain, ddq_max)
@@ -251,8 +252,10 @@ class QPController:
         sigma_min = _singular_value(H, weighted) if weighted else math.nan
         damping = self.damping.compute(sigma_min)
         diagonal = damping * damping
-        floor = self.damping.floor
-        state = StepState(q, T, J, self.dt, self._dq_prev, sigma_min, damping, max(diagonal - floor * floor, 0.0))
+        proximity = 0.0
+        if self._threshold > 0.0 and sigma_min < self._threshold:  # False for NaN
+            proximity = 1.0 - sigma_min / self._threshold
+        state = StepState(q, T, J, self.dt, self._dq_prev, sigma_min, damping, proximity)
         for task in self.tasks:
             H_task, c_task = task.compute_objective(state)
             if isinstance(H_task, float):

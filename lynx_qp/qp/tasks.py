@@ -186,24 +186,29 @@ class PostureTask(Task):
 
 class RestPostureTask(Task):
     """Near singularities, pull toward a rest configuration: minimise
-    s/2 ||dq - k (q_rest - q)||^2 with s = lambda^2 - floor^2, the part of the adaptive damping
-    that a singularity adds (state.singular_weight).
+    s/2 ||dq - k (q_rest - q)||^2 with s = weight p^4, p = state.singular_proximity (0 away from
+    a singularity, 1 at one: 1 - sigma_min / threshold of the adaptive damping).
 
-    Away from singularities s = 0 and the task does nothing, so it costs no accuracy. Near one,
-    where the damping would pull the lost directions toward dq = 0 and leave the way out to
-    chance (an arm at full stretch may fold its elbow the wrong way and end pressed against
-    its limits), it pulls them toward q_rest instead. q_rest: (n,) [rad]; gain k [1/s].
+    Away from singularities s = 0 and the task does nothing, so it costs no accuracy. At one,
+    where the damping pulls the lost directions toward dq = 0 and leaves the way out to chance
+    (an arm at full stretch may fold its elbow the wrong way and end pressed against its
+    limits), it pulls them toward q_rest instead. The fourth power keeps it out of the way near
+    a singularity whose neighbourhood the task can still reach (a steady pull there costs
+    accuracy: about 0.4 mm at sigma_min = 0.01 on the Lynx). q_rest: (n,) [rad]; weight:
+    s at the singularity (default 2.5e-3, the adaptive damping's lambda_max^2); gain k [1/s].
     """
 
-    def __init__(self, q_rest: ArrayLike, gain: float = 1.0) -> None:
+    def __init__(self, q_rest: ArrayLike, weight: float = 2.5e-3, gain: float = 1.0) -> None:
         rest = as_float_array("rest", q_rest)
         if rest.ndim != 1:
             raise InvalidInputError(f"rest must be a 1-D configuration [rad]; got shape {rest.shape}")
         check_finite("rest", rest)
         self.q_rest = rest.copy()
+        self.weight = as_bounded("rest weight", weight, MAX_WEIGHT)
         self.gain = as_bounded("rest gain", gain, MAX_GAIN, " [1/s]")
 
     def compute_objective(self, state: StepState) -> tuple[float, FloatArray]:
-        """(state.singular_weight on the diagonal, -s k (q_rest - q) added to c (n,))."""
-        weight = state.singular_weight
-        return weight, -weight * self.gain * (self.q_rest - state.q)
+        """(s on the diagonal, -s k (q_rest - q) added to c (n,))."""
+        proximity = state.singular_proximity
+        s = self.weight * (proximity * proximity) ** 2
+        return s, -s * self.gain * (self.q_rest - state.q)
