@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -218,15 +219,16 @@ def sweep_run(seed: int, controllers: Sequence[str] = CONTROLLERS) -> list[dict[
 def sweep(runs: int, seed: int = 0, n_jobs: int = 2, progress: bool = False) -> list[dict[str, Any]]:
     """`runs` sweep runs (seeds seed .. seed + runs - 1) through joblib (processes by default;
     another joblib backend spreads them elsewhere with no other change)."""
+    import sys
+
     from joblib import Parallel, delayed
 
     seeds = range(seed, seed + runs)
-    jobs = (delayed(sweep_run)(s) for s in seeds)
-    if progress:
+    results: Any = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(sweep_run)(s) for s in seeds)
+    if progress and sys.stderr.isatty():
         from tqdm import tqdm
 
-        jobs = (job for job in tqdm(list(jobs), desc="sweep", unit="run", leave=False))
-    results = Parallel(n_jobs=n_jobs)(jobs)
+        results = tqdm(results, total=runs, desc="sweep", unit="run", leave=False)
     return [row for rows in results for row in rows]
 
 
@@ -260,3 +262,161 @@ def sweep_statistics(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
             }
         )
     return stats
+
+
+# -- the workspace singularity map ------------------------------------------------------------
+
+
+def singularity_map(resolution: int = 120, samples: int = 60) -> dict[str, np.ndarray]:
+    """The best smallest singular value of the position Jacobian over the vertical slice y = 0.
+
+    Grids the pitch joints q1, q2, q3 (`samples` values each, within the limits; base and roll
+    at 0), computes every configuration's end-effector position and the smallest singular value
+    of its 3 x 5 position Jacobian (batched), and keeps per pixel of a `resolution` x
+    `resolution` grid of (x, z) [m] the largest value reached there (the best conditioning any
+    configuration offers at that point; NaN where no configuration reaches). Returns x (R,),
+    z (R,) pixel centres [m] and sigma (R, R) [m/rad], rows z, columns x.
+    """
+    from .lynx import lynx
+    from .singularity import singular_values
+
+    robot = lynx()
+    axes = [np.linspace(robot.q_min[j], robot.q_max[j], samples) for j in (1, 2, 3)]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    Q = np.zeros((len(grid), robot.n))
+    Q[:, 1:4] = grid
+    sigma = np.empty(len(Q))
+    points = np.empty((len(Q), 3))
+    for start in range(0, len(Q), 20_000):  # batched, in chunks that stay in cache
+        rows = slice(start, start + 20_000)
+        T = robot.fk(Q[rows])
+        points[rows] = T[:, :3, 3]
+        sigma[rows] = singular_values(robot.jacobian(Q[rows])[:, :3, :])[:, -1]
+    reach = 0.0762 + 0.14605 + 0.187325 + 0.068
+    x = np.linspace(-reach, reach, resolution)
+    z = np.linspace(0.0762 - reach, 0.0762 + reach, resolution)
+    ix = np.clip(np.round((points[:, 0] - x[0]) / (x[1] - x[0])).astype(int), 0, resolution - 1)
+    iz = np.clip(np.round((points[:, 2] - z[0]) / (z[1] - z[0])).astype(int), 0, resolution - 1)
+    best = np.full((resolution, resolution), -np.inf)
+    np.maximum.at(best, (iz, ix), sigma)
+    best[np.isinf(best)] = np.nan
+    return {"x": x, "z": z, "sigma": best}
+
+
+def write_map(data: dict[str, np.ndarray], folder: Path) -> list[Path]:
+    """singularity_map.png (heat map, singular families marked) and singularity_map.npz/.csv."""
+    from matplotlib.figure import Figure
+
+    x, z, sigma = data["x"], data["z"], data["sigma"]
+    npz = folder / "singularity_map.npz"
+    np.savez_compressed(npz, x=x, z=z, sigma=sigma)
+    csv = folder / "singularity_map.csv"
+    X, Z = np.meshgrid(x, z)
+    table = np.column_stack([X.ravel(), Z.ravel(), sigma.ravel()])
+    np.savetxt(csv, table, fmt="%.6g", delimiter=",", header="x_m,z_m,sigma_min_m_per_rad", comments="")
+    fig = Figure(figsize=(7, 6), dpi=110)
+    ax = fig.subplots()
+    image = ax.pcolormesh(x, z, sigma, shading="nearest", cmap="viridis")
+    fig.colorbar(image, ax=ax, label="best smallest singular value of J_p [m/rad]")
+    shoulder, reach = 0.0762, 0.14605 + 0.187325 + 0.068
+    angle = np.linspace(0, 2 * np.pi, 200)
+    ax.plot(reach * np.cos(angle), shoulder + reach * np.sin(angle), "k--", lw=1, label="full stretch (elbow)")
+    ax.axvline(0.0, color="r", ls=":", lw=1.5, label="over the base axis (shoulder)")
+    ax.plot([0.0], [0.477575], "r*", ms=10, label="straight up: q = [0, 0, -pi/2, 0, 0]")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m] (y = 0)")
+    ax.set_ylabel("z [m]")
+    ax.set_title("Lynx, vertical slice y = 0: best sigma_min of the position Jacobian", fontsize=10)
+    ax.legend(loc="lower left", fontsize=7)
+    png = folder / "singularity_map.png"
+    fig.savefig(png)
+    return [png, npz, csv]
+
+
+# -- the whole benchmark ----------------------------------------------------------------------
+
+GENERAL_NOTES = """\
+How to read it: pinv and DLS have no limits, so their violations and peak speed ratios are what
+the course's method asks of the arm; the QP and mink both keep every limit by construction
+(mink's position limit is its own linearised one, with gain 0.95). Differences between the QP
+and mink have three sources, the same in every scenario: (1) damping: the QP's is adaptive
+(1e-3 away from singularities, up to 0.02 at one) plus a pull toward the rest configuration
+q = 0 at a singularity; mink's is a constant 1e-6, so near a singularity mink follows the
+reference harder (smaller error where the arm can still reach, more erratic joint speeds);
+(2) the position limit: the QP lets a joint cover half its remaining range per step, mink 95 %;
+(3) step time: mink updates MuJoCo's kinematics and builds its QP in Python on every step.
+A "never" recovery next to position-limit violations of pinv means the reference is
+reachable only outside the joint limits: no controller that keeps them can follow it.
+"""
+
+
+def run_all(
+    tasks: Path,
+    out: Path,
+    *,
+    quick: bool = False,
+    runs: int = 300,
+    seed: int = 0,
+    n_jobs: int = 2,
+    plots: bool = True,
+    progress: bool = False,
+) -> dict[str, Any]:
+    """Every benchmark task file under every controller, then the random sweep; writes
+    results.json, results.md and (if `plots`) plots/<scenario>_*.png into `out`."""
+    files = benchmark_files(tasks)
+    rows, notes = [], {}
+    plot_folder = out / "plots"
+    if plots:
+        plot_folder.mkdir(parents=True, exist_ok=True)
+    iterator: Any = files
+    if progress and sys.stderr.isatty():
+        from tqdm import tqdm
+
+        iterator = tqdm(files, desc="scenarios", unit="scenario", leave=False)
+    for path in iterator:
+        scenario_rows, records = run_scenario(path)
+        rows += scenario_rows
+        scenario, _ = load_task(path)
+        notes[scenario.name] = scenario.benchmark.note if scenario.benchmark else ""
+        if plots:
+            write_plots(records, scenario.robot, plot_folder, scenario.name)
+    sweep_rows = sweep(min(runs, 24) if quick else runs, seed=seed, n_jobs=n_jobs, progress=progress)
+    statistics = sweep_statistics(sweep_rows)
+    payload = {"results": rows, "sweep": {"runs": sweep_rows, "statistics": statistics, "seed": seed}}
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results.json").write_text(json.dumps(payload, indent=2) + "\n")
+    (out / "results.md").write_text(
+        markdown(rows, notes) + "\n" + sweep_markdown(statistics, seed) + "\n" + GENERAL_NOTES
+    )
+    return payload
+
+
+def sweep_markdown(statistics: list[dict[str, Any]], seed: int) -> str:
+    """The sweep's table and its never-recovering runs."""
+    runs = statistics[0]["runs"] if statistics else 0
+    lines = [
+        "## Random sweep",
+        "",
+        f"{runs} runs (seeds {seed} to {seed + runs - 1}): from a random start inside the limits, a straight "
+        "minimum-jerk line to a point next to a singular configuration (the end effector of one whose "
+        "position Jacobian has sigma_min < 0.02 m/rad) and back in 2 s, then 1.5 s of hold; recovered when "
+        "the error is under 1 mm at the end of the hold. Replay one with "
+        "`lynx_qp.bench.sweep_run(seed)`.",
+        "",
+        "| controller | runs with a limit violation | with a NaN | never recover "
+        "| peak speed / limit: median, p95, max | max error: median, p95 [m] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for row in statistics:
+        lines.append(
+            f"| {row['controller']} | {row['violation_fraction']:.1%} | {row['nan_fraction']:.1%} "
+            f"| {row['never_recovers_fraction']:.1%} | {row['peak_speed_ratio_median']:.3g}, "
+            f"{row['peak_speed_ratio_p95']:.3g}, {row['peak_speed_ratio_max']:.3g} "
+            f"| {row['max_error_median_m']:.3g}, {row['max_error_p95_m']:.3g} |"
+        )
+    lines.append("")
+    for row in statistics:
+        if row["never_recovers"]:
+            listed = ", ".join(f"{r['seed']} ({_cell(r['final_error_m'])} m)" for r in row["never_recovers"])
+            lines.append(f"- {row['controller']} never recovers in runs (seed, final error): {listed}.")
+    return "\n".join(lines) + "\n"

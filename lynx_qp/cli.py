@@ -98,6 +98,17 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--duration", type=float, default=None, help="override the file's duration [s]")
     run.add_argument("--no-plots", action="store_true", help="write summary.json and trajectory.csv only")
     run.add_argument("--no-animation", action="store_true", help="skip the GIF of the arm")
+    bench = commands.add_parser("bench", help="the singularity-crossing benchmark: results.json, results.md, plots")
+    bench.add_argument("--quick", action="store_true", help="a short sweep (24 runs), for CI")
+    bench.add_argument("--out", type=Path, default=Path("runs") / "bench", help="output folder (default: runs/bench)")
+    bench.add_argument("--tasks", type=Path, default=Path("tasks"), help="folder of task files (default: tasks)")
+    bench.add_argument("--runs", type=int, default=300, help="random sweep runs (default 300)")
+    bench.add_argument("--seed", type=int, default=0, help="first seed of the sweep (default 0)")
+    bench.add_argument("--jobs", type=int, default=2, help="sweep processes (joblib; default 2)")
+    bench.add_argument("--no-plots", action="store_true", help="results only")
+    heat = commands.add_parser("map", help="the workspace singularity map (PNG and its data)")
+    heat.add_argument("--out", type=Path, default=Path("runs") / "map", help="output folder (default: runs/map)")
+    heat.add_argument("--resolution", type=int, default=120, help="pixels per side (default 120)")
     return parser
 
 
@@ -224,9 +235,50 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
 
 
+def _bench(args: argparse.Namespace) -> int:
+    from .bench import run_all
+
+    if not args.tasks.is_dir():
+        raise LynxQPError(f"--tasks: {args.tasks} is not a folder of task files")
+    if args.runs < 1 or args.jobs < 1:
+        raise LynxQPError(f"--runs and --jobs must be >= 1; got {args.runs} and {args.jobs}")
+    out = args.out.resolve()
+    if out.exists() and not out.is_dir():
+        raise LynxQPError(f"--out: {out} is a file, not a folder")
+    payload = run_all(
+        args.tasks, out, quick=args.quick, runs=args.runs, seed=args.seed, n_jobs=args.jobs,
+        plots=not args.no_plots, progress=True,
+    )  # fmt: skip
+    for row in payload["sweep"]["statistics"]:
+        print(
+            f"sweep {row['controller']:5s}: violations {row['violation_fraction']:.1%}, NaN {row['nan_fraction']:.1%}, "
+            f"never recover {row['never_recovers_fraction']:.1%}"
+        )
+    print(f"written to {out}/ (results.md, results.json{'' if args.no_plots else ', plots/'})")
+    return 0
+
+
+def _map(args: argparse.Namespace) -> int:
+    from .bench import singularity_map, write_map
+
+    if not 10 <= args.resolution <= 2000:
+        raise LynxQPError(f"--resolution: must be from 10 to 2000 pixels; got {args.resolution}")
+    out = args.out.resolve()
+    if out.exists() and not out.is_dir():
+        raise LynxQPError(f"--out: {out} is a file, not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    for path in write_map(singularity_map(args.resolution), out):
+        print(f"written {path}")
+    return 0
+
+
 def _command(args: argparse.Namespace) -> int:
     if args.command == "run":
         return _run(args)
+    if args.command == "bench":
+        return _bench(args)
+    if args.command == "map":
+        return _map(args)
     robot = lynx() if args.arm is None else load_arm(args.arm)
     q = np.array(args.q if args.q else [0.0] * robot.n, dtype=float)
     print(_pose_report(robot, q, args.joint, args.json))

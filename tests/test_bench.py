@@ -1,0 +1,101 @@
+"""The singularity benchmark: recovery time, the sweep's reproducibility, the map, the commands."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lynx_qp import bench
+from lynx_qp.cli import main
+from lynx_qp.rollout import Record
+
+TASKS = Path(__file__).resolve().parent.parent / "tasks"
+
+
+def record_with_errors(errors: list[float], dt: float = 0.5) -> Record:
+    n = len(errors)
+    zeros = np.zeros((n, 5))
+    return Record(
+        "s", "qp", "kinematic", dt, np.arange(n) * dt, zeros, zeros, np.zeros((n, 3)), np.zeros((n, 3)),
+        np.array(errors, dtype=float), np.zeros(n), np.zeros(n), np.zeros(n), ["ok"] * n,
+        np.ones(5), -np.ones(5), np.ones(5), np.ones(6),
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("errors", "returns_at", "expected"),
+    [
+        ([0.1, 0.1, 0.0005, 0.0002, 0.0001], 0.5, 0.5),  # above until t = 0.5 (index 1), under from 1.0
+        ([0.1, 0.1, 0.0005, 0.002, 0.0001], 0.5, 1.5),  # back above at t = 1.5: recovered only at 2.0
+        ([0.1, 0.1, 0.0005, 0.0002, 0.002], 0.5, "never"),  # ends above
+        ([0.1, 0.0001, 0.0001, 0.0001, 0.0001], 1.0, 0.0),  # already under at the return
+        ([0.1, 0.1, float("nan"), 0.0001, 0.0001], 0.5, 1.0),  # NaN counts as not recovered
+        ([0.1, 0.1, 0.1, 0.1, 0.1], None, None),
+        ([0.1, 0.1, 0.1, 0.1, 0.1], 9.0, None),  # the run ends before the return
+    ],
+)
+def test_recovery_time(errors: list[float], returns_at: float | None, expected: float | str | None) -> None:
+    assert bench.recovery_time(record_with_errors(errors), returns_at) == expected
+
+
+def test_sweep_runs_are_reproducible_from_their_seed() -> None:
+    a, b = bench.sweep_run(7, controllers=("qp",)), bench.sweep_run(7, controllers=("qp",))
+    assert a == b
+    start_a = bench.sweep_scenario(7).start
+    np.testing.assert_array_equal(start_a, bench.sweep_scenario(7).start)
+    assert not np.array_equal(start_a, bench.sweep_scenario(8).start)
+    assert bench.sweep(2, seed=7, n_jobs=2)[:4] == bench.sweep_run(7)  # the same through joblib's processes
+
+
+def test_sweep_statistics_count_what_they_say() -> None:
+    rows = [
+        {"seed": 1, "controller": "qp", "violation": False, "nan": False, "recovery_s": 0.2, "final_error_m": 1e-5,
+         "peak_joint_speed_ratio": 1.0, "max_position_error_m": 0.01, "min_singular_value": 0.01},
+        {"seed": 2, "controller": "qp", "violation": True, "nan": True, "recovery_s": "never", "final_error_m": 0.004,
+         "peak_joint_speed_ratio": 3.0, "max_position_error_m": 0.03, "min_singular_value": 0.01},
+    ]  # fmt: skip
+    (stats,) = bench.sweep_statistics(rows)
+    assert stats["violation_fraction"] == 0.5 and stats["nan_fraction"] == 0.5
+    assert stats["never_recovers_fraction"] == 0.5
+    assert stats["never_recovers"] == [{"seed": 2, "final_error_m": 0.004}]
+    assert stats["peak_speed_ratio_max"] == 3.0 and stats["max_error_median_m"] == pytest.approx(0.02)
+
+
+def test_map_is_small_at_the_singular_families() -> None:
+    data = bench.singularity_map(resolution=60, samples=30)
+    x, z, sigma = data["x"], data["z"], data["sigma"]
+    on_axis = sigma[:, np.argmin(np.abs(x))]
+    inside = sigma[np.argmin(np.abs(z - 0.15)), np.argmin(np.abs(x - 0.2))]
+    assert np.nanmax(on_axis) < 0.25 * inside  # over the base axis the sideways direction is lost
+    reach = np.hypot(*np.meshgrid(x, z - 0.0762))
+    assert np.all(np.isnan(sigma[reach > 0.42]))  # nothing beyond full stretch (0.401 m, plus a pixel)
+
+
+def test_bench_and_map_commands_write_their_files(tmp_path: Path) -> None:
+    tasks = tmp_path / "tasks"
+    tasks.mkdir()
+    for name in ("line.yaml", "up_and_back.yaml"):
+        (tasks / name).write_text((TASKS / name).read_text())
+    out = tmp_path / "bench"
+    assert main(["bench", "--tasks", str(tasks), "--out", str(out), "--runs", "2", "--no-plots"]) == 0
+    payload = json.loads((out / "results.json").read_text())
+    assert {(r["scenario"], r["controller"]) for r in payload["results"]} == {
+        (s, c) for s in ("line", "up_and_back") for c in ("pinv", "dls", "qp", "mink")
+    }
+    assert len(payload["sweep"]["runs"]) == 8 and "## up_and_back" in (out / "results.md").read_text()
+    assert main(["map", "--out", str(tmp_path / "map"), "--resolution", "20"]) == 0
+    assert sorted(p.name for p in (tmp_path / "map").iterdir()) == [
+        "singularity_map.csv", "singularity_map.npz", "singularity_map.png",
+    ]  # fmt: skip
+
+
+def test_qp_keeps_every_limit_and_recovers_in_the_shipped_scenarios() -> None:
+    for path in bench.benchmark_files(TASKS):
+        rows, _ = bench.run_scenario(path, controllers=("qp",))
+        (row,) = rows
+        assert row["velocity_limit_violations"] == row["position_limit_violations"] == row["nan_steps"] == 0
+        if row["scenario"] in ("stretch", "up_and_back", "singular_start"):
+            assert row["recovery_s"] != "never" and row["recovery_s"] <= 1.5, row["scenario"]
