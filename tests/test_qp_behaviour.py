@@ -218,8 +218,13 @@ def test_rest_posture_decides_the_way_out_of_full_stretch(robot: lq.LynxArm) -> 
     assert bench.recovery_time(with_rest, 4.0) < 0.5
     assert bench.recovery_time(without, 4.0) == "never"  # the elbow folds the wrong way and stays stuck
     near = np.array([0.0, 0.1, -np.pi / 2 + 0.02, 0.1, 0.0])
-    sol = lq.QPController(robot, 0.01, rest=np.zeros(5)).solve(near, [0.0, 0.0, 0.0])
-    assert sol.damping > 0.01 and sol.dq[2] > 0.0  # at rest in the task, near stretch: back toward q2 = 0
+    outward = robot.fk(near)[:3, 3] - [0.0, 0.0, 0.0762]
+    v = 0.3 * outward / np.linalg.norm(outward)  # further out than the arm reaches
+    pulled = lq.QPController(robot, 0.01, rest=np.zeros(5)).solve(near, v)
+    plain = lq.QPController(robot, 0.01).solve(near, v)
+    assert pulled.damping > 0.01 and pulled.dq[2] > plain.dq[2] + 1e-2  # the elbow bends back toward q2 = 0
+    followed = lq.QPController(robot, 0.01, rest=np.zeros(5)).solve(near, [0.0, 0.0, 0.0])
+    np.testing.assert_allclose(followed.dq, 0.0, atol=1e-12)  # no command, no pull: it cannot hold the arm off
 
 
 def bench_task(name: str) -> str:

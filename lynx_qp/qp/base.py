@@ -27,7 +27,8 @@ class StepState:
     singular value of the twist task (NaN when no axis is weighted); damping: the lambda the
     controller's damping gives at sigma_min; singular_proximity: 1 - sigma_min / threshold
     of the adaptive damping, clipped to [0, 1]: 0 away from a singularity (sigma_min above the
-    threshold, or constant damping), 1 at one.
+    threshold, or constant damping), 1 at one; xi: (6,) the twist task's command [m/s, rad/s]
+    (unconstrained axes 0).
     """
 
     q: FloatArray
@@ -38,6 +39,7 @@ class StepState:
     sigma_min: float = math.nan
     damping: float = 0.0
     singular_proximity: float = 0.0
+    xi: FloatArray | None = None
 
 
 class Task:

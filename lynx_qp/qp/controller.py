@@ -255,7 +255,7 @@ class QPController:
         proximity = 0.0
         if self._threshold > 0.0 and sigma_min < self._threshold:  # False for NaN
             proximity = 1.0 - sigma_min / self._threshold
-        state = StepState(q, T, J, self.dt, self._dq_prev, sigma_min, damping, proximity)
+        state = StepState(q, T, J, self.dt, self._dq_prev, sigma_min, damping, proximity, xi)
         for task in self.tasks:
             H_task, c_task = task.compute_objective(state)
             if isinstance(H_task, float):

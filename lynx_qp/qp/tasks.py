@@ -185,20 +185,22 @@ class PostureTask(Task):
 
 
 class RestPostureTask(Task):
-    """Near singularities, pull toward a rest configuration: minimise
-    s/2 ||dq - k (q_rest - q)||^2 with s = weight p^4, p = state.singular_proximity (0 away from
-    a singularity, 1 at one: 1 - sigma_min / threshold of the adaptive damping).
+    """Near singularities, while the task asks for motion, pull toward a rest configuration:
+    minimise s/2 ||dq - k (q_rest - q)||^2 with s = weight p^4 min(1, |v*| / speed)^2, where
+    p = state.singular_proximity (0 away from a singularity, 1 at one) and v* is the linear
+    part of the task's command.
 
     Away from singularities s = 0 and the task does nothing, so it costs no accuracy. At one,
     where the damping pulls the lost directions toward dq = 0 and leaves the way out to chance
     (an arm at full stretch may fold its elbow the wrong way and end pressed against its
-    limits), it pulls them toward q_rest instead. The fourth power keeps it out of the way near
-    a singularity whose neighbourhood the task can still reach (a steady pull there costs
-    accuracy: about 0.4 mm at sigma_min = 0.01 on the Lynx). q_rest: (n,) [rad]; weight:
-    s at the singularity (default 2.5e-3, the adaptive damping's lambda_max^2); gain k [1/s].
+    limits), it pulls them toward q_rest instead. The fourth power and the speed factor keep
+    it out of the way once the reference is followed near a singularity it can reach (a
+    steady pull there would hold the arm millimetres off). q_rest: (n,) [rad]; weight: s at
+    the singularity (default 2.5e-3); gain k [1/s]; speed [m/s] (default 0.1: 1 cm of error
+    at the tracking gain 10 /s).
     """
 
-    def __init__(self, q_rest: ArrayLike, weight: float = 2.5e-3, gain: float = 1.0) -> None:
+    def __init__(self, q_rest: ArrayLike, weight: float = 2.5e-3, gain: float = 1.0, speed: float = 0.1) -> None:
         rest = as_float_array("rest", q_rest)
         if rest.ndim != 1:
             raise InvalidInputError(f"rest must be a 1-D configuration [rad]; got shape {rest.shape}")
@@ -206,9 +208,14 @@ class RestPostureTask(Task):
         self.q_rest = rest.copy()
         self.weight = as_bounded("rest weight", weight, MAX_WEIGHT)
         self.gain = as_bounded("rest gain", gain, MAX_GAIN, " [1/s]")
+        self.speed = as_bounded("rest speed", speed, MAX_GAIN, " [m/s]")
 
     def compute_objective(self, state: StepState) -> tuple[float, FloatArray]:
         """(s on the diagonal, -s k (q_rest - q) added to c (n,))."""
         proximity = state.singular_proximity
         s = self.weight * (proximity * proximity) ** 2
+        if s > 0.0 and state.xi is not None:
+            v = state.xi
+            ratio = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) / self.speed if self.speed > 0 else 1.0
+            s *= min(1.0, ratio) ** 2
         return s, -s * self.gain * (self.q_rest - state.q)
