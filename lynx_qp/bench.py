@@ -337,8 +337,10 @@ def write_map(data: dict[str, np.ndarray], folder: Path) -> list[Path]:
 
 GENERAL_NOTES = """\
 How to read it: pinv and DLS have no limits, so their violations and peak speed ratios are what
-the course's method asks of the arm; the QP and mink both keep every limit by construction
-(mink's position limit is its own linearised one, with gain 0.95). Differences between the QP
+the course's method asks of the arm; the QP and mink both bound the joint speeds and positions
+(mink's position limit is its own linearised one, with gain 0.95; it overshoots a position
+limit by up to 1e-6 rad, which the counts, at a tolerance of 1e-9, record as violations: these
+are mink's sweep violations). Differences between the QP
 and mink have three sources, the same in every scenario: (1) damping: the QP's is adaptive
 (1e-3 away from singularities, up to 0.02 at one) plus a pull toward the rest configuration
 q = 0 at a singularity; mink's is a constant 1e-6, so near a singularity mink follows the

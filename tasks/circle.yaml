@@ -21,4 +21,8 @@ plant: kinematic             # kinematic (q += dq dt) | mujoco
 benchmark:                  # a scenario of `lynx-qp bench`
   singular: false
   note: >-
-    The course's circle: no singularity, the accuracy reference.
+    The course's circle: no singularity, the accuracy reference. The QP and pinv agree to 1e-7
+    m. mink's orientation error is smaller (6e-5 against 1.4e-3 rad) because it holds the
+    tool's own y axis, the QP the y component of the base-frame rotation vector, which the free
+    turns about x and z disturb. mink's step is about 5x the QP's: it updates MuJoCo's
+    kinematics and builds its QP in Python every step.

@@ -17,4 +17,5 @@ controller:
 benchmark:                  # a scenario of `lynx-qp bench`
   singular: false
   note: >-
-    The course's line: no singularity, the accuracy reference.
+    The course's line: no singularity, the accuracy reference. QP, pinv and mink agree to 2e-8
+    m; DLS's constant damping costs 0.2 mm.

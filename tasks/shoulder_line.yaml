@@ -16,6 +16,9 @@ controller:
   gain: 10                        # [1/s]
 benchmark:                  # a scenario of `lynx-qp bench`
   singular: true
-  returns_at: 5.5             # [s]: the reference is back in the reachable, non-singular region
   note: >-
-    The -x line over the base axis (4.7-5.5 s within 2 cm of it): the base yaw loses the sideways direction there, and past the axis the arm must lean back.
+    The -x line over the base axis (4.7-5.5 s within 2 cm of it), then behind the base. Past
+    the axis the reference is reachable only outside the joint limits (the nearest
+    configuration inside them ends 9 cm away): pinv follows it by breaking the position limits
+    488 times; the QP and mink keep them, stop pressed against them, and cannot recover (no
+    return time: the reference never comes back).

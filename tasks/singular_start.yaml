@@ -18,4 +18,8 @@ benchmark:                  # a scenario of `lynx-qp bench`
   singular: true
   returns_at: 0.01             # [s]: the reference is back in the reachable, non-singular region
   note: >-
-    Start at the singular q = [0, 0, -pi/2, 0, 0] (position Jacobian of rank 1) and leave along lost directions; the reference is reachable from the first step.
+    Start at the singular q = [0, 0, -pi/2, 0, 0] (position Jacobian of rank 1) and leave along
+    lost directions; the reference is reachable from the first step. mink recovers sooner (0.38
+    against 0.71 s, max error 2.8 against 7.8 mm): its damping is a constant 1e-6, the QP's is
+    0.02 at the singularity, which slows its first half second; both keep every limit, where
+    pinv asks for 327 x the speed limit.

@@ -21,4 +21,6 @@ benchmark:                  # a scenario of `lynx-qp bench`
   singular: true
   returns_at: 3.9             # [s]: the reference is back in the reachable, non-singular region
   note: >-
-    Up past the straight-up configuration (unreachable from 2.2 to 3.9 s) and back down in front.
+    Up past the straight-up configuration (unreachable from 2.2 to 3.9 s) and back down in
+    front. The QP is under 1 mm at the return; mink 0.65 s later (its constant damping leaves
+    the lost directions to chance at the top).

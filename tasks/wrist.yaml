@@ -16,6 +16,9 @@ controller:
   gain: 10                        # [1/s]
 benchmark:                  # a scenario of `lynx-qp bench`
   singular: true
-  returns_at: 5.2             # [s]: the reference is back in the reachable, non-singular region
   note: >-
-    Tool pointing down, carried over the base axis (4.2-5.2 s within 2 cm of it), where the wrist roll and the base yaw turn the tool about the same line.
+    Tool pointing down, carried over the base axis (4.2-5.2 s within 2 cm of it), where the
+    wrist roll and the base yaw turn the tool about the same line. Past the axis the
+    pointing-down pose is reachable only outside the joint limits (the nearest configuration
+    inside them, tool down, is 16 cm away at the end): pinv breaks the position limits 596
+    times; the QP and mink keep them and stop (no return time: the reference never comes back).
