@@ -200,9 +200,13 @@ def sweep_run(seed: int, controllers: Sequence[str] = CONTROLLERS) -> list[dict[
         scenario = replace(base, controller=ControllerSpec(type=name, options=options))
         record = rollout(scenario)
         summary = summarize(record)
+        q_end = record.q[-1]
+        gap = float(np.min(np.minimum(q_end - record.q_min, record.q_max - q_end)))
         rows.append(
             {
                 "seed": seed,
+                "final_limit_gap_rad": gap,
+                "final_sigma_min": float(record.sigma_min[-1]),
                 "controller": name,
                 "violation": summary["velocity_limit_violations"] + summary["position_limit_violations"] > 0,
                 "nan": summary["nan_steps"] > 0,
@@ -232,6 +236,15 @@ def sweep(runs: int, seed: int = 0, n_jobs: int = 2, progress: bool = False) -> 
     return [row for rows in results for row in rows]
 
 
+def _reason(row: dict[str, Any]) -> str:
+    """Why a sweep run ended more than 1 mm off, from its final state."""
+    if row.get("final_limit_gap_rad", 1.0) < 1e-3:
+        return "ends pressed against a joint limit"
+    if row.get("final_sigma_min", 1.0) < 0.02:
+        return f"still converging at a near-singular pose (sigma_min {row['final_sigma_min']:.3g} m/rad)"
+    return "other"
+
+
 def sweep_statistics(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Per controller: fractions with a violation, a NaN, no recovery; quantiles of the peak
     joint speed ratio and of the max position error; the runs that never recover."""
@@ -255,7 +268,7 @@ def sweep_statistics(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
                 "max_error_median_m": float(np.nanmedian(errors)),
                 "max_error_p95_m": float(np.nanpercentile(errors, 95)),
                 "never_recovers": [
-                    {"seed": row["seed"], "final_error_m": row["final_error_m"]}
+                    {"seed": row["seed"], "final_error_m": row["final_error_m"], "reason": _reason(row)}
                     for row in mine
                     if row["recovery_s"] == "never"
                 ],
@@ -419,6 +432,8 @@ def sweep_markdown(statistics: list[dict[str, Any]], seed: int) -> str:
     lines.append("")
     for row in statistics:
         if row["never_recovers"]:
-            listed = ", ".join(f"{r['seed']} ({_cell(r['final_error_m'])} m)" for r in row["never_recovers"])
-            lines.append(f"- {row['controller']} never recovers in runs (seed, final error): {listed}.")
+            listed = "; ".join(
+                f"{r['seed']} ({_cell(r['final_error_m'])} m: {r['reason']})" for r in row["never_recovers"]
+            )
+            lines.append(f"- {row['controller']} never recovers in runs (seed, final error, why): {listed}.")
     return "\n".join(lines) + "\n"

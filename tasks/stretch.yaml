@@ -24,5 +24,5 @@ benchmark:                  # a scenario of `lynx-qp bench`
     Out past full stretch (outside the reachable sphere from 1.7 to 4.0 s) and back. The QP is
     back under 1 mm the moment the reference returns: its rest pull decides which way the elbow
     bends out of full stretch. mink folds the elbow the other way, ends pressed against the
-    shoulder and elbow limits, and never recovers; pinv and DLS recover only by breaking the
+    elbow and wrist limits, and never recovers; pinv and DLS recover only by breaking the
     limits.

@@ -60,7 +60,7 @@ def test_sweep_statistics_count_what_they_say() -> None:
     (stats,) = bench.sweep_statistics(rows)
     assert stats["violation_fraction"] == 0.5 and stats["nan_fraction"] == 0.5
     assert stats["never_recovers_fraction"] == 0.5
-    assert stats["never_recovers"] == [{"seed": 2, "final_error_m": 0.004}]
+    assert stats["never_recovers"] == [{"seed": 2, "final_error_m": 0.004, "reason": "other"}]
     assert stats["peak_speed_ratio_max"] == 3.0 and stats["max_error_median_m"] == pytest.approx(0.02)
 
 
