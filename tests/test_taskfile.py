@@ -341,8 +341,14 @@ def test_waypoints_file_keeps_its_timing() -> None:
 
 
 def test_pinv_controller_from_a_file_is_the_course_pinv(tmp_path: Path) -> None:
+    from lynx_qp.controllers import make_controller
+
     path = tmp_path / "t.yaml"
-    path.write_text(GOOD + "controller: {type: pinv}\n")
+    path.write_text(GOOD + "controller: {type: pinv, closed_loop: false}\n")
     scenario, _ = load_task(path)
-    assert scenario.controller.type == "pinv"
-    assert PinvController.name == "pinv"
+    spec = scenario.controller
+    controller = make_controller(spec.type, scenario.robot, scenario.dt, scenario.weights, closed_loop=spec.closed_loop)
+    assert isinstance(controller, PinvController)
+    q = np.array([0.3, -0.4, 0.5, -0.6, 0.7])
+    dq, _ = controller.step(q, np.eye(4), np.array([0.01, 0.02, 0.0, 0.0, 0.0, 0.0]))
+    np.testing.assert_allclose(dq, lq.ik_velocity(scenario.robot, q, [0.01, 0.02, 0.0], [np.nan] * 3), atol=1e-12)
