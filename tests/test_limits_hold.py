@@ -16,7 +16,7 @@ def test_randomized_drive_never_breaks_a_limit(robot: lq.LynxArm, dt: float, ddq
     previous = np.zeros(5)  # the controller takes the arm to start at rest
     worst = {"acceleration": 0.0, "speed": 0.0, "position": 0.0}
     statuses = set()
-    steps = 10_000 // 3 + 1
+    steps = 10_000
     for k in range(steps):
         if k % 50 == 0:  # a new, often violent, command every 0.25-1 s: toward and along the limits
             v = rng.normal(size=3) * rng.choice([0.05, 0.5, 3.0])
