@@ -54,7 +54,7 @@ def benchmark_files(folder: Path) -> list[Path]:
         if scenario.benchmark is not None:
             files.append(path)
     if not files:
-        raise TaskFileError(f"{folder}: no task file with a 'benchmark:' section")
+        raise TaskFileError(f"--tasks: {folder} holds no task file with a 'benchmark:' section")
     return files
 
 
@@ -352,8 +352,7 @@ GENERAL_NOTES = """\
 How to read it: pinv and DLS have no limits, so their violations and peak speed ratios are what
 the course's method asks of the arm; the QP and mink both bound the joint speeds and positions
 (mink's position limit is its own linearised one, with gain 0.95; it overshoots a position
-limit by up to 1e-6 rad, which the counts, at a tolerance of 1e-9, record as violations: these
-are mink's sweep violations). Differences between the QP
+limit by up to 1e-6 rad, which the counts, at a tolerance of 1e-9, record as violations). Differences between the QP
 and mink have three sources, the same in every scenario: (1) damping: the QP's is adaptive
 (1e-3 away from singularities, up to 0.02 at one) plus a pull toward the rest configuration
 q = 0 at a singularity; mink's is a constant 1e-6, so near a singularity mink follows the
@@ -377,12 +376,42 @@ def run_all(
     progress: bool = False,
 ) -> dict[str, Any]:
     """Every benchmark task file under every controller, then the random sweep; writes
-    results.json, results.md and (if `plots`) plots/<scenario>_*.png into `out`."""
+    results.json, results.md and (if `plots`) plots/<scenario>_*.png into `out`.
+
+    Everything is written into a staging folder beside `out` first and moved into place at the
+    end (plots/ replaced whole; other files in `out` kept), so an interrupted or failed run
+    leaves `out` as it was.
+    """
+    import shutil
+    import tempfile
+
     files = benchmark_files(tasks)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.bench-partial-", dir=out.parent))
+    try:
+        payload = _run_all_into(files, staging, quick, runs, seed, n_jobs, plots, progress)
+        out.mkdir(exist_ok=True)
+        for name in ("results.json", "results.md"):
+            (staging / name).replace(out / name)
+        if plots:
+            old = out / ".plots-old"
+            shutil.rmtree(old, ignore_errors=True)
+            if (out / "plots").exists():
+                (out / "plots").rename(old)
+            (staging / "plots").rename(out / "plots")
+            shutil.rmtree(old, ignore_errors=True)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return payload
+
+
+def _run_all_into(
+    files: list[Path], folder: Path, quick: bool, runs: int, seed: int, n_jobs: int, plots: bool, progress: bool
+) -> dict[str, Any]:
     rows, notes = [], {}
-    plot_folder = out / "plots"
+    plot_folder = folder / "plots"
     if plots:
-        plot_folder.mkdir(parents=True, exist_ok=True)
+        plot_folder.mkdir()
     iterator: Any = files
     if progress and sys.stderr.isatty():
         from tqdm import tqdm
@@ -398,11 +427,9 @@ def run_all(
     sweep_rows = sweep(min(runs, 24) if quick else runs, seed=seed, n_jobs=n_jobs, progress=progress)
     statistics = sweep_statistics(sweep_rows)
     payload = {"results": rows, "sweep": {"runs": sweep_rows, "statistics": statistics, "seed": seed}}
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "results.json").write_text(json.dumps(payload, indent=2) + "\n")
-    (out / "results.md").write_text(
-        markdown(rows, notes) + "\n" + sweep_markdown(statistics, seed) + "\n" + GENERAL_NOTES
-    )
+    (folder / "results.json").write_text(json.dumps(payload, indent=2) + "\n")
+    text = markdown(rows, notes) + "\n" + sweep_markdown(statistics, seed) + "\n" + GENERAL_NOTES
+    (folder / "results.md").write_text(text)
     return payload
 
 

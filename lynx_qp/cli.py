@@ -1,4 +1,5 @@
-"""The lynx-qp command line: `lynx-qp run` runs a task file; `lynx-qp pose` prints the arm's pose,
+"""The lynx-qp command line: `lynx-qp run` runs a task file, `lynx-qp bench` the singularity
+benchmark, `lynx-qp map` the workspace singularity map; `lynx-qp pose` prints the arm's pose,
 Jacobian and singular values."""
 
 from __future__ import annotations
@@ -238,15 +239,22 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from .bench import run_all
 
+    if not args.tasks.exists():
+        raise LynxQPError(f"--tasks: {args.tasks} does not exist (default: tasks, relative to the current folder)")
     if not args.tasks.is_dir():
-        raise LynxQPError(f"--tasks: {args.tasks} is not a folder of task files")
-    if args.runs < 1 or args.jobs < 1:
-        raise LynxQPError(f"--runs and --jobs must be >= 1; got {args.runs} and {args.jobs}")
+        raise LynxQPError(f"--tasks: {args.tasks} is a file, not a folder of task files")
+    if args.runs < 1:
+        raise LynxQPError(f"--runs: must be >= 1; got {args.runs}")
+    cpus = os.cpu_count() or 1
+    if not 1 <= args.jobs <= 4 * cpus:
+        raise LynxQPError(f"--jobs: must be from 1 to {4 * cpus} (4 x this machine's {cpus} CPUs); got {args.jobs}")
+    if args.seed < 0:
+        raise LynxQPError(f"--seed: must be >= 0; got {args.seed}")
     out = args.out.resolve()
     if out.exists() and not out.is_dir():
         raise LynxQPError(f"--out: {out} is a file, not a folder")
     payload = run_all(
-        args.tasks, out, quick=args.quick, runs=args.runs, seed=args.seed, n_jobs=args.jobs,
+        args.tasks, out, quick=args.quick, runs=args.runs, seed=args.seed, n_jobs=min(args.jobs, args.runs),
         plots=not args.no_plots, progress=True,
     )  # fmt: skip
     for row in payload["sweep"]["statistics"]:

@@ -581,4 +581,9 @@ def load_task(
         plant=model.plant,
         benchmark=None if model.benchmark is None else BenchmarkSpec(**model.benchmark.model_dump()),
     )
+    returns_at = model.benchmark.returns_at if model.benchmark is not None else None
+    if duration is None and returns_at is not None and returns_at > model.duration:
+        raise TaskFileError(
+            f"{source}: benchmark.returns_at: must be <= the duration ({model.duration} s); got {returns_at}"
+        )
     return scenario, notes

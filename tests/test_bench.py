@@ -99,3 +99,61 @@ def test_qp_keeps_every_limit_and_recovers_in_the_shipped_scenarios() -> None:
         assert row["velocity_limit_violations"] == row["position_limit_violations"] == row["nan_steps"] == 0
         if row["scenario"] in ("stretch", "up_and_back", "singular_start"):
             assert row["recovery_s"] != "never" and row["recovery_s"] <= 1.5, row["scenario"]
+
+
+def test_bench_arguments_are_checked_before_anything_runs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import os
+
+    cpus = os.cpu_count() or 1
+    cases = [
+        (["--seed", "-5"], "error: --seed: must be >= 0; got -5"),
+        (["--runs", "0"], "error: --runs: must be >= 1; got 0"),
+        (
+            ["--jobs", "99999"],
+            f"error: --jobs: must be from 1 to {4 * cpus} (4 x this machine's {cpus} CPUs); got 99999",
+        ),
+        (
+            ["--tasks", str(tmp_path / "missing")],
+            f"error: --tasks: {tmp_path / 'missing'} does not exist (default: tasks, relative to the current folder)",
+        ),
+    ]
+    for extra, message in cases:
+        assert main(["bench", "--tasks", str(TASKS), "--out", str(tmp_path / "o"), *extra]) == 2
+        assert capsys.readouterr().err == message + "\n"
+    (tmp_path / "empty").mkdir()
+    assert main(["bench", "--tasks", str(tmp_path / "empty"), "--out", str(tmp_path / "o")]) == 2
+    assert (
+        capsys.readouterr().err
+        == f"error: --tasks: {tmp_path / 'empty'} holds no task file with a 'benchmark:' section\n"
+    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["empty"]
+
+
+def test_an_interrupted_bench_writes_nothing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    tasks = tmp_path / "tasks"
+    tasks.mkdir()
+    (tasks / "line.yaml").write_text((TASKS / "line.yaml").read_text())
+    out = tmp_path / "results"
+    out.mkdir()
+    (out / "latency.md").write_text("mine")
+
+    def interrupted(*args: object, **kwargs: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(bench, "sweep", interrupted)
+    assert main(["bench", "--tasks", str(tasks), "--out", str(out), "--runs", "2"]) == 130
+    assert capsys.readouterr().err == "error: interrupted; nothing was written\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results", "tasks"]
+    assert sorted(p.name for p in out.iterdir()) == ["latency.md"]
+
+
+def test_returns_at_past_the_duration_is_an_error(tmp_path: Path) -> None:
+    from lynx_qp.exceptions import TaskFileError
+    from lynx_qp.taskfile import load_task
+
+    path = tmp_path / "s.yaml"
+    path.write_text((TASKS / "stretch.yaml").read_text().replace("returns_at: 4.0", "returns_at: 100"))
+    with pytest.raises(TaskFileError, match=r"benchmark.returns_at: must be <= the duration \(8.0 s\); got 100.0"):
+        load_task(path)
