@@ -150,6 +150,8 @@ def write_plots(records: list[Record], robot: Any, folder: Path, name: str) -> l
 SWEEP_MOVE_S = 2.0
 """Duration [s] of a sweep run's motion (out and back), followed by SWEEP_HOLD_S of hold."""
 SWEEP_HOLD_S = 1.5
+SWEEP_OPTIONS: dict[str, dict[str, Any]] = {"qp": {"rest": np.zeros(5)}, "dls": {"damping": 0.05}}
+"""Each controller's options in the sweep: those a task file gives it by default."""
 
 
 def sweep_scenario(seed: int) -> Scenario:
@@ -183,7 +185,7 @@ def sweep_scenario(seed: int) -> Scenario:
         duration=SWEEP_MOVE_S + SWEEP_HOLD_S,
         reference=reference,
         weights=np.array([1.0, 1, 1, 0, 0, 0]),
-        controller=ControllerSpec(type="qp", options={"rest": np.zeros(5)}),
+        controller=ControllerSpec(type="qp", options=SWEEP_OPTIONS["qp"]),
     )
 
 
@@ -196,8 +198,7 @@ def sweep_run(seed: int, controllers: Sequence[str] = CONTROLLERS) -> list[dict[
     base = sweep_scenario(seed)
     rows = []
     for name in controllers:
-        options = {"rest": np.zeros(5)} if name == "qp" else ({"damping": 0.05} if name == "dls" else {})
-        scenario = replace(base, controller=ControllerSpec(type=name, options=options))
+        scenario = replace(base, controller=ControllerSpec(type=name, options=SWEEP_OPTIONS.get(name, {})))
         record = rollout(scenario)
         summary = summarize(record)
         q_end = record.q[-1]

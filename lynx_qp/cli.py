@@ -153,7 +153,7 @@ def _replace_folder(out: Path, write: Callable[[Path], None]) -> None:
     An existing `out` is replaced only if it holds nothing but a run's files (`_check_out`),
     so nothing else a user keeps there is lost.
     """
-    out = _check_out(out)
+    out = _check_out(out)  # again: the run took a while, and the folder may have changed meanwhile
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
         staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))

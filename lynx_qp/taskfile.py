@@ -316,17 +316,13 @@ def override_controller(data: dict[str, Any], kind: str) -> list[str]:
     """Set data's controller.type to `kind` in place; drop (and return) the options it lacks."""
     if kind not in CONTROLLERS:
         raise TaskFileError(f"--controller: must be one of {list(CONTROLLERS)}; got {kind!r}")
-    controller = data.get("controller")
+    controller = data.get("controller") or {}
     if not isinstance(controller, dict):
-        controller = {} if controller is None else controller
-    if isinstance(controller, dict):
-        allowed = set(COMMON_CONTROLLER_KEYS) | set(OPTIONS[kind])
-        dropped = sorted(key for key in controller if key not in allowed and key in ControllerModel.model_fields)
-        controller = {key: value for key, value in controller.items() if key not in dropped}
-        controller["type"] = kind
-        data["controller"] = controller
-        return dropped
-    return []
+        return []  # not a mapping: the schema reports it
+    allowed = set(COMMON_CONTROLLER_KEYS) | set(OPTIONS[kind])
+    dropped = sorted(key for key in controller if key not in allowed and key in ControllerModel.model_fields)
+    data["controller"] = {**{k: v for k, v in controller.items() if k not in dropped}, "type": kind}
+    return dropped
 
 
 def _path_text(loc: tuple[Any, ...]) -> str:
