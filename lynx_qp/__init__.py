@@ -1,6 +1,8 @@
-"""lynx-qp: QP-based differential inverse kinematics for the Lynx arm and any DH arm."""
+"""lynx-qp: QP-based differential inverse kinematics for the Lynx arm and any serial arm (DH, URDF, MJCF)."""
 
-from .arm import DEFAULT_DQ_MAX, SerialArm, arm_from_dict, load_arm
+from .arm import DEFAULT_DQ_MAX, ArmSource, SerialArm
+from .kinematics import Chain
+from .robots import arm_from_dict, load_arm
 from .exceptions import (
     ArmFileError,
     InvalidInputError,
@@ -28,6 +30,8 @@ __version__ = "0.1.0"
 __all__ = [
     "DEFAULT_DQ_MAX",
     "AdaptiveDamping",
+    "ArmSource",
+    "Chain",
     "ArmFileError",
     "ConstantDamping",
     "InvalidInputError",

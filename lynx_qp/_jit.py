@@ -36,6 +36,8 @@ R2 = types.Array(f8, 2, "A", readonly=True)
 W1 = types.Array(f8, 1, "A")
 """A writable float64 vector of any layout."""
 W2 = types.Array(f8, 2, "A")
+W3 = types.Array(f8, 3, "A")
+W4 = types.Array(f8, 4, "A")
 
 compile_seconds = 0.0
 """Seconds spent compiling or loading kernels in this process (loading from the cache: ms)."""

@@ -16,7 +16,8 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-from .arm import SerialArm, load_arm
+from .arm import SerialArm
+from .robots import load_arm
 from .exceptions import LynxQPError
 from .lynx import lynx
 from .singularity import condition_number, manipulability, numerical_rank, singular_values

@@ -1,18 +1,19 @@
-"""MuJoCo model (MJCF) generated from any SerialArm's DH chain, with a site at every joint point."""
+"""MuJoCo model (MJCF) generated from any SerialArm's chain, with a site at every joint point."""
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
+from xml.sax.saxutils import escape
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .arm import SerialArm
-from .kinematics import dh_transform
 
 if TYPE_CHECKING:
     import mujoco
 
+QUOTE = {'"': "&quot;"}
 END_EFFECTOR_SITE = "end_effector"
 LINK_RADIUS = 0.012  # [m], only for looks and the inertias MuJoCo needs
 
@@ -35,39 +36,42 @@ def _quat(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def mjcf(arm: SerialArm, *, velocity_gain: float | None = None, gravity: bool = False, timestep: float = 0.002) -> str:
-    """MJCF text of `arm`: body j carries hinge joint j about its z axis at its origin.
+    """MJCF text of `arm`'s chain: body j is chain frame j and carries joint j.
 
-    Body j's frame is DH frame j turned by q_j about z, so qpos equals the arm's q [rad]; body
-    j + 1 sits in body j at the fixed part of link j, Rz(offset) Tz(d) Tx(a) Rx(alpha). Joint
-    ranges are the arm's limits; sites `point{k}` and `end_effector` mark the joint points.
-    Links are capsules of density 1000 kg/m^3. velocity_gain: if given, one velocity actuator
-    per joint, torque = velocity_gain (ctrl - qvel) [N m s/rad], ctrl the commanded dq
-    [rad/s]; gravity: -9.81 m/s^2 along the base z axis, else none; timestep [s].
+    Body j sits in body j - 1 (the world for j = 0) at the chain's placement P_j, and its
+    joint turns about (hinge) or slides along (slide) the chain's axis a_j through its origin,
+    so qpos equals the arm's q [rad or m]. Joint ranges are the arm's limits; sites `point{k}`
+    and `end_effector` mark the joint points and the end effector (at P_n in the last body).
+    Links are capsules of density 1000 kg/m^3 from each joint to the next. velocity_gain: if
+    given, one velocity actuator per joint, force = velocity_gain (ctrl - qvel) [N m s/rad or
+    N s/m], ctrl the commanded dq; gravity: -9.81 m/s^2 along the base z axis, else none;
+    timestep [s].
     """
-    links = [dh_transform(a, alpha, d, offset) for a, alpha, d, offset in arm.dh]
+    placements = arm.chain.placements
     sites_by_body: dict[int, list[str]] = {}
     for k, (frame, offset) in enumerate(zip(arm.point_frames, arm.point_offsets, strict=True)):
-        body = int(frame) - 1  # -1: the world body
-        where = offset if frame == 0 else links[frame - 1][:3, :3] @ offset + links[frame - 1][:3, 3]
+        body = int(frame) - 1  # a point of frame k is fixed in body k - 1 (-1: the world body)
+        where = placements[frame][:3, :3] @ offset + placements[frame][:3, 3]
         sites_by_body.setdefault(body, []).append(f'<site name="{point_site(k)}" pos="{_vec(where)}" size="0.006"/>')
-    end = links[-1]
+    end = placements[arm.n]
     sites_by_body.setdefault(arm.n - 1, []).append(
         f'<site name="{END_EFFECTOR_SITE}" pos="{_vec(end[:3, 3])}" quat="{_vec(_quat(end[:3, :3]))}" size="0.01"/>'
     )
 
     def body_xml(j: int, depth: int) -> str:
         pad = "  " * depth
-        placement = np.eye(4) if j == 0 else links[j - 1]
+        placement = placements[j]
         lo, hi = arm.q_min[j], arm.q_max[j]
         limit = f' range="{lo:.17g} {hi:.17g}"' if np.isfinite(lo) and np.isfinite(hi) else ' limited="false"'
-        tip = links[j][:3, 3]
+        kind = "slide" if arm.prismatic[j] else "hinge"
+        tip = placements[j + 1][:3, 3]
         if np.linalg.norm(tip) > 1e-9:
             geom = f'<geom type="capsule" fromto="0 0 0 {_vec(tip)}" size="{LINK_RADIUS}"/>'
         else:
             geom = f'<geom type="sphere" size="{LINK_RADIUS}"/>'
         lines = [
             f'{pad}<body name="link{j}" pos="{_vec(placement[:3, 3])}" quat="{_vec(_quat(placement[:3, :3]))}">',
-            f'{pad}  <joint name="{arm.joint_names[j]}" type="hinge" axis="0 0 1"{limit}/>',
+            f'{pad}  <joint name="{escape(arm.joint_names[j], QUOTE)}" type="{kind}" axis="{_vec(arm.chain.axes[j])}"{limit}/>',
             f"{pad}  {geom}",
             *(f"{pad}  {site}" for site in sites_by_body.get(j, [])),
         ]
@@ -79,10 +83,10 @@ def mjcf(arm: SerialArm, *, velocity_gain: float | None = None, gravity: bool = 
     world_sites = "\n".join(f"    {site}" for site in sites_by_body.get(-1, []))
     actuators = ""
     if velocity_gain is not None:
-        rows = "".join(f'\n    <velocity joint="{name}" kv="{velocity_gain:.17g}"/>' for name in arm.joint_names)
+        rows = "".join(f'\n    <velocity joint="{escape(name, QUOTE)}" kv="{velocity_gain:.17g}"/>' for name in arm.joint_names)
         actuators = f"\n  <actuator>{rows}\n  </actuator>"
     g = -9.81 if gravity else 0.0
-    return f"""<mujoco model="{arm.name}">
+    return f"""<mujoco model="{escape(arm.name, QUOTE)}">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{timestep:.17g}" gravity="0 0 {g}" integrator="implicitfast"/>
   <default><geom density="1000" rgba="0.8 0.5 0.2 1"/></default>

@@ -25,7 +25,9 @@ from pydantic import (
 )
 
 from ._yaml import parse
-from .arm import SerialArm, _number, load_arm
+from .arm import SerialArm
+from .robots import load_arm
+from .robots.dh import _number
 from .controllers import CONTROLLERS
 from .exceptions import ArmFileError, LynxQPError, TaskFileError
 from .lynx import lynx
@@ -481,17 +483,7 @@ def _robot(model: TaskFileModel, folder: Path, source: str) -> SerialArm:
     elif limits.dq_max is not None:
         dq_max = limits.dq_max
     try:
-        if type(base).__name__ == "LynxArm" and limits.q_min is None and limits.q_max is None:
-            return lynx(dq_max)
-        return SerialArm(
-            base.dh,
-            q_min,
-            q_max,
-            dq_max,
-            name=base.name,
-            joint_names=base.joint_names,
-            points=list(zip(base.point_frames.tolist(), base.point_offsets, strict=True)),
-        )
+        return base.with_limits(q_min, q_max, dq_max)
     except LynxQPError as error:
         raise TaskFileError(f"{source}: limits: {error}") from None
 

@@ -66,7 +66,7 @@ def test_serial_arm_constructor() -> None:
         lq.SerialArm(np.zeros((3, 3)), np.zeros(3), np.ones(3))
     with pytest.raises(
         lq.InvalidInputError,
-        match=re.escape("q_min must be below q_max for every joint; joint 1 has q_min=2.0 >= q_max=1.0"),
+        match=re.escape("q_min must be below q_max for every joint; joint 1 (q1) has q_min=2.0 >= q_max=1.0"),
     ):
         lq.SerialArm(np.zeros((2, 4)), [0, 2], [1, 1])
     with pytest.raises(lq.InvalidInputError, match=re.escape("dq_max must be positive and finite [rad/s]")):
@@ -96,7 +96,7 @@ GOOD_JOINT = "{a: 0.1, alpha: pi/2, d: 0, q_min: -1, q_max: 1}"
         ("joints:\n  - {a: one, alpha: 0, d: 0, q_min: -1, q_max: 1}\n", "joints[0].a: expected a number; got 'one'"),
         (
             "joints:\n  - {a: 0.1, alpha: 0, d: 0, q_min: 1, q_max: -1}\n",
-            "q_min must be below q_max for every joint; joint 0 has q_min=1.0 >= q_max=-1.0",
+            "q_min must be below q_max for every joint; joint 0 (q0) has q_min=1.0 >= q_max=-1.0",
         ),
         (
             "joints:\n  - {a: 0.1, alpha: 0, d: 0, q_min: -1, q_max: 1, dq_max: -2}\n",

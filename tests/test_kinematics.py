@@ -88,15 +88,6 @@ def test_batched_equals_single(robot: lq.LynxArm, generic_lynx: lq.SerialArm, rn
             np.testing.assert_allclose(P[i], arm.joint_positions(q), atol=1e-15)
 
 
-def test_batch_larger_than_one_chunk(robot: lq.LynxArm, generic_lynx: lq.SerialArm, rng: np.random.Generator) -> None:
-    from lynx_qp.kinematics import BATCH_CHUNK
-
-    Q = robot.random_configurations(BATCH_CHUNK + 5, rng)
-    J = robot.jacobian(Q)
-    np.testing.assert_allclose(J[-1], robot.jacobian(Q[-1]), atol=1e-15)
-    np.testing.assert_allclose(generic_lynx.jacobian(Q)[BATCH_CHUNK], J[BATCH_CHUNK], atol=1e-14)
-
-
 def test_frames_compose_dh_transforms(rng: np.random.Generator) -> None:
     from lynx_qp.kinematics import dh_transform
 

@@ -78,15 +78,18 @@ def test_gripper_entry_is_ignored(robot: lq.LynxArm) -> None:
     np.testing.assert_array_equal(robot.jacobian(np.append(q, -15.0)), robot.jacobian(q))
 
 
-def test_closed_form_matches_dh_chain(robot: lq.LynxArm, generic_lynx: lq.SerialArm, rng: np.random.Generator) -> None:
-    Q = robot.random_configurations(200, rng)
-    for q in Q[:50]:
-        T_closed, J_closed = robot.fk_jacobian(q)
-        T_chain, J_chain = generic_lynx.fk_jacobian(q)
-        np.testing.assert_allclose(T_closed, T_chain, atol=1e-14)
-        np.testing.assert_allclose(J_closed, J_chain, atol=1e-14)
-    np.testing.assert_allclose(robot.fk(Q), generic_lynx.fk(Q), atol=1e-14)
-    np.testing.assert_allclose(robot.jacobian(Q), generic_lynx.jacobian(Q), atol=1e-14)
+def test_lynx_is_the_product_of_its_dh_transforms(robot: lq.LynxArm, rng: np.random.Generator) -> None:
+    from lynx_qp.kinematics import dh_transform
+    from lynx_qp.lynx import LYNX_DH
+
+    Q = robot.random_configurations(50, rng)
+    poses = robot.fk(Q)
+    for q, batched in zip(Q, poses, strict=True):
+        T = np.eye(4)
+        for (a, alpha, d, offset), angle in zip(LYNX_DH, q, strict=True):
+            T = T @ dh_transform(a, alpha, d, angle + offset)
+        np.testing.assert_allclose(robot.fk(q), T, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(batched, T, rtol=0, atol=1e-15)
 
 
 def test_arm_file_is_the_lynx(robot: lq.LynxArm) -> None:

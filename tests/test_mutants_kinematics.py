@@ -30,18 +30,15 @@ def _planar_arm() -> lq.SerialArm:
 # -- kinematics --------------------------------------------------------------------------------
 
 
-def test_chain_frames_shapes_are_n_plus_one_frames(robot: lq.LynxArm) -> None:
+def test_frames_are_n_plus_one_frames_ending_at_the_end_effector(robot: lq.LynxArm) -> None:
     q = np.stack([Q, -Q, 0.5 * Q])
-    R, o = kinematics.chain_frames(robot.dh, q)
-    assert R.shape == (6, 3, 3, 3)
-    assert o.shape == (6, 3, 3)
-    np.testing.assert_allclose(o[-1, :, 0], robot.fk(Q)[:3, 3], atol=1e-12)
+    F = robot.frames(q)
+    assert F.shape == (3, 6, 4, 4)
+    for k in range(3):
+        np.testing.assert_allclose(F[k, -1], robot.fk(q[k]), rtol=0, atol=1e-15)
+        np.testing.assert_array_equal(F[k, :, 3], np.tile([0.0, 0.0, 0.0, 1.0], (6, 1)))
 
 
-# -- velocity: boundary messages name the right argument ---------------------------------------
-
-
-@pytest.mark.parametrize("function", ["fk", "ik", "dls"])
 def test_velocity_functions_refuse_a_batch_of_q(robot: lq.LynxArm, function: str) -> None:
     calls = {
         "fk": lambda q: lq.fk_velocity(robot, q, np.zeros(5)),
@@ -113,12 +110,17 @@ def test_dls_of_a_point_no_joint_moves_is_zero_even_undamped(robot: lq.LynxArm) 
     assert got.tolist() == [0.0] * 5
 
 
-def test_point_pose_jacobian_moves_the_point_by_a_general_offset(robot: lq.LynxArm) -> None:
+def test_frame_pose_jacobian_moves_the_point_by_a_general_offset(robot: lq.LynxArm) -> None:
     offset = np.array([0.01, -0.02, 0.03])
+    F = robot.frames(Q)
     for frame in (3, 5):
-        T, J = kinematics.point_pose_jacobian(robot.dh, Q, frame, offset)
-        R, o = kinematics.chain_frames(robot.dh, Q[None, :])
-        p = kinematics.point_positions(R, o, np.array([frame]), offset[None, :])[0, :, 0]
+        T, J = kinematics.frame_pose_jacobian(robot.chain.table, Q, frame, offset)
+        p = F[frame, :3, :3] @ offset + F[frame, :3, 3]
         np.testing.assert_allclose(T[:3, 3], p, rtol=0, atol=1e-15)
-        np.testing.assert_allclose(T[:3, :3], R[frame, :, :, 0], rtol=0, atol=1e-15)
-        np.testing.assert_allclose(J, kinematics.point_jacobian(R, o, frame, p[:, None])[0], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(T[:3, :3], F[frame, :3, :3], rtol=0, atol=1e-15)
+        expected = np.zeros((6, 5))
+        for i in range(frame):  # revolute about z of frame i
+            z = F[i, :3, 2]
+            expected[:3, i] = np.cross(z, p - F[i, :3, 3])
+            expected[3:, i] = z
+        np.testing.assert_allclose(J, expected, rtol=0, atol=1e-15)
