@@ -39,6 +39,10 @@ def test_frames_are_n_plus_one_frames_ending_at_the_end_effector(robot: lq.LynxA
         np.testing.assert_array_equal(F[k, :, 3], np.tile([0.0, 0.0, 0.0, 1.0], (6, 1)))
 
 
+# -- velocity: boundary messages name the right argument ---------------------------------------
+
+
+@pytest.mark.parametrize("function", ["fk", "ik", "dls"])
 def test_velocity_functions_refuse_a_batch_of_q(robot: lq.LynxArm, function: str) -> None:
     calls = {
         "fk": lambda q: lq.fk_velocity(robot, q, np.zeros(5)),
