@@ -1,0 +1,189 @@
+"""URDF and MJCF arms: FK and Jacobians against MuJoCo and a hand computation, names and limits."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+import lynx_qp as lq
+from lynx_qp.lynx import MJCF_FILE, URDF_FILE
+from lynx_qp.mujoco_model import mjcf
+from lynx_qp.robots.export import urdf
+
+ARMS = Path(__file__).parents[1] / "examples" / "arms"
+URDF_ARMS = {"panda.urdf": "panda_hand_tcp", "so_arm.urdf": "gripper_tip", "gantry.urdf": "tool"}
+
+
+def _mujoco_of_urdf(path: Path) -> mujoco.MjModel:
+    """MuJoCo's own compile of a URDF, fixed links kept as bodies (DESIGN.md's notes)."""
+    text = path.read_text()
+    extra = '<mujoco><compiler fusestatic="false" discardvisual="true" balanceinertia="true"/></mujoco>'
+    close = text.index(">", text.index("<robot"))
+    return mujoco.MjModel.from_xml_string(text[: close + 1] + extra + text[close + 1 :])
+
+
+def _mujoco_pose_jacobian(
+    model: mujoco.MjModel, arm: lq.SerialArm, q: np.ndarray, body: str | None = None, site: str | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """MuJoCo's pose (4, 4) and (6, n) Jacobian of a body or site, at q on the arm's joints."""
+    data = mujoco.MjData(model)
+    data.qpos[:] = model.qpos0
+    columns = []
+    for name, value in zip(arm.joint_names, q, strict=True):
+        joint = model.joint(name)
+        data.qpos[joint.qposadr[0]] = value
+        columns.append(int(joint.dofadr[0]))
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)
+    jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+    T = np.eye(4)
+    if site is not None:
+        index = model.site(site).id
+        mujoco.mj_jacSite(model, data, jacp, jacr, index)
+        T[:3, :3], T[:3, 3] = data.site_xmat[index].reshape(3, 3), data.site_xpos[index]
+    else:
+        index = model.body(body).id
+        mujoco.mj_jacBody(model, data, jacp, jacr, index)
+        T[:3, :3], T[:3, 3] = data.xmat[index].reshape(3, 3), data.xpos[index]
+    return T, np.vstack([jacp, jacr])[:, columns]
+
+
+@pytest.mark.parametrize("name", sorted(URDF_ARMS))
+def test_urdf_arm_equals_mujocos_compile_of_the_same_file(name: str, rng: np.random.Generator) -> None:
+    arm = lq.load_arm(ARMS / name, end_effector=URDF_ARMS[name])
+    model = _mujoco_of_urdf(ARMS / name)
+    for q in arm.random_configurations(40, rng):
+        T, J = _mujoco_pose_jacobian(model, arm, q, body=URDF_ARMS[name])
+        np.testing.assert_allclose(arm.fk(q), T, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(arm.jacobian(q), J, rtol=0, atol=1e-10)
+
+
+def test_mjcf_arm_equals_mujocos_kinematics(rng: np.random.Generator) -> None:
+    arm = lq.load_arm(ARMS / "mixed_arm.xml", end_effector="tool")
+    model = mujoco.MjModel.from_xml_path(str(ARMS / "mixed_arm.xml"))
+    Q = arm.random_configurations(40, rng)
+    for q in Q:
+        T, J = _mujoco_pose_jacobian(model, arm, q, site="tool")
+        np.testing.assert_allclose(arm.fk(q), T, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(arm.jacobian(q), J, rtol=0, atol=1e-10)
+    body = lq.load_arm(ARMS / "mixed_arm.xml", end_effector="wrist")  # a body as the end effector
+    for q in Q[:10]:
+        T, J = _mujoco_pose_jacobian(model, body, q, body="wrist")
+        np.testing.assert_allclose(body.fk(q), T, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(body.jacobian(q), J, rtol=0, atol=1e-10)
+
+
+HAND_URDF = """<robot name="hand">
+  <link name="a"/><link name="b"/><link name="c"/><link name="d"/><link name="e"/><link name="side"/>
+  <joint name="slide" type="prismatic"><parent link="a"/><child link="b"/>
+    <origin xyz="0.1 0.2 0.3" rpy="0.1 0.2 0.3"/><axis xyz="0 2 0"/><limit lower="-1" upper="1" velocity="0.5"/></joint>
+  <joint name="spin" type="continuous"><parent link="b"/><child link="c"/>
+    <origin xyz="0 0 0.4" rpy="-0.5 0 1.0"/><axis xyz="1 1 0"/></joint>
+  <joint name="fix" type="fixed"><parent link="c"/><child link="d"/><origin xyz="0.3 0 0" rpy="0 0.7 0"/></joint>
+  <joint name="tilt" type="revolute"><parent link="d"/><child link="e"/>
+    <origin xyz="0 0.1 0"/><limit lower="-2" upper="2"/></joint>
+  <joint name="branch" type="revolute"><parent link="b"/><child link="side"/><limit lower="-1" upper="1"/></joint>
+</robot>
+"""
+
+
+def _hand_fk(q: np.ndarray) -> np.ndarray:
+    """HAND_URDF's end-effector pose, multiplied out with scipy's rotations."""
+
+    def origin(xyz: list[float], rpy: list[float]) -> np.ndarray:
+        T = np.eye(4)
+        T[:3, :3] = Rotation.from_euler("xyz", rpy).as_matrix()  # extrinsic x, y, z: Rz Ry Rx
+        T[:3, 3] = xyz
+        return T
+
+    def turn(axis: list[float], angle: float) -> np.ndarray:
+        T = np.eye(4)
+        T[:3, :3] = Rotation.from_rotvec(np.array(axis) / np.linalg.norm(axis) * angle).as_matrix()
+        return T
+
+    shift = np.eye(4)
+    shift[:3, 3] = [0.0, q[0], 0.0]
+    return (
+        origin([0.1, 0.2, 0.3], [0.1, 0.2, 0.3])
+        @ shift
+        @ origin([0, 0, 0.4], [-0.5, 0, 1.0])
+        @ turn([1, 1, 0], q[1])
+        @ origin([0.3, 0, 0], [0, 0.7, 0])
+        @ origin([0, 0.1, 0], [0, 0, 0])
+        @ turn([1, 0, 0], q[2])
+    )
+
+
+def test_urdf_arm_equals_a_hand_computation(tmp_path: Path, rng: np.random.Generator) -> None:
+    path = tmp_path / "hand.urdf"
+    path.write_text(HAND_URDF)
+    arm = lq.load_arm(path, end_effector="e")
+    assert arm.joint_names == ("slide", "spin", "tilt")
+    np.testing.assert_array_equal(arm.prismatic, [True, False, False])
+    np.testing.assert_array_equal(arm.q_min, [-1, -np.inf, -2])
+    np.testing.assert_array_equal(arm.q_max, [1, np.inf, 2])
+    np.testing.assert_array_equal(arm.dq_max, [0.5, 2.0, 2.0])
+    h = 1e-6
+    for q in rng.uniform(-1, 1, size=(30, 3)):
+        np.testing.assert_allclose(arm.fk(q), _hand_fk(q), rtol=0, atol=1e-12)
+        J = arm.jacobian(q)
+        for i in range(3):  # columns against central differences of the hand computation
+            step = np.zeros(3)
+            step[i] = h
+            plus, minus = _hand_fk(q + step), _hand_fk(q - step)
+            np.testing.assert_allclose(J[:3, i], (plus[:3, 3] - minus[:3, 3]) / (2 * h), atol=1e-8)
+            spin = (plus[:3, :3] - minus[:3, :3]) / (2 * h) @ _hand_fk(q)[:3, :3].T
+            np.testing.assert_allclose(J[3:, i], [spin[2, 1], spin[0, 2], spin[1, 0]], atol=1e-8)
+
+
+def test_panda_reads_names_and_limits_as_the_file_states_them() -> None:
+    arm = lq.load_arm(ARMS / "panda.urdf", end_effector="panda_hand_tcp")
+    assert arm.n == 7
+    assert arm.joint_names == tuple(f"panda_joint{i}" for i in range(1, 8))
+    np.testing.assert_array_equal(arm.q_min, [-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973])
+    np.testing.assert_array_equal(arm.q_max, [2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973])
+    np.testing.assert_array_equal(arm.dq_max, [2.175] * 4 + [2.61] * 3)
+    # Franka's documented zero pose: flange at (0.088, 0, 0.926), TCP 0.1034 below, hand turned -pi/4
+    T = arm.fk(np.zeros(7))
+    np.testing.assert_allclose(T[:3, 3], [0.088, 0.0, 0.926 - 0.1034], atol=1e-12)
+    np.testing.assert_allclose(T[:3, 2], [0.0, 0.0, -1.0], atol=1e-12)
+    assert arm.source is not None and arm.source.format == "urdf" and arm.source.end_effector == "panda_hand_tcp"
+
+
+def test_mjcf_reads_ranges_references_and_the_site() -> None:
+    arm = lq.load_arm(ARMS / "mixed_arm.xml", end_effector="tool")
+    assert arm.joint_names == ("lift", "yaw", "shoulder", "elbow", "wrist_pitch", "wrist_roll")
+    np.testing.assert_array_equal(arm.prismatic, [True, False, False, False, False, False])
+    np.testing.assert_array_equal(arm.q_min, [0.0, -2.5, -1.8, -1.8, -1.8, -3.0])
+    np.testing.assert_array_equal(arm.q_max, [0.3, 2.5, 1.8, 1.8, 1.8, 3.0])
+    np.testing.assert_array_equal(arm.dq_max, [2.0] * 6)
+    assert arm.source is not None and arm.source.end_effector_kind == "site"
+
+
+def test_the_lynx_as_urdf_and_mjcf_is_the_lynx(robot: lq.LynxArm, rng: np.random.Generator) -> None:
+    assert URDF_FILE.read_text() == urdf(robot)  # the shipped files are what the exporters write
+    assert MJCF_FILE.read_text() == mjcf(robot)
+    Q = robot.random_configurations(500, rng)
+    for arm in (lq.load_arm(URDF_FILE), lq.load_arm(MJCF_FILE, end_effector="end_effector")):
+        assert arm.joint_names == robot.joint_names
+        np.testing.assert_array_equal(arm.q_min, robot.q_min)
+        np.testing.assert_array_equal(arm.q_max, robot.q_max)
+        np.testing.assert_allclose(arm.fk(Q), robot.fk(Q), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(arm.jacobian(Q), robot.jacobian(Q), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(robot.fk(np.zeros(5))[:3, 3], [0.255325, 0.0, 0.22225], atol=1e-12)
+
+
+@pytest.mark.parametrize("name", [*sorted(URDF_ARMS), "mixed_arm.xml"])
+def test_generated_model_of_a_file_arm_matches_it(name: str, rng: np.random.Generator) -> None:
+    from lynx_qp.mujoco_model import END_EFFECTOR_SITE, build_model, site_jacobian
+
+    arm = lq.load_arm(ARMS / name, end_effector=URDF_ARMS.get(name, "tool"))
+    model = build_model(arm)
+    data = mujoco.MjData(model)
+    for q in arm.random_configurations(20, rng):
+        np.testing.assert_allclose(arm.jacobian(q), site_jacobian(model, data, q, END_EFFECTOR_SITE), atol=1e-12)
+        np.testing.assert_allclose(data.site_xpos[model.site(END_EFFECTOR_SITE).id], arm.fk(q)[:3, 3], atol=1e-12)
