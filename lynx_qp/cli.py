@@ -91,7 +91,12 @@ def _parser() -> argparse.ArgumentParser:
     pose = commands.add_parser("pose", help="print the pose, Jacobian and singular values at q")
     pose.add_argument("q", nargs="*", type=float, help="joint angles [rad] (default: all zero)")
     pose.add_argument("--joint", type=int, default=None, help="joint point index (default: end effector)")
-    pose.add_argument("--arm", default=None, help="arm file (YAML; default: the built-in Lynx)")
+    pose.add_argument(
+        "--arm", default=None, help="arm file: .yaml (DH), .urdf or .xml (MJCF) (default: the built-in Lynx)"
+    )
+    pose.add_argument(
+        "--end-effector", default=None, help="the arm file's end-effector link (URDF) or body / site (MJCF)"
+    )
     pose.add_argument("--json", action="store_true", help="print JSON instead of tables")
     run = commands.add_parser("run", help="run a task file: summary table, summary.json, trajectory.csv, plots")
     run.add_argument("taskfile", help="the scenario (YAML, see tasks/)")
@@ -288,7 +293,9 @@ def _command(args: argparse.Namespace) -> int:
         return _bench(args)
     if args.command == "map":
         return _map(args)
-    robot = lynx() if args.arm is None else load_arm(args.arm)
+    if args.arm is None and args.end_effector is not None:
+        raise LynxQPError("--end-effector: needs --arm FILE (the built-in Lynx's end effector is fixed)")
+    robot = lynx() if args.arm is None else load_arm(args.arm, args.end_effector)
     q = np.array(args.q if args.q else [0.0] * robot.n, dtype=float)
     print(_pose_report(robot, q, args.joint, args.json))
     return 0

@@ -83,7 +83,10 @@ def mjcf(arm: SerialArm, *, velocity_gain: float | None = None, gravity: bool = 
     world_sites = "\n".join(f"    {site}" for site in sites_by_body.get(-1, []))
     actuators = ""
     if velocity_gain is not None:
-        rows = "".join(f'\n    <velocity joint="{escape(name, QUOTE)}" kv="{velocity_gain:.17g}"/>' for name in arm.joint_names)
+        rows = "".join(
+            f'\n    <velocity name="lynx_qp_{escape(name, QUOTE)}" joint="{escape(name, QUOTE)}" kv="{velocity_gain:.17g}"/>'
+            for name in arm.joint_names
+        )
         actuators = f"\n  <actuator>{rows}\n  </actuator>"
     g = -9.81 if gravity else 0.0
     return f"""<mujoco model="{escape(arm.name, QUOTE)}">
@@ -104,6 +107,35 @@ def build_model(arm: SerialArm, **options: float | bool) -> mujoco.MjModel:
     import mujoco
 
     return mujoco.MjModel.from_xml_string(mjcf(arm, **options))  # type: ignore[arg-type]
+
+
+def user_model(arm: SerialArm, *, velocity_gain: float, timestep: float) -> mujoco.MjModel:
+    """The user's own MJCF of `arm` (arm.source) made a plant: its actuators, tendons, sensors,
+    equalities and keyframes removed, the joints off the chain removed (their bodies held
+    still, welded to their parents), the gravity of every body compensated (gravcomp 1, as a
+    servo arm's controller does), the implicit-fast integrator, one velocity actuator `lynx_qp_<joint>` of gain
+    velocity_gain [N m s/rad or N s/m] per chain joint; timestep [s]. Its masses, inertias,
+    gravity and joint ranges are the file's.
+    """
+    import mujoco
+
+    assert arm.source is not None
+    spec = mujoco.MjSpec.from_file(str(arm.source.path))
+    for group in (spec.actuators, spec.tendons, spec.sensors, spec.equalities, spec.keys):
+        for element in list(group):
+            spec.delete(element)
+    chain = set(arm.joint_names)
+    for joint in list(spec.joints):
+        if joint.name not in chain:
+            spec.delete(joint)
+    for body in spec.bodies:
+        body.gravcomp = 1.0
+    spec.option.timestep = timestep
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST  # stiff actuators on light links
+    for name in arm.joint_names:
+        actuator = spec.add_actuator(name=f"lynx_qp_{name}", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        actuator.set_to_velocity(kv=velocity_gain)
+    return spec.compile()
 
 
 def site_jacobian(model: mujoco.MjModel, data: mujoco.MjData, q: NDArray[np.float64], site: str) -> NDArray[np.float64]:

@@ -1,9 +1,10 @@
 """Plants: what a commanded joint velocity does to the arm over one control period.
 
 `KinematicPlant` integrates q += dq dt and clips nothing, so a controller that breaks a limit
-shows it. `MujocoPlant` drives the generated MuJoCo model (masses, gravity, one velocity
+shows it. `MujocoPlant` drives a MuJoCo model of the arm (masses, gravity, one velocity
 actuator per joint) with the command, steps it at its own timestep within the period and
-reads q back: the tracking error it adds is the dynamics the kinematic plant leaves out.
+reads q back: the tracking error it adds is the dynamics the kinematic plant leaves out. The
+model is the user's own MJCF when the arm was read from one, else one generated from the chain.
 """
 
 from __future__ import annotations
@@ -55,12 +56,18 @@ class MujocoPlant:
     def __init__(self, robot: SerialArm, dt: float, kv: float = 5.0, max_timestep: float = 0.002) -> None:
         import mujoco
 
-        from .mujoco_model import build_model
+        from .mujoco_model import build_model, user_model
 
         self._mujoco = mujoco
         self.substeps = max(1, math.ceil(dt / max_timestep - 1e-9))
-        self.model = build_model(robot, velocity_gain=kv, gravity=True, timestep=dt / self.substeps)
+        timestep = dt / self.substeps
+        if robot.source is not None and robot.source.format == "mjcf":
+            self.model = user_model(robot, velocity_gain=kv, timestep=timestep)
+        else:
+            self.model = build_model(robot, velocity_gain=kv, gravity=True, timestep=timestep)
         self.data = mujoco.MjData(self.model)
+        self._qpos = np.array([self.model.joint(name).qposadr[0] for name in robot.joint_names])
+        self._ctrl = np.array([self.model.actuator(f"lynx_qp_{name}").id for name in robot.joint_names])
         self._warnings = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL,
                           mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS)]  # fmt: skip
         self.unstable = False
@@ -68,9 +75,9 @@ class MujocoPlant:
     def reset(self, q: FloatArray) -> FloatArray:
         """Start at rest at q (n,) [rad]; returns it."""
         self._mujoco.mj_resetData(self.model, self.data)
-        self.data.qpos[:] = q
+        self.data.qpos[self._qpos] = q
         self._mujoco.mj_forward(self.model, self.data)
-        return np.array(self.data.qpos)
+        return np.array(self.data.qpos[self._qpos])
 
     def step(self, q: FloatArray, dq: FloatArray) -> FloatArray:
         """Apply dq (n,) [rad/s] as the actuators' setpoint for one period; q read back (n,) [rad].
@@ -79,10 +86,10 @@ class MujocoPlant:
         """
         warnings = self.data.warning
         before = sum(warnings[w].number for w in self._warnings)
-        self.data.ctrl[:] = dq
+        self.data.ctrl[self._ctrl] = dq
         self._mujoco.mj_step(self.model, self.data, nstep=self.substeps)
         self.unstable = sum(warnings[w].number for w in self._warnings) > before
-        return np.array(self.data.qpos)
+        return np.array(self.data.qpos[self._qpos])
 
 
 def make_plant(kind: str, robot: SerialArm, dt: float) -> KinematicPlant | MujocoPlant:

@@ -242,11 +242,18 @@ class BenchmarkModel(_Model):
     note: str = ""
 
 
+class RobotFileModel(_Model):
+    """An arm file (relative to the task file) and its end effector (URDF link, MJCF body or site)."""
+
+    file: str
+    end_effector: str | None = None
+
+
 class TaskFileModel(_Model):
     """A whole task file."""
 
     name: str | None = None
-    robot: str = "lynx"
+    robot: Any = "lynx"
     start: list[Angle] | None = None
     dt: Annotated[float, Field(gt=0, le=1.0)] = 0.01
     duration: Annotated[float, Field(gt=0, le=MAX_TIME)]
@@ -265,6 +272,24 @@ class TaskFileModel(_Model):
                 f"must be a plain folder name (letters, digits, '_', '-', '.'; not '.' or '..'); got {name!r}"
             )
         return name
+
+    @field_validator("robot", mode="before")
+    @classmethod
+    def _robot_spec(cls, value: Any) -> str | RobotFileModel:
+        """'lynx', an arm file's path, or {file: PATH, end_effector: NAME}."""
+        if isinstance(value, str):
+            return value
+        if not isinstance(value, dict):
+            raise ValueError(f"must be 'lynx', an arm file's path or a mapping {{file, end_effector}}; got {_show(value)}")
+        accepted = list(RobotFileModel.model_fields)
+        for key, entry in value.items():
+            if key not in accepted:
+                raise ValueError(f"unknown key {key!r}; accepted keys: {accepted}")
+            if not isinstance(entry, str) and not (key == "end_effector" and entry is None):
+                raise ValueError(f"{key}: must be a string (a path or a name); got {_show(entry)}")
+        if "file" not in value:
+            raise ValueError(f"missing key 'file' (the arm file: .yaml, .urdf or .xml); accepted keys: {accepted}")
+        return RobotFileModel(**value)
 
     @field_validator("duration")
     @classmethod
@@ -467,10 +492,12 @@ def _robot(model: TaskFileModel, folder: Path, source: str) -> SerialArm:
     if model.robot == "lynx":
         base: SerialArm = lynx()
     else:
+        spec = model.robot if isinstance(model.robot, RobotFileModel) else RobotFileModel(file=model.robot)
+        key = "robot" if isinstance(model.robot, str) else "robot.file"
         try:
-            base = load_arm((folder / model.robot).resolve())
+            base = load_arm((folder / spec.file).resolve(), spec.end_effector)
         except ArmFileError as error:
-            raise TaskFileError(f"{source}: robot: {error}") from None
+            raise TaskFileError(f"{source}: {key}: {error}") from None
     limits = model.limits
     if limits is None:
         return base

@@ -187,3 +187,179 @@ def test_generated_model_of_a_file_arm_matches_it(name: str, rng: np.random.Gene
     for q in arm.random_configurations(20, rng):
         np.testing.assert_allclose(arm.jacobian(q), site_jacobian(model, data, q, END_EFFECTOR_SITE), atol=1e-12)
         np.testing.assert_allclose(data.site_xpos[model.site(END_EFFECTOR_SITE).id], arm.fk(q)[:3, 3], atol=1e-12)
+
+
+def _urdf(joints: str, links: str = "a b c") -> str:
+    names = "".join(f'<link name="{name}"/>' for name in links.split())
+    return f'<robot name="r">{names}{joints}</robot>'
+
+
+GOOD_JOINT = '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="-1" upper="1"/></joint>'
+URDF_CASES = {
+    "malformed": ("<robot><link name='a'></robot>", "not well-formed XML (mismatched tag: line 1, column 24)"),
+    "root element": ("<mujoco/>", "<mujoco>: the root element of a URDF must be <robot>"),
+    "unknown end effector": (_urdf(GOOD_JOINT, "a b"), "end_effector: no link 'tool' in the file; tip links: ['b']; all links: ['a', 'b']"),
+    "not connected": (
+        _urdf(GOOD_JOINT + '<joint name="j2" type="revolute"><parent link="c"/><child link="d"/><limit lower="-1" upper="1"/></joint>', "a b c d"),
+        "end_effector: link 'd' is not connected to the root link 'a' (its chain starts at link 'c')",
+    ),
+    "mimic": (
+        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="-1" upper="1"/><mimic joint="x"/></joint>', "a b"),
+        "joint 'j1' <mimic>: a mimic joint on the chain is not supported",
+    ),
+    "floating": (
+        _urdf('<joint name="j1" type="floating"><parent link="a"/><child link="b"/></joint>', "a b"),
+        "joint 'j1': type 'floating' on the chain from 'a' to 'b'; supported: ['revolute', 'continuous', 'prismatic', 'fixed']",
+    ),
+    "planar": (
+        _urdf('<joint name="j1" type="planar"><parent link="a"/><child link="b"/></joint>', "a b"),
+        "joint 'j1': type 'planar' on the chain from 'a' to 'b'; supported: ['revolute', 'continuous', 'prismatic', 'fixed']",
+    ),
+    "zero axis": (
+        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 0"/><limit lower="-1" upper="1"/></joint>', "a b"),
+        "joint 'j1' <axis xyz>: must be a non-zero vector; got [0.0, 0.0, 0.0]",
+    ),
+    "nan origin": (
+        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 nan 0"/><limit lower="-1" upper="1"/></joint>', "a b"),
+        "joint 'j1' <origin xyz>: must be finite; got '0 nan 0'",
+    ),
+    "inf rpy": (
+        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin rpy="inf 0 0"/><limit lower="-1" upper="1"/></joint>', "a b"),
+        "joint 'j1' <origin rpy>: must be finite; got 'inf 0 0'",
+    ),
+    "short xyz": (
+        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 1"/><limit lower="-1" upper="1"/></joint>', "a b"),
+        "joint 'j1' <origin xyz>: expected 3 numbers; got 2: '0 1'",
+    ),
+    "lower above upper": (
+        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="1" upper="-1"/></joint>', "a b"),
+        "joint 'j1' <limit>: lower must be below upper; got lower=1.0, upper=-1.0",
+    ),
+    "no limit": (
+        _urdf('<joint name="j1" type="prismatic"><parent link="a"/><child link="b"/></joint>', "a b"),
+        "joint 'j1' <limit>: missing (required for prismatic joints)",
+    ),
+    "bad speed": (
+        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="-1" upper="1" velocity="0"/></joint>', "a b"),
+        "joint 'j1' <limit velocity>: must be > 0 [rad/s or m/s]; got 0.0",
+    ),
+    "unknown link": (
+        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="zz"/><limit lower="-1" upper="1"/></joint>', "a b"),
+        "joint 'j1' <child link='zz'>: no such <link> in the file",
+    ),
+    "two parents": (
+        _urdf(GOOD_JOINT + '<joint name="j2" type="revolute"><parent link="c"/><child link="b"/><limit lower="-1" upper="1"/></joint>', "a b c"),
+        "joint 'j2' <child link='b'>: that link is already the child of joint 'j1'; a URDF is a tree",
+    ),
+    "entity": ('<!DOCTYPE r [<!ENTITY x "y">]><robot/>', "<!ENTITY>: entity declarations are not accepted in a URDF"),
+    "no movable joint": (
+        _urdf('<joint name="j1" type="fixed"><parent link="a"/><child link="b"/></joint>', "a b"),
+        "end_effector: no movable joint between the root link 'a' and link 'b'",
+    ),
+    "unknown type": (
+        _urdf('<joint name="j1" type="hinge"><parent link="a"/><child link="b"/></joint>', "a b"),
+        "joint 'j1': unknown type 'hinge'; URDF joint types: ['revolute', 'continuous', 'prismatic', 'fixed', 'floating', 'planar']",
+    ),
+}
+END_EFFECTORS = {"unknown end effector": "tool", "not connected": "d"}
+
+
+@pytest.mark.parametrize("case", sorted(URDF_CASES))
+def test_bad_urdf_is_one_clear_error(case: str, tmp_path: Path) -> None:
+    text, message = URDF_CASES[case]
+    path = tmp_path / "arm.urdf"
+    path.write_text(text)
+    with pytest.raises(lq.ArmFileError) as caught:
+        lq.load_arm(path, end_effector=END_EFFECTORS.get(case))
+    assert str(caught.value) == f"{path}: {message}"
+
+
+def test_ambiguous_tip_lists_the_candidates() -> None:
+    with pytest.raises(lq.ArmFileError) as caught:
+        lq.load_arm(ARMS / "panda.urdf")
+    assert str(caught.value) == (
+        f"{ARMS / 'panda.urdf'}: end_effector: must be given, the file has 3 tip links; "
+        "candidates: ['panda_hand_tcp', 'panda_leftfinger', 'panda_rightfinger']"
+    )
+    # one leaf body: the tip is unambiguous (here the finger, so its slide joins the chain)
+    assert lq.load_arm(ARMS / "mixed_arm.xml").joint_names[-1] == "finger"
+
+
+MJCF_CASES = {
+    "free joint": (
+        '<mujoco><worldbody><body name="b"><freejoint name="f"/><geom size="0.1"/></body></worldbody></mujoco>',
+        "b",
+        "joint 'f' (body 'b'): a free joint on the chain to 'b'; supported: hinge and slide",
+    ),
+    "ball joint": (
+        '<mujoco><worldbody><body name="b"><joint name="s" type="ball"/><geom size="0.1"/></body></worldbody></mujoco>',
+        "b",
+        "joint 's' (body 'b'): a ball joint on the chain to 'b'; supported: hinge and slide",
+    ),
+    "unknown end effector": (
+        '<mujoco><worldbody><body name="b"><joint name="h"/><geom size="0.1"/><site name="s"/></body></worldbody></mujoco>',
+        "tip",
+        "end_effector: no body or site 'tip' in the model; bodies: ['b']; sites: ['s']",
+    ),
+    "no joint": (
+        '<mujoco><worldbody><body name="b"><geom size="0.1"/></body></worldbody></mujoco>',
+        "b",
+        "end_effector: no hinge or slide joint between the world and 'b'",
+    ),
+    "coupled": (
+        '<mujoco><worldbody><body name="b"><joint name="h1"/><geom size="0.1"/><body name="c"><joint name="h2"/>'
+        '<geom size="0.1"/></body></body></worldbody><equality><joint joint1="h1" joint2="h2"/></equality></mujoco>',
+        "c",
+        "equality 0 (unnamed): couples a joint of the chain to another (like a URDF mimic joint): not supported",
+    ),
+    "ambiguous": (
+        '<mujoco><worldbody><body name="b"><joint name="h"/><geom size="0.1"/><site name="s"/>'
+        '<body name="c"><geom size="0.1"/></body><body name="d"><geom size="0.1"/></body></body></worldbody></mujoco>',
+        None,
+        "end_effector: must be given, the model has 2 leaf bodies; candidates: bodies ['c', 'd'], sites ['s']",
+    ),
+    "not mjcf": ("<robot/>", None, "not an MJCF file (no <mujoco> element)"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(MJCF_CASES))
+def test_bad_mjcf_is_one_clear_error(case: str, tmp_path: Path) -> None:
+    text, end_effector, message = MJCF_CASES[case]
+    path = tmp_path / "arm.xml"
+    path.write_text(text)
+    with pytest.raises(lq.ArmFileError) as caught:
+        lq.load_arm(path, end_effector=end_effector)
+    assert str(caught.value) == f"{path}: {message}"
+
+
+def test_mujocos_compile_errors_are_one_line(tmp_path: Path) -> None:
+    path = tmp_path / "arm.xml"
+    path.write_text('<mujoco><worldbody><body name="b"><joint name="h" range="1 -1"/></body></worldbody></mujoco>')
+    with pytest.raises(lq.ArmFileError) as caught:
+        lq.load_arm(path, end_effector="b")
+    message = str(caught.value)
+    assert message.startswith(f"{path}: MuJoCo cannot compile it: ") and "\n" not in message
+
+
+@pytest.mark.parametrize("suffix", [".urdf", ".xml", ".yaml"])
+def test_missing_and_binary_arm_files(suffix: str, tmp_path: Path) -> None:
+    path = tmp_path / f"nothing{suffix}"
+    with pytest.raises(lq.ArmFileError) as caught:
+        lq.load_arm(path)
+    assert str(caught.value) == f"{path}: cannot read arm file (No such file or directory)"
+    path.write_bytes(b"\x89PNG\r\n\x1a\n\x00\xff\xfe")
+    with pytest.raises(lq.ArmFileError, match="not a text file"):
+        lq.load_arm(path)
+
+
+def test_unknown_suffix_and_end_effector_of_a_dh_file(tmp_path: Path) -> None:
+    with pytest.raises(lq.ArmFileError) as caught:
+        lq.load_arm(tmp_path / "arm.stl")
+    assert str(caught.value) == (
+        f"{tmp_path / 'arm.stl'}: unknown arm file type '.stl'; accepted: .yaml (DH arm file), .yml (DH arm file), "
+        ".urdf (URDF), .xml (MJCF)"
+    )
+    from lynx_qp.lynx import ARM_FILE
+
+    with pytest.raises(lq.ArmFileError, match="a DH arm file's end effector is its last frame"):
+        lq.load_arm(ARM_FILE, end_effector="tool")
