@@ -1,8 +1,6 @@
 """lynx-qp: QP-based differential inverse kinematics for the Lynx arm and any serial arm (DH, URDF, MJCF)."""
 
 from .arm import DEFAULT_DQ_MAX, ArmSource, SerialArm
-from .kinematics import Chain
-from .robots import arm_from_dict, load_arm
 from .exceptions import (
     ArmFileError,
     InvalidInputError,
@@ -10,6 +8,7 @@ from .exceptions import (
     SolverNotFoundError,
     TaskFileError,
 )
+from .kinematics import Chain
 from .lynx import LynxArm, lynx
 from .qp import (
     AdaptiveDamping,
@@ -22,6 +21,7 @@ from .qp import (
     Task,
     available_solvers,
 )
+from .robots import arm_from_dict, load_arm
 from .singularity import condition_number, manipulability, numerical_rank, select_rows, singular_values
 from .velocity import dls_velocity, fk_velocity, ik_velocity
 
@@ -30,9 +30,9 @@ __version__ = "0.1.0"
 __all__ = [
     "DEFAULT_DQ_MAX",
     "AdaptiveDamping",
+    "ArmFileError",
     "ArmSource",
     "Chain",
-    "ArmFileError",
     "ConstantDamping",
     "InvalidInputError",
     "Limit",

@@ -17,9 +17,9 @@ from typing import Any, NoReturn
 import numpy as np
 
 from .arm import SerialArm
-from .robots import load_arm
 from .exceptions import LynxQPError
 from .lynx import lynx
+from .robots import load_arm
 from .singularity import condition_number, manipulability, numerical_rank, singular_values
 
 

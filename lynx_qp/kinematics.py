@@ -175,7 +175,9 @@ def frame_pose_jacobian_into(
 frame_pose_jacobian_into = njit(R2, R1, i8, R1, W2, W2, W2)(frame_pose_jacobian_into)
 
 
-def frame_pose_jacobian(table: FloatArray, q: FloatArray, frame: int, offset: FloatArray) -> tuple[FloatArray, FloatArray]:
+def frame_pose_jacobian(
+    table: FloatArray, q: FloatArray, frame: int, offset: FloatArray
+) -> tuple[FloatArray, FloatArray]:
     """As `frame_pose_jacobian_into`, returning new T (4, 4) and J (6, n): the per-step call."""
     T = np.empty((4, 4))
     J = np.empty((6, table.shape[0] - 1))
@@ -186,7 +188,9 @@ def frame_pose_jacobian(table: FloatArray, q: FloatArray, frame: int, offset: Fl
 frame_pose_jacobian = njit(R2, R1, i8, R1)(frame_pose_jacobian)
 
 
-def batch_pose_jacobian(table: FloatArray, Q: FloatArray, frame: int, offset: FloatArray, T: FloatArray, J: FloatArray) -> None:
+def batch_pose_jacobian(
+    table: FloatArray, Q: FloatArray, frame: int, offset: FloatArray, T: FloatArray, J: FloatArray
+) -> None:
     """`frame_pose_jacobian_into` for every row of Q (N, n), into T (N, 4, 4) and J (N, 6, n)."""
     work = np.empty((8, 3))
     for k in range(Q.shape[0]):

@@ -53,6 +53,7 @@ URDF_FILE = ARMS / "lynx.urdf"
 MJCF_FILE = ARMS / "lynx.xml"
 """The Lynx as an MJCF, generated from its DH table (lynx_qp.robots.export)."""
 
+
 class LynxArm(SerialArm):
     """The Lynx: a SerialArm of the LYNX.md DH table, with the course's six joint points.
 

@@ -48,6 +48,7 @@ def mjcf(arm: SerialArm, *, velocity_gain: float | None = None, gravity: bool = 
     timestep [s].
     """
     placements = arm.chain.placements
+    names = [escape(name, QUOTE) for name in arm.joint_names]
     sites_by_body: dict[int, list[str]] = {}
     for k, (frame, offset) in enumerate(zip(arm.point_frames, arm.point_offsets, strict=True)):
         body = int(frame) - 1  # a point of frame k is fixed in body k - 1 (-1: the world body)
@@ -71,7 +72,7 @@ def mjcf(arm: SerialArm, *, velocity_gain: float | None = None, gravity: bool = 
             geom = f'<geom type="sphere" size="{LINK_RADIUS}"/>'
         lines = [
             f'{pad}<body name="link{j}" pos="{_vec(placement[:3, 3])}" quat="{_vec(_quat(placement[:3, :3]))}">',
-            f'{pad}  <joint name="{escape(arm.joint_names[j], QUOTE)}" type="{kind}" axis="{_vec(arm.chain.axes[j])}"{limit}/>',
+            f'{pad}  <joint name="{names[j]}" type="{kind}" axis="{_vec(arm.chain.axes[j])}"{limit}/>',
             f"{pad}  {geom}",
             *(f"{pad}  {site}" for site in sites_by_body.get(j, [])),
         ]
@@ -84,8 +85,7 @@ def mjcf(arm: SerialArm, *, velocity_gain: float | None = None, gravity: bool = 
     actuators = ""
     if velocity_gain is not None:
         rows = "".join(
-            f'\n    <velocity name="lynx_qp_{escape(name, QUOTE)}" joint="{escape(name, QUOTE)}" kv="{velocity_gain:.17g}"/>'
-            for name in arm.joint_names
+            f'\n    <velocity name="lynx_qp_{name}" joint="{name}" kv="{velocity_gain:.17g}"/>' for name in names
         )
         actuators = f"\n  <actuator>{rows}\n  </actuator>"
     g = -9.81 if gravity else 0.0

@@ -26,8 +26,6 @@ from pydantic import (
 
 from ._yaml import parse
 from .arm import SerialArm
-from .robots import load_arm
-from .robots.dh import _number
 from .controllers import CONTROLLERS
 from .exceptions import ArmFileError, LynxQPError, TaskFileError
 from .lynx import lynx
@@ -35,6 +33,8 @@ from .qp import AdaptiveDamping
 from .qp.damping import MAX_DAMPING
 from .qp.solvers import available_solvers
 from .qp.tasks import MAX_GAIN, MAX_WEIGHT
+from .robots import load_arm
+from .robots.dh import _number
 from .rollout import BenchmarkSpec, ControllerSpec, Scenario
 from .trajectories import Circle, Hold, JointVelocity, Line, Reference, Waypoints
 
@@ -280,7 +280,9 @@ class TaskFileModel(_Model):
         if isinstance(value, str):
             return value
         if not isinstance(value, dict):
-            raise ValueError(f"must be 'lynx', an arm file's path or a mapping {{file, end_effector}}; got {_show(value)}")
+            raise ValueError(
+                f"must be 'lynx', an arm file's path or a mapping {{file, end_effector}}; got {_show(value)}"
+            )
         accepted = list(RobotFileModel.model_fields)
         for key, entry in value.items():
             if key not in accepted:

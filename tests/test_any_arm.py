@@ -16,7 +16,12 @@ from lynx_qp.plants import MujocoPlant
 
 ROOT = Path(__file__).resolve().parents[1]
 ARMS = ROOT / "examples" / "arms"
-TEST_ARMS = {"panda.urdf": "panda_hand_tcp", "so_arm.urdf": "gripper_tip", "gantry.urdf": "tool", "mixed_arm.xml": "tool"}
+TEST_ARMS = {
+    "panda.urdf": "panda_hand_tcp",
+    "so_arm.urdf": "gripper_tip",
+    "gantry.urdf": "tool",
+    "mixed_arm.xml": "tool",
+}
 READY = np.array([0, -0.785, 0, -2.356, 0, 1.571, 0.785])  # Franka's ready pose [rad]
 
 
@@ -33,7 +38,9 @@ def test_qp_keeps_the_files_limits_and_reaches_near_targets(name: str) -> None:
     for trial in range(16):
         q = arm.random_configurations(1, rng, margin=0.05)[0]
         near = trial < 8  # the first half: targets close by (reached); then anywhere (limits met)
-        goal = np.clip(q + rng.uniform(-0.3, 0.3, arm.n), lower, upper) if near else arm.random_configurations(1, rng)[0]
+        goal = (
+            np.clip(q + rng.uniform(-0.3, 0.3, arm.n), lower, upper) if near else arm.random_configurations(1, rng)[0]
+        )
         target = arm.fk(goal)
         controller.reset()
         for _ in range(300):

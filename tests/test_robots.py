@@ -198,13 +198,23 @@ GOOD_JOINT = '<joint name="j1" type="revolute"><parent link="a"/><child link="b"
 URDF_CASES = {
     "malformed": ("<robot><link name='a'></robot>", "not well-formed XML (mismatched tag: line 1, column 24)"),
     "root element": ("<mujoco/>", "<mujoco>: the root element of a URDF must be <robot>"),
-    "unknown end effector": (_urdf(GOOD_JOINT, "a b"), "end_effector: no link 'tool' in the file; tip links: ['b']; all links: ['a', 'b']"),
+    "unknown end effector": (
+        _urdf(GOOD_JOINT, "a b"),
+        "end_effector: no link 'tool' in the file; tip links: ['b']; all links: ['a', 'b']",
+    ),
     "not connected": (
-        _urdf(GOOD_JOINT + '<joint name="j2" type="revolute"><parent link="c"/><child link="d"/><limit lower="-1" upper="1"/></joint>', "a b c d"),
+        _urdf(
+            GOOD_JOINT
+            + '<joint name="j2" type="revolute"><parent link="c"/><child link="d"/><limit lower="-1" upper="1"/></joint>',
+            "a b c d",
+        ),
         "end_effector: link 'd' is not connected to the root link 'a' (its chain starts at link 'c')",
     ),
     "mimic": (
-        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="-1" upper="1"/><mimic joint="x"/></joint>', "a b"),
+        _urdf(
+            '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="-1" upper="1"/><mimic joint="x"/></joint>',
+            "a b",
+        ),
         "joint 'j1' <mimic>: a mimic joint on the chain is not supported",
     ),
     "floating": (
@@ -216,23 +226,38 @@ URDF_CASES = {
         "joint 'j1': type 'planar' on the chain from 'a' to 'b'; supported: ['revolute', 'continuous', 'prismatic', 'fixed']",
     ),
     "zero axis": (
-        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 0"/><limit lower="-1" upper="1"/></joint>', "a b"),
+        _urdf(
+            '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 0"/><limit lower="-1" upper="1"/></joint>',
+            "a b",
+        ),
         "joint 'j1' <axis xyz>: must be a non-zero vector; got [0.0, 0.0, 0.0]",
     ),
     "nan origin": (
-        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 nan 0"/><limit lower="-1" upper="1"/></joint>', "a b"),
+        _urdf(
+            '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 nan 0"/><limit lower="-1" upper="1"/></joint>',
+            "a b",
+        ),
         "joint 'j1' <origin xyz>: must be finite; got '0 nan 0'",
     ),
     "inf rpy": (
-        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin rpy="inf 0 0"/><limit lower="-1" upper="1"/></joint>', "a b"),
+        _urdf(
+            '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin rpy="inf 0 0"/><limit lower="-1" upper="1"/></joint>',
+            "a b",
+        ),
         "joint 'j1' <origin rpy>: must be finite; got 'inf 0 0'",
     ),
     "short xyz": (
-        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 1"/><limit lower="-1" upper="1"/></joint>', "a b"),
+        _urdf(
+            '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 1"/><limit lower="-1" upper="1"/></joint>',
+            "a b",
+        ),
         "joint 'j1' <origin xyz>: expected 3 numbers; got 2: '0 1'",
     ),
     "lower above upper": (
-        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="1" upper="-1"/></joint>', "a b"),
+        _urdf(
+            '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="1" upper="-1"/></joint>',
+            "a b",
+        ),
         "joint 'j1' <limit>: lower must be below upper; got lower=1.0, upper=-1.0",
     ),
     "no limit": (
@@ -240,15 +265,25 @@ URDF_CASES = {
         "joint 'j1' <limit>: missing (required for prismatic joints)",
     ),
     "bad speed": (
-        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="-1" upper="1" velocity="0"/></joint>', "a b"),
+        _urdf(
+            '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="-1" upper="1" velocity="0"/></joint>',
+            "a b",
+        ),
         "joint 'j1' <limit velocity>: must be > 0 [rad/s or m/s]; got 0.0",
     ),
     "unknown link": (
-        _urdf('<joint name="j1" type="revolute"><parent link="a"/><child link="zz"/><limit lower="-1" upper="1"/></joint>', "a b"),
+        _urdf(
+            '<joint name="j1" type="revolute"><parent link="a"/><child link="zz"/><limit lower="-1" upper="1"/></joint>',
+            "a b",
+        ),
         "joint 'j1' <child link='zz'>: no such <link> in the file",
     ),
     "two parents": (
-        _urdf(GOOD_JOINT + '<joint name="j2" type="revolute"><parent link="c"/><child link="b"/><limit lower="-1" upper="1"/></joint>', "a b c"),
+        _urdf(
+            GOOD_JOINT
+            + '<joint name="j2" type="revolute"><parent link="c"/><child link="b"/><limit lower="-1" upper="1"/></joint>',
+            "a b c",
+        ),
         "joint 'j2' <child link='b'>: that link is already the child of joint 'j1'; a URDF is a tree",
     ),
     "entity": ('<!DOCTYPE r [<!ENTITY x "y">]><robot/>', "<!ENTITY>: entity declarations are not accepted in a URDF"),

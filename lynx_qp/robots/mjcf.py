@@ -86,7 +86,7 @@ def load_mjcf(path: Path, end_effector: str | None = None) -> SerialArm:
                 f"{source}: end_effector: must be given, the model has {len(leaves)} leaf bodies; candidates: "
                 f"bodies {_show(leaves)}, sites {_show([s for s in sites if s])}"
             )
-        body = [b for b in range(1, model.nbody) if b not in has_child][0]
+        body = next(b for b in range(1, model.nbody) if b not in has_child)
         kind, end_effector = "body", bodies[body] or None
     elif end_effector in sites:
         site = sites.index(end_effector)
@@ -127,7 +127,9 @@ def load_mjcf(path: Path, end_effector: str | None = None) -> SerialArm:
             reference = float(model.qpos0[model.jnt_qposadr[j]])
             if kind_j == mujoco.mjtJoint.mjJNT_HINGE:
                 anchor = np.array(model.jnt_pos[j], dtype=np.float64)
-                placements.append(carried @ _translation(anchor) @ transform(_axis_angle(axis, -reference), np.zeros(3)))
+                placements.append(
+                    carried @ _translation(anchor) @ transform(_axis_angle(axis, -reference), np.zeros(3))
+                )
                 carried = _translation(-anchor)
             else:
                 placements.append(carried @ _translation(-reference * axis))
@@ -144,7 +146,10 @@ def load_mjcf(path: Path, end_effector: str | None = None) -> SerialArm:
     if not names:
         raise ArmFileError(f"{source}: end_effector: no hinge or slide joint between the world and {end_effector!r}")
     for e in range(model.neq):
-        if model.eq_type[e] == mujoco.mjtEq.mjEQ_JOINT and {int(model.eq_obj1id[e]), int(model.eq_obj2id[e])} & on_chain:
+        if (
+            model.eq_type[e] == mujoco.mjtEq.mjEQ_JOINT
+            and {int(model.eq_obj1id[e]), int(model.eq_obj2id[e])} & on_chain
+        ):
             raise ArmFileError(
                 f"{source}: equality {e} ({_name(model, mujoco.mjtObj.mjOBJ_EQUALITY, e) or 'unnamed'}): couples a "
                 f"joint of the chain to another (like a URDF mimic joint): not supported"

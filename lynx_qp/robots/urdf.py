@@ -60,7 +60,7 @@ class _Joint:
         node = element.find(tag)
         name = node.get("link") if node is not None else None
         if not name:
-            raise ArmFileError(f"{source}: {self.where} <{tag}>: missing (a joint needs <{tag} link=\"...\"/>)")
+            raise ArmFileError(f'{source}: {self.where} <{tag}>: missing (a joint needs <{tag} link="..."/>)')
         if name not in links:
             raise ArmFileError(f"{source}: {self.where} <{tag} link={name!r}>: no such <link> in the file")
         return name
