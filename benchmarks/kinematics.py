@@ -2,8 +2,8 @@
 
 Run: python benchmarks/kinematics.py [--quick] [--out DIR]. Every number is a median; the
 ratios are between rows measured in this same run. Results go to benchmarks/results/.
-One configuration goes through the compiled DH chain (any arm); a batch of the Lynx through
-its closed form, of any other arm through the numpy DH chain (both rows below).
+Every arm goes through the same compiled chain kernels: the Lynx (DH table), and the shipped
+test arms read from files (examples/arms/: a 7-joint URDF, a 5-joint URDF, a 6-joint MJCF).
 """
 
 from __future__ import annotations
@@ -17,9 +17,17 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _common import machine, per_call_times, save
+from _dh_kernel_010 import point_pose_jacobian as baseline_dh_kernel
 
 import lynx_qp as lq
-from lynx_qp.lynx import LYNX_POINTS
+
+ARMS = Path(__file__).resolve().parents[1] / "examples" / "arms"
+FILE_ARMS = {
+    "panda.urdf": "panda_hand_tcp",
+    "so_arm.urdf": "gripper_tip",
+    "gantry.urdf": "tool",
+    "mixed_arm.xml": "tool",
+}
 
 
 def _median_seconds(call, repeats: int) -> float:  # type: ignore[no-untyped-def]
@@ -43,19 +51,29 @@ def main() -> None:
     repeats = 3 if args.quick else 9
 
     robot = lq.lynx()
-    generic = lq.SerialArm(robot.dh, robot.q_min, robot.q_max, robot.dq_max, points=LYNX_POINTS)
+    arms = {name: lq.load_arm(ARMS / name, end_effector=tip) for name, tip in FILE_ARMS.items()}
+    panda = arms["panda.urdf"]
     rng = np.random.default_rng(0)
     q = robot.random_configurations(1, rng)[0]
     J = robot.jacobian(q)
     rows: list[dict[str, object]] = []
 
+    no_offset = np.zeros(3)
+    baseline_dh_kernel(robot.dh, q, robot.n, no_offset)  # compile before timing
     singles = {
         "lynx fk_jacobian(q) (pose + Jacobian, input checked)": lambda: robot.fk_jacobian(q),
+        "lynx chain kernel, unchecked (the control loop's call)": lambda: robot._fk_jacobian_unchecked(q),
+        "lynx 0.1.0 DH kernel, unchecked (the baseline it replaced)": lambda: baseline_dh_kernel(
+            robot.dh, q, robot.n, no_offset
+        ),
         "lynx jacobian(q)": lambda: robot.jacobian(q),
         "lynx fk(q)": lambda: robot.fk(q),
         "lynx jacobian(q, joint=3) (the wrist point)": lambda: robot.jacobian(q, joint=3),
         "np.linalg.pinv(J) (6 x 5)": lambda: np.linalg.pinv(J),
     }
+    for name, arm in arms.items():
+        q_arm = arm.random_configurations(1, rng)[0]
+        singles[f"{name} (n = {arm.n}) fk_jacobian(q)"] = lambda arm=arm, q_arm=q_arm: arm.fk_jacobian(q_arm)
     print("single configuration (median of per-call means over rounds; methods take turns)")
     means: dict[str, list[float]] = {name: [] for name in singles}
     for r in range(rounds):
@@ -70,12 +88,12 @@ def main() -> None:
     print(f"batched Jacobians, N = {batch_size}")
     Q = robot.random_configurations(batch_size, rng)
     batch: dict[str, float] = {}
-    for name, arm in (
-        ("lynx jacobian(Q) batched (closed form)", robot),
-        ("generic DH chain jacobian(Q) batched", generic),
-    ):
+    batches = {"lynx jacobian(Q) batched": (robot, Q)}
+    for name, arm in arms.items():
+        batches[f"{name} (n = {arm.n}) jacobian(Q) batched"] = (arm, arm.random_configurations(batch_size, rng))
+    for name, (arm, Q_arm) in batches.items():
         print(f"  timing {name} ...", flush=True)
-        seconds = _median_seconds(lambda arm=arm: arm.jacobian(Q), repeats)
+        seconds = _median_seconds(lambda arm=arm, Q_arm=Q_arm: arm.jacobian(Q_arm), repeats)
         batch[name] = seconds
         rows.append(
             {"name": name, "kind": "batch", "N": batch_size, "median_s": seconds, "per_second": batch_size / seconds}
@@ -93,7 +111,11 @@ def main() -> None:
         }
     )
 
-    lynx_batch_rate = batch_size / batch["lynx jacobian(Q) batched (closed form)"]
+    lynx_batch_rate = batch_size / batch["lynx jacobian(Q) batched"]
+    panda_single = medians[f"panda.urdf (n = {panda.n}) fk_jacobian(q)"]
+    chain_kernel = medians["lynx chain kernel, unchecked (the control loop's call)"]
+    baseline_kernel = medians["lynx 0.1.0 DH kernel, unchecked (the baseline it replaced)"]
+    panda_batch_rate = batch_size / batch[f"panda.urdf (n = {panda.n}) jacobian(Q) batched"]
     summary = {
         "fk_jacobian_median_us": fk_jac * 1e6,
         "fk_jacobian_target_us": 5.0,
@@ -101,6 +123,12 @@ def main() -> None:
         "batched_jacobians_per_second": lynx_batch_rate,
         "batched_target_per_second": 2e6,
         "batched_over_python_loop": lynx_batch_rate / (loop_size / loop_seconds),
+        "chain_kernel_over_baseline_dh_kernel": chain_kernel / baseline_kernel,
+        "seven_joint_fk_jacobian_median_us": panda_single * 1e6,
+        "seven_joint_over_lynx_fk_jacobian": panda_single / fk_jac,
+        "seven_joint_over_lynx_target": 2.0,
+        "seven_joint_batched_jacobians_per_second": panda_batch_rate,
+        "seven_joint_batched_target_per_second": 1.5e6,
     }
     lines = [
         "# Kinematics benchmark",
@@ -125,6 +153,11 @@ def main() -> None:
         f"costs {summary['pinv_over_fk_jacobian']:.1f}x as much.",
         f"- Batched: {lynx_batch_rate / 1e6:.2f} million Jacobians/s (target >= 2), "
         f"{summary['batched_over_python_loop']:.0f}x the Python loop.",
+        f"- The Lynx through the chain kernel: {chain_kernel * 1e6:.2f} us against {baseline_kernel * 1e6:.2f} us for "
+        f"the 0.1.0 DH kernel it replaced ({summary['chain_kernel_over_baseline_dh_kernel']:.2f}x; target <= 1).",
+        f"- 7-joint URDF arm (panda.urdf): FK + Jacobian {panda_single * 1e6:.2f} us, "
+        f"{summary['seven_joint_over_lynx_fk_jacobian']:.2f}x the Lynx's (target <= 2x); batched "
+        f"{panda_batch_rate / 1e6:.2f} million Jacobians/s (target >= 1.5).",
     ]
     table = "\n".join(lines)
     folder = save(

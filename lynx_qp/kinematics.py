@@ -140,6 +140,14 @@ def frame_pose_jacobian_into(
                 o[r] = s[r] + q[i] * J[3 + r, i]
                 for c in range(3):
                     R[r, c] = S[r, c]
+        elif ax == 0.0 and ay == 0.0 and az == 1.0:  # revolute about the frame's own z (DH, most URDFs)
+            J[0, i], J[1, i], J[2, i] = s[0], s[1], s[2]
+            cq, sq = np.cos(q[i]), np.sin(q[i])
+            for r in range(3):
+                R[r, 0] = cq * S[r, 0] + sq * S[r, 1]
+                R[r, 1] = cq * S[r, 1] - sq * S[r, 0]
+                R[r, 2] = S[r, 2]
+                o[r] = s[r]
         else:  # revolute: Rodrigues about the world axis w, column by column
             J[0, i], J[1, i], J[2, i] = s[0], s[1], s[2]
             cq, sq = np.cos(q[i]), np.sin(q[i])
@@ -222,6 +230,13 @@ def frames_into(table: FloatArray, q: FloatArray, F: FloatArray) -> None:
             for r in range(3):
                 for c in range(3):
                     R[r, c] = F[i, r, c]
+        elif ax == 0.0 and ay == 0.0 and az == 1.0:
+            cq, sq = np.cos(q[i]), np.sin(q[i])
+            for r in range(3):
+                R[r, 0] = cq * F[i, r, 0] + sq * F[i, r, 1]
+                R[r, 1] = cq * F[i, r, 1] - sq * F[i, r, 0]
+                R[r, 2] = F[i, r, 2]
+            o[0], o[1], o[2] = F[i, 0, 3], F[i, 1, 3], F[i, 2, 3]
         else:
             cq, sq = np.cos(q[i]), np.sin(q[i])
             for c in range(3):
