@@ -275,11 +275,18 @@ class SerialArm:
         return bool(inside[0]) if single else inside
 
     def random_configurations(self, count: int, rng: np.random.Generator, margin: float = 0.0) -> FloatArray:
-        """(count, n) configurations drawn uniformly inside the limits shrunk by `margin` [rad]
-        (unlimited joints: within +-pi)."""
-        lower = np.maximum(self.q_min, -np.pi) + margin
-        upper = np.minimum(self.q_max, np.pi) - margin
-        return rng.uniform(lower, upper, size=(count, self.n))
+        """(count, n) configurations drawn uniformly inside the limits shrunk by `margin` [rad or
+        m] (at most 45 % of a joint's range; unlimited joints: within +-pi)."""
+        if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 0:
+            raise InvalidInputError(f"count must be an integer >= 0; got {count!r}")
+        if not isinstance(rng, np.random.Generator):
+            raise InvalidInputError(f"rng must be a numpy.random.Generator (np.random.default_rng(seed)); got {rng!r}")
+        if isinstance(margin, bool) or not isinstance(margin, (int, float)) or not 0 <= margin < np.inf:
+            raise InvalidInputError(f"margin must be a finite number >= 0 [rad]; got {margin!r}")
+        lower = np.maximum(self.q_min, -np.pi)
+        upper = np.minimum(self.q_max, np.pi)
+        shrink = np.minimum(margin, 0.45 * (upper - lower))
+        return rng.uniform(lower + shrink, upper - shrink, size=(int(count), self.n))
 
     # -- unchecked paths (q already validated, shape (n,) / (N, n)) --------------------------
 

@@ -191,3 +191,29 @@ def test_a_task_file_on_a_urdf_arm_checks_start_and_limits_against_its_joints(tm
     assert scenario.robot.joint_names == ("rail", "turn", "lift", "bend")
     np.testing.assert_array_equal(scenario.robot.dq_max, [0.2, 1, 1, 1])
     np.testing.assert_array_equal(scenario.robot.q_min, [-0.4, -np.inf, -1.5, -2.0])  # the file's, kept
+
+
+def test_the_own_arm_example_reaches_its_targets_on_every_shipped_arm() -> None:
+    sys.path.insert(0, str(ROOT / "examples"))
+    try:
+        import own_arm
+    finally:
+        sys.path.pop(0)
+    assert set(own_arm.SHIPPED) == set(TEST_ARMS) and set(TEST_ARMS) <= {p.name for p in ARMS.iterdir()}
+    for name, tip in own_arm.SHIPPED.items():
+        distance, error, held = own_arm.drive(lq.load_arm(ARMS / name, end_effector=tip))
+        assert distance > 0.1 and error < 1e-4 and held
+
+
+def test_random_configurations_checks_its_arguments_and_keeps_a_margin_inside_small_ranges() -> None:
+    arm = _arm("mixed_arm.xml")  # the lift slides over 0.3 m only
+    rng = np.random.default_rng(0)
+    Q = arm.random_configurations(1000, rng, margin=0.2)
+    assert np.all(Q[:, 0] >= 0.135 - 1e-12) and np.all(Q[:, 0] <= 0.165 + 1e-12)  # 45 % of the range kept off
+    assert np.all(Q[:, 1] >= -2.3) and np.all(Q[:, 1] <= 2.3)
+    with pytest.raises(lq.InvalidInputError, match=r"^count must be an integer >= 0; got -1$"):
+        arm.random_configurations(-1, rng)
+    with pytest.raises(lq.InvalidInputError, match=r"^rng must be a numpy.random.Generator"):
+        arm.random_configurations(3, 0)  # type: ignore[arg-type]
+    with pytest.raises(lq.InvalidInputError, match=r"^margin must be a finite number >= 0 \[rad\]; got -0.1$"):
+        arm.random_configurations(3, rng, margin=-0.1)
