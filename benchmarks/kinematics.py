@@ -17,7 +17,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _common import machine, per_call_times, save
-from _dh_kernel_010 import point_pose_jacobian as baseline_dh_kernel
+from _dh_kernel_previous import point_pose_jacobian as baseline_dh_kernel
 
 import lynx_qp as lq
 
@@ -63,7 +63,7 @@ def main() -> None:
     singles = {
         "lynx fk_jacobian(q) (pose + Jacobian, input checked)": lambda: robot.fk_jacobian(q),
         "lynx chain kernel, unchecked (the control loop's call)": lambda: robot._fk_jacobian_unchecked(q),
-        "lynx 0.1.0 DH kernel, unchecked (the baseline it replaced)": lambda: baseline_dh_kernel(
+        "lynx previous DH kernel, unchecked (the baseline it replaced)": lambda: baseline_dh_kernel(
             robot.dh, q, robot.n, no_offset
         ),
         "lynx jacobian(q)": lambda: robot.jacobian(q),
@@ -114,7 +114,7 @@ def main() -> None:
     lynx_batch_rate = batch_size / batch["lynx jacobian(Q) batched"]
     panda_single = medians[f"panda.urdf (n = {panda.n}) fk_jacobian(q)"]
     chain_kernel = medians["lynx chain kernel, unchecked (the control loop's call)"]
-    baseline_kernel = medians["lynx 0.1.0 DH kernel, unchecked (the baseline it replaced)"]
+    baseline_kernel = medians["lynx previous DH kernel, unchecked (the baseline it replaced)"]
     panda_batch_rate = batch_size / batch[f"panda.urdf (n = {panda.n}) jacobian(Q) batched"]
     summary = {
         "fk_jacobian_median_us": fk_jac * 1e6,
@@ -154,7 +154,7 @@ def main() -> None:
         f"- Batched: {lynx_batch_rate / 1e6:.2f} million Jacobians/s (target >= 2), "
         f"{summary['batched_over_python_loop']:.0f}x the Python loop.",
         f"- The Lynx through the chain kernel: {chain_kernel * 1e6:.2f} us against {baseline_kernel * 1e6:.2f} us for "
-        f"the 0.1.0 DH kernel it replaced ({summary['chain_kernel_over_baseline_dh_kernel']:.2f}x; target <= 1).",
+        f"the previous DH kernel it replaced ({summary['chain_kernel_over_baseline_dh_kernel']:.2f}x; target <= 1).",
         f"- 7-joint URDF arm (panda.urdf): FK + Jacobian {panda_single * 1e6:.2f} us, "
         f"{summary['seven_joint_over_lynx_fk_jacobian']:.2f}x the Lynx's (target <= 2x); batched "
         f"{panda_batch_rate / 1e6:.2f} million Jacobians/s (target >= 1.5).",

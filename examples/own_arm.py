@@ -5,7 +5,8 @@ SO-100/101-style URDF, a gantry URDF with a prismatic and a continuous joint, a 
 it prints the arm's joints and limits, then tracks a reachable target (the tool's pose at a
 configuration 0.3 rad away in every joint) for 2 s at dt = 0.01 s and reports how far it was,
 the final error [m] and whether every limit of the file held.
-Run: python examples/own_arm.py [ARM_FILE END_EFFECTOR]
+Run: python examples/own_arm.py [ARM_FILE [END_EFFECTOR]] (the end effector may be left out
+when the file has a single tip).
 """
 
 from __future__ import annotations
@@ -37,11 +38,22 @@ def drive(arm: lq.SerialArm, seed: int = 0) -> tuple[float, float, bool]:
     return distance, float(np.linalg.norm(arm.fk(q)[:3, 3] - target[:3, 3])), held
 
 
-def main() -> None:
-    files = {Path(sys.argv[1]): sys.argv[2]} if len(sys.argv) == 3 else {ARMS / k: v for k, v in SHIPPED.items()}
+def main() -> int:
+    if len(sys.argv) > 3:
+        print("usage: python examples/own_arm.py [ARM_FILE [END_EFFECTOR]]", file=sys.stderr)
+        return 2
+    if len(sys.argv) > 1:
+        files: dict[Path, str | None] = {Path(sys.argv[1]): sys.argv[2] if len(sys.argv) == 3 else None}
+    else:
+        files = {ARMS / name: tip for name, tip in SHIPPED.items()}
     for path, tip in files.items():
-        arm = lq.load_arm(path, end_effector=tip)
-        print(f"{path.name}: {arm.n} joints to {tip!r}")
+        try:
+            arm = lq.load_arm(path, end_effector=tip)
+        except lq.LynxQPError as error:
+            print(f"error: {error}", file=sys.stderr)
+            return 2
+        tool = arm.source.end_effector if arm.source is not None else tip
+        print(f"{path.name}: {arm.n} joint{'s' if arm.n > 1 else ''} to {tool!r}")
         for name, low, high, speed, slide in zip(
             arm.joint_names, arm.q_min, arm.q_max, arm.dq_max, arm.prismatic, strict=True
         ):
@@ -49,7 +61,8 @@ def main() -> None:
             print(f"  {name:16s} [{low:+.4g}, {high:+.4g}] {unit}, {speed:g} {unit}/s")
         distance, error, held = drive(arm)
         print(f"  track a target {distance * 100:.1f} cm away for 2 s: final error {error:.2e} m, limits held: {held}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -105,8 +105,6 @@ class SerialArm:
         source: ArmSource | None = None,
     ) -> SerialArm:
         """An arm of any chain (limits and points as in the class docstring)."""
-        if not np.all(np.isfinite(chain.table)):
-            raise InvalidInputError("the chain's placements and axes must be finite")
         arm = cls.__new__(cls)
         arm.dh = None
         arm.source = source

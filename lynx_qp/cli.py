@@ -31,6 +31,13 @@ def _matrix(rows: np.ndarray, labels: Sequence[str] | None = None) -> str:
     return "\n".join(lines)
 
 
+def _units(robot: SerialArm) -> str:
+    """q's unit: rad, or per joint when some joint is prismatic."""
+    if not robot.prismatic.any():
+        return "rad"
+    return ", ".join("m" if slide else "rad" for slide in robot.prismatic)
+
+
 def _pose_report(robot: SerialArm, q: np.ndarray, joint: int | None, as_json: bool) -> str:
     J = robot.jacobian(q, joint)
     point = robot.joint_positions(q)[robot.n_points - 1 if joint is None else joint]
@@ -60,13 +67,14 @@ def _pose_report(robot: SerialArm, q: np.ndarray, joint: int | None, as_json: bo
     return "\n".join(
         [
             f"arm: {robot.name} (n = {robot.n})",
-            "q [rad]: " + " ".join(f"{x:+.6f}" for x in q),
+            f"q [{_units(robot)}]: " + " ".join(f"{x:+.6f}" for x in q),
             "",
             "end-effector pose T0e (rotation | position [m]):",
             _matrix(T),
             "",
             f"{name} position [m]: " + " ".join(f"{x:+.6f}" for x in point),
-            f"geometric Jacobian of the {name} (base frame; rows [m/s] then [rad/s] per rad/s):",
+            f"geometric Jacobian of the {name} (base frame; rows [m/s] then [rad/s] per unit joint speed"
+            f"{', rad/s or m/s' if robot.prismatic.any() else ' [rad/s]'}):",
             _matrix(J, ["vx", "vy", "vz", "wx", "wy", "wz"]),
             "",
             "singular values: " + " ".join(f"{x:.6g}" for x in sigma),
@@ -89,7 +97,9 @@ def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="lynx-qp", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
     pose = commands.add_parser("pose", help="print the pose, Jacobian and singular values at q")
-    pose.add_argument("q", nargs="*", type=float, help="joint angles [rad] (default: all zero)")
+    pose.add_argument(
+        "q", nargs="*", type=float, help="joint positions [rad, or m for a prismatic joint] (default: all zero)"
+    )
     pose.add_argument("--joint", type=int, default=None, help="joint point index (default: end effector)")
     pose.add_argument(
         "--arm", default=None, help="arm file: .yaml (DH), .urdf or .xml (MJCF) (default: the built-in Lynx)"

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._jit import R1, R2, W2, W3, W4, i8, njit
+from .exceptions import InvalidInputError
 
 FloatArray = NDArray[np.float64]
 
@@ -69,11 +70,16 @@ class Chain:
         kinds = np.array(prismatic, dtype=bool).reshape(-1)
         n = A.shape[0]
         if P.shape != (n + 1, 4, 4) or kinds.shape != (n,) or n < 1:
-            raise ValueError(f"a chain of n >= 1 joints needs placements (n + 1, 4, 4), axes (n, 3), flags (n,); "
-                             f"got {P.shape}, {A.shape}, {kinds.shape}")  # fmt: skip
+            raise InvalidInputError(
+                f"a chain of n >= 1 joints needs placements (n + 1, 4, 4), axes (n, 3), flags (n,); "
+                f"got {P.shape}, {A.shape}, {kinds.shape}"
+            )
+        if not (np.all(np.isfinite(P)) and np.all(np.isfinite(A))):
+            raise InvalidInputError("a chain's placements and axes must be finite")
         lengths = np.linalg.norm(A, axis=1)
         if not np.all(lengths > 1e-12):
-            raise ValueError(f"joint axes must be non-zero; axis {int(np.argmin(lengths))} is {A[np.argmin(lengths)]}")
+            i = int(np.argmin(lengths))
+            raise InvalidInputError(f"joint axes must be non-zero; axis {i} is {A[i].tolist()}")
         A = A / lengths[:, None]
         table = np.zeros((n + 1, 16))
         table[:, ROTATION] = P[:, :3, :3].reshape(n + 1, 9)

@@ -189,7 +189,8 @@ def _symlog_ticks(limit: float, peak: float) -> tuple[list[float], list[str]]:
 
 
 def joint_speeds_figure(records: Sequence[Record], path: Path | str) -> Path:
-    """The commanded joint speeds dq_i [rad/s] over time [s], one panel per joint, as a PNG.
+    """The commanded joint speeds dq_i [rad/s, or m/s for a prismatic joint] over time [s], one
+    panel per joint, as a PNG.
 
     The limits ±dq_max are red dotted lines. When a peak exceeds SYMLOG_FACTOR × its limit
     (pinv near a singularity), every panel gets a symlog axis, linear up to the limit, so the
@@ -215,7 +216,8 @@ def joint_speeds_figure(records: Sequence[Record], path: Path | str) -> Path:
             ax.set_yscale("symlog", linthresh=limits[i], linscale=2)
             ticks, labels = _symlog_ticks(limits[i], float(peaks[:, i].max()))
             ax.set_yticks(ticks, labels)
-        ax.set_ylabel(f"dq{i} [rad/s]")
+        prismatic = records[0].prismatic is not None and bool(records[0].prismatic[i])
+        ax.set_ylabel(f"dq{i} [{'m/s' if prismatic else 'rad/s'}]")
         ax.grid(alpha=0.3)
         ax.tick_params(labelsize=8)
     axes[0, 0].legend(fontsize=8, loc="upper right", ncols=len(records) + 1)

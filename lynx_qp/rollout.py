@@ -89,7 +89,8 @@ class Scenario:
 class Record:
     """A rollout, one row per step k = 0..N (row 0: the start; row k: after step k's motion).
 
-    t (N+1,) [s]; q (N+1, n) [rad]; dq (N+1, n) [rad/s], the command applied during step k
+    t (N+1,) [s]; q (N+1, n) [rad] ([m] for a prismatic joint); dq (N+1, n) [rad/s] ([m/s]),
+    the command applied during step k
     (row 0 zero); p, p_ref (N+1, 3) [m] end effector and reference; position_error (N+1,) [m];
     orientation_error (N+1,) [rad], the start orientation's error over the weighted angular
     axes; sigma_min (N+1,), the smallest of the min(k, n) singular values of W J (k weighted
@@ -115,6 +116,8 @@ class Record:
     q_min: FloatArray
     q_max: FloatArray
     weights: FloatArray
+    prismatic: NDArray[np.bool_] | None = None
+    """(n,) True for a prismatic joint, whose q is [m] and dq [m/s] (None: all revolute)."""
 
 
 def rollout(scenario: Scenario, progress: bool = False) -> Record:
@@ -235,6 +238,7 @@ def _record(
         q_min=robot.q_min,
         q_max=robot.q_max,
         weights=weights,
+        prismatic=robot.prismatic,
     )
 
 

@@ -33,6 +33,7 @@ from .qp import AdaptiveDamping
 from .qp.damping import MAX_DAMPING
 from .qp.solvers import available_solvers
 from .qp.tasks import MAX_GAIN, MAX_WEIGHT
+from .robots import SUFFIXES as ARM_SUFFIXES
 from .robots import load_arm
 from .robots.dh import _number
 from .rollout import BenchmarkSpec, ControllerSpec, Scenario
@@ -278,6 +279,11 @@ class TaskFileModel(_Model):
     def _robot_spec(cls, value: Any) -> str | RobotFileModel:
         """'lynx', an arm file's path, or {file: PATH, end_effector: NAME}."""
         if isinstance(value, str):
+            if value != "lynx" and Path(value).suffix.lower() not in ARM_SUFFIXES:
+                raise ValueError(
+                    f"must be 'lynx' (the built-in arm) or an arm file's path ending in {list(ARM_SUFFIXES)}; "
+                    f"got {_show(value)}"
+                )
             return value
         if not isinstance(value, dict):
             raise ValueError(
@@ -289,6 +295,10 @@ class TaskFileModel(_Model):
                 raise ValueError(f"unknown key {key!r}; accepted keys: {accepted}")
             if not isinstance(entry, str) and not (key == "end_effector" and entry is None):
                 raise ValueError(f"{key}: must be a string (a path or a name); got {_show(entry)}")
+        if isinstance(value.get("file"), str) and Path(value["file"]).suffix.lower() not in ARM_SUFFIXES:
+            raise ValueError(
+                f"file: must be an arm file's path ending in {list(ARM_SUFFIXES)}; got {_show(value['file'])}"
+            )
         if "file" not in value:
             raise ValueError(f"missing key 'file' (the arm file: .yaml, .urdf or .xml); accepted keys: {accepted}")
         return RobotFileModel(**value)
@@ -495,11 +505,10 @@ def _robot(model: TaskFileModel, folder: Path, source: str) -> SerialArm:
         base: SerialArm = lynx()
     else:
         spec = model.robot if isinstance(model.robot, RobotFileModel) else RobotFileModel(file=model.robot)
-        key = "robot" if isinstance(model.robot, str) else "robot.file"
-        try:
-            base = load_arm((folder / spec.file).resolve(), spec.end_effector)
+        try:  # the path as written (not resolved): a link's own ending names the format
+            base = load_arm(folder / spec.file, spec.end_effector)
         except ArmFileError as error:
-            raise TaskFileError(f"{source}: {key}: {error}") from None
+            raise TaskFileError(f"{source}: robot: {error}") from None
     limits = model.limits
     if limits is None:
         return base
@@ -554,6 +563,21 @@ def _controller(model: ControllerModel, robot: SerialArm, source: str) -> Contro
     return ControllerSpec(model.type, model.closed_loop, model.gain, model.feedforward, options)
 
 
+def _check_start(source: str, robot: SerialArm, start: np.ndarray, given: bool) -> None:
+    """A start outside the joint limits is an error naming the joint, the value and the limits."""
+    outside = np.flatnonzero((start < robot.q_min) | (start > robot.q_max))
+    if len(outside) == 0:
+        return
+    i = int(outside[0])
+    unit = "m" if robot.prismatic[i] else "rad"
+    where = f"start[{i}]" if given else "start"
+    value = f"{start[i]:g}" if given else f"not given, and the default 0 of joint {i}"
+    raise TaskFileError(
+        f"{source}: {where}: {value} is outside joint {i} ({robot.joint_names[i]})'s limits "
+        f"[{robot.q_min[i]:g}, {robot.q_max[i]:g}] [{unit}]; give a start inside them"
+    )
+
+
 def load_task(
     path: str | Path, controller: str | None = None, duration: float | None = None
 ) -> tuple[Scenario, list[str]]:
@@ -576,7 +600,9 @@ def load_task(
     model = validate(data, source)
     robot = _robot(model, path.parent, source)
     n = robot.n
-    start = np.zeros(n) if model.start is None else _length(source, "start", model.start, (n, n + 1), "[rad]")[:n]
+    units = "[rad], [m] for a prismatic joint" if robot.prismatic.any() else "[rad]"
+    start = np.zeros(n) if model.start is None else _length(source, "start", model.start, (n, n + 1), units)[:n]
+    _check_start(source, robot, start, given=model.start is not None)
     steps = model.duration / model.dt
     if steps > MAX_STEPS:
         raise TaskFileError(

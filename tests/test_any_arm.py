@@ -147,8 +147,8 @@ ROBOT_CASES = {
     "unknown key": ("{file: arm.urdf, tip: x}", "robot: unknown key 'tip'; accepted keys: ['file', 'end_effector']"),
     "no file": ("{end_effector: x}", "robot: missing key 'file'"),
     "not a name": ("{file: arm.urdf, end_effector: 3}", "robot: end_effector: must be a string (a path or a name); got 3"),
-    "bad end effector": ("{file: arm.urdf, end_effector: nope}", "robot.file: {folder}/arm.urdf: end_effector: no link 'nope'"),
-    "broken urdf": ("{file: broken.urdf, end_effector: b}", "robot.file: {folder}/broken.urdf: not well-formed XML"),
+    "bad end effector": ("{file: arm.urdf, end_effector: nope}", "robot: {folder}/arm.urdf: end_effector: no link 'nope'"),
+    "broken urdf": ("{file: broken.urdf, end_effector: b}", "robot: {folder}/broken.urdf: not well-formed XML"),
     "missing file": ("missing.xml", "robot: {folder}/missing.xml: cannot read arm file (No such file or directory)"),
 }  # fmt: skip
 
@@ -177,7 +177,9 @@ def test_a_task_file_on_a_urdf_arm_checks_start_and_limits_against_its_joints(tm
     task.write_text(
         "robot: {file: arm.urdf, end_effector: tool}\nstart: [0, 0, 0]\nduration: 0.1\nreference: {type: hold}\n"
     )
-    with pytest.raises(lq.TaskFileError, match=r"start: must hold 4 or 5 entries \(\[rad\]\); got 3"):
+    with pytest.raises(
+        lq.TaskFileError, match=r"start: must hold 4 or 5 entries \(\[rad\], \[m\] for a prismatic joint\); got 3"
+    ):
         from lynx_qp.taskfile import load_task
 
         load_task(task)
@@ -217,3 +219,57 @@ def test_random_configurations_checks_its_arguments_and_keeps_a_margin_inside_sm
         arm.random_configurations(3, 0)  # type: ignore[arg-type]
     with pytest.raises(lq.InvalidInputError, match=r"^margin must be a finite number >= 0 \[rad\]; got -0.1$"):
         arm.random_configurations(3, rng, margin=-0.1)
+
+
+@pytest.mark.parametrize(
+    ("start", "message"),
+    [
+        ("start: [0.5, 0, 0, 0]\n", "start[0]: 0.5 is outside joint 0 (rail)'s limits [-0.4, 0.4] [m]; give a start inside them"),
+        ("start: [0, 0, 0, 2.5]\n", "start[3]: 2.5 is outside joint 3 (bend)'s limits [-2, 2] [rad]; give a start inside them"),
+    ],
+)  # fmt: skip
+def test_a_start_outside_the_limits_is_an_error_naming_the_joint(start: str, message: str, tmp_path: Path) -> None:
+    from lynx_qp.taskfile import load_task
+
+    (tmp_path / "arm.urdf").write_text((ARMS / "gantry.urdf").read_text())
+    task = tmp_path / "task.yaml"
+    task.write_text(f"robot: {{file: arm.urdf, end_effector: tool}}\n{start}duration: 0.1\nreference: {{type: hold}}\n")
+    with pytest.raises(lq.TaskFileError) as caught:
+        load_task(task)
+    assert str(caught.value) == f"{task}: {message}"
+    task.write_text(
+        "robot: {file: ../arms/panda.urdf, end_effector: panda_hand_tcp}\nduration: 0.1\nreference: {type: hold}\n"
+    )
+    (tmp_path.parent / "arms").mkdir(exist_ok=True)
+    (tmp_path.parent / "arms" / "panda.urdf").write_text((ARMS / "panda.urdf").read_text())
+    with pytest.raises(lq.TaskFileError) as caught:
+        load_task(task)
+    assert str(caught.value) == (
+        f"{task}: start: not given, and the default 0 of joint 3 is outside joint 3 (panda_joint4)'s limits "
+        "[-3.0718, -0.0698] [rad]; give a start inside them"
+    )
+
+
+def test_robot_names_a_file_by_its_own_ending_even_through_a_link(tmp_path: Path) -> None:
+    from lynx_qp.taskfile import load_task
+
+    (tmp_path / "real_file").write_text((ARMS / "gantry.urdf").read_text())
+    (tmp_path / "arm.urdf").symlink_to(tmp_path / "real_file")
+    task = tmp_path / "task.yaml"
+    task.write_text(
+        "robot: {file: arm.urdf, end_effector: tool}\nstart: [0, 0, 0, 0]\nduration: 0.1\nreference: {type: hold}\n"
+    )
+    assert load_task(task)[0].robot.n == 4
+    task.write_text("robot: Lynx\nduration: 0.1\nreference: {type: hold}\n")
+    with pytest.raises(lq.TaskFileError) as caught:
+        load_task(task)
+    assert str(caught.value) == (
+        f"{task}: robot: must be 'lynx' (the built-in arm) or an arm file's path ending in "
+        "['.yaml', '.yml', '.urdf', '.xml']; got 'Lynx'"
+    )
+
+
+def test_load_arm_refuses_what_is_not_a_path() -> None:
+    for value in (None, 123):
+        with pytest.raises(lq.InvalidInputError, match=r"^path must be a file path \(str or os.PathLike\); got "):
+            lq.load_arm(value)  # type: ignore[arg-type]

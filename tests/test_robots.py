@@ -291,6 +291,47 @@ URDF_CASES = {
         _urdf('<joint name="j1" type="fixed"><parent link="a"/><child link="b"/></joint>', "a b"),
         "end_effector: no movable joint between the root link 'a' and link 'b'",
     ),
+    "duplicate joint": (
+        _urdf(GOOD_JOINT + GOOD_JOINT.replace('"b"', '"c"'), "a b c"),
+        "joint 'j1': defined more than once; joint names must be unique",
+    ),
+    "duplicate link": (_urdf(GOOD_JOINT, "a b b"), "link 'b': defined more than once; link names must be unique"),
+    "two origins": (
+        _urdf(
+            '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin/><origin/><limit lower="-1" upper="1"/></joint>',
+            "a b",
+        ),
+        "joint 'j1' <origin>: given more than once; a joint has at most one",
+    ),
+    "own parent": (
+        _urdf(
+            '<joint name="j1" type="revolute"><parent link="a"/><child link="a"/><limit lower="-1" upper="1"/></joint>',
+            "a b",
+        ),
+        "joint 'j1': parent and child are the same link 'a'",
+    ),
+    "missing lower": (
+        _urdf(
+            '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit upper="1" velocity="1"/></joint>',
+            "a b",
+        ),
+        "joint 'j1' <limit lower>: missing (a revolute joint's range, [rad])",
+    ),
+    "no joints": (_urdf("", "a"), "<robot>: no <joint> elements (an arm needs at least one movable joint)"),
+    "huge origin": (
+        _urdf(
+            '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="1e160 0 0"/><limit lower="-1" upper="1"/></joint>',
+            "a b",
+        ),
+        "joint 'j1' <origin xyz>: each value must be within +-1000; got '1e160 0 0'",
+    ),
+    "huge axis": (
+        _urdf(
+            '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 1e308 1e308"/><limit lower="-1" upper="1"/></joint>',
+            "a b",
+        ),
+        "joint 'j1' <axis xyz>: each value must be within +-1000; got '0 1e308 1e308'",
+    ),
     "unknown type": (
         _urdf('<joint name="j1" type="hinge"><parent link="a"/><child link="b"/></joint>', "a b"),
         "joint 'j1': unknown type 'hinge'; URDF joint types: ['revolute', 'continuous', 'prismatic', 'fixed', 'floating', 'planar']",
@@ -316,8 +357,16 @@ def test_ambiguous_tip_lists_the_candidates() -> None:
         f"{ARMS / 'panda.urdf'}: end_effector: must be given, the file has 3 tip links; "
         "candidates: ['panda_hand_tcp', 'panda_leftfinger', 'panda_rightfinger']"
     )
-    # one leaf body: the tip is unambiguous (here the finger, so its slide joins the chain)
-    assert lq.load_arm(ARMS / "mixed_arm.xml").joint_names[-1] == "finger"
+    with pytest.raises(lq.ArmFileError) as caught:  # one leaf body, but a site: the site may be the tool
+        lq.load_arm(ARMS / "mixed_arm.xml")
+    assert str(caught.value) == (
+        f"{ARMS / 'mixed_arm.xml'}: end_effector: must be given, the model has 1 leaf body and 1 site; "
+        "candidates: bodies ['finger'], sites ['tool']"
+    )
+    with pytest.raises(lq.ArmFileError, match="the model has 1 leaf body and 7 sites"):
+        lq.load_arm(MJCF_FILE)  # the shipped Lynx MJCF names its tool site end_effector
+    single = lq.load_arm(URDF_FILE)  # one tip link: no name needed
+    assert single.source is not None and single.source.end_effector == "end_effector"
 
 
 MJCF_CASES = {
@@ -339,7 +388,7 @@ MJCF_CASES = {
     "no joint": (
         '<mujoco><worldbody><body name="b"><geom size="0.1"/></body></worldbody></mujoco>',
         "b",
-        "end_effector: no hinge or slide joint between the world and 'b'",
+        "<worldbody>: the model has no joints (an arm needs a hinge or slide joint)",
     ),
     "coupled": (
         '<mujoco><worldbody><body name="b"><joint name="h1"/><geom size="0.1"/><body name="c"><joint name="h2"/>'
@@ -351,20 +400,41 @@ MJCF_CASES = {
         '<mujoco><worldbody><body name="b"><joint name="h"/><geom size="0.1"/><site name="s"/>'
         '<body name="c"><geom size="0.1"/></body><body name="d"><geom size="0.1"/></body></body></worldbody></mujoco>',
         None,
-        "end_effector: must be given, the model has 2 leaf bodies; candidates: bodies ['c', 'd'], sites ['s']",
+        "end_effector: must be given, the model has 2 leaf bodies and 1 site; candidates: bodies ['c', 'd'], sites ['s']",
     ),
     "not mjcf": ("<robot/>", None, "not an MJCF file (no <mujoco> element)"),
+    "nan axis": (
+        '<mujoco><worldbody><body name="b"><joint name="h" axis="0 nan 1"/><geom size="0.1"/></body></worldbody></mujoco>',
+        "b",
+        "MuJoCo warns while compiling it: XML contains a 'NaN'. Please check it carefully.",
+    ),
+    "reversed range": (
+        '<mujoco><compiler angle="radian"/><worldbody><body name="b"><joint name="h" range="1 -1"/><geom size="0.1"/>'
+        "</body></worldbody></mujoco>",
+        "b",
+        "joint 'h' range: lower must be below upper; got 1 -1 (as compiled, [rad] or [m])",
+    ),
+    "huge position": (
+        '<mujoco><worldbody><body name="b" pos="0 0 1e200"><joint name="h"/><geom size="0.1"/></body></worldbody></mujoco>',
+        "b",
+        "body 'b' pos: each value must be within +-1000; got [0.0, 0.0, 1e+200]",
+    ),
 }
 
 
 @pytest.mark.parametrize("case", sorted(MJCF_CASES))
-def test_bad_mjcf_is_one_clear_error(case: str, tmp_path: Path) -> None:
+def test_bad_mjcf_is_one_clear_error(
+    case: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capfd: pytest.CaptureFixture[str]
+) -> None:
     text, end_effector, message = MJCF_CASES[case]
     path = tmp_path / "arm.xml"
     path.write_text(text)
+    monkeypatch.chdir(tmp_path)
     with pytest.raises(lq.ArmFileError) as caught:
         lq.load_arm(path, end_effector=end_effector)
     assert str(caught.value) == f"{path}: {message}"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["arm.xml"]  # no MUJOCO_LOG.TXT
+    assert capfd.readouterr().err == ""  # MuJoCo's warnings are not printed
 
 
 def test_mujocos_compile_errors_are_one_line(tmp_path: Path) -> None:
@@ -396,5 +466,7 @@ def test_unknown_suffix_and_end_effector_of_a_dh_file(tmp_path: Path) -> None:
     )
     from lynx_qp.lynx import ARM_FILE
 
-    with pytest.raises(lq.ArmFileError, match="a DH arm file's end effector is its last frame"):
+    with pytest.raises(
+        lq.ArmFileError, match="a DH arm file's end effector is always its last DH frame; leave end_effector out"
+    ):
         lq.load_arm(ARM_FILE, end_effector="tool")

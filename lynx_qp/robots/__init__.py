@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from ..arm import SerialArm
-from ..exceptions import ArmFileError
+from ..exceptions import ArmFileError, InvalidInputError
 from .dh import arm_from_dict, load_dh_file
 from .mjcf import load_mjcf
 from .urdf import load_urdf
@@ -23,6 +24,8 @@ def load_arm(path: str | Path, end_effector: str | None = None) -> SerialArm:
     end_effector may be omitted when the file has a single tip. Raises ArmFileError (the
     file, the element and what is wrong).
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise InvalidInputError(f"path must be a file path (str or os.PathLike); got {path!r}")
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix not in SUFFIXES:
@@ -36,8 +39,8 @@ def load_arm(path: str | Path, end_effector: str | None = None) -> SerialArm:
         return load_mjcf(path, end_effector)
     if end_effector is not None:
         raise ArmFileError(
-            f"{path}: end_effector: a DH arm file's end effector is its last frame (use its points); "
-            f"got {end_effector!r}"
+            f"{path}: end_effector: a DH arm file's end effector is always its last DH frame; leave "
+            f"end_effector out; got {end_effector!r}"
         )
     return load_dh_file(path)
 

@@ -28,19 +28,42 @@ def read_text(path: Path, what: str) -> str:
     return text
 
 
-def numbers(source: str, where: str, text: str | None, count: int, default: tuple[float, ...]) -> FloatArray:
-    """`count` finite numbers from an attribute's text (space-separated), or `default`."""
+MAX_VALUE = 1e3
+"""Largest length [m], angle [rad] or speed an arm file may hold: far beyond any arm, so
+nothing accepted can overflow the maths."""
+
+
+def brief(text: str, most: int = 60) -> str:
+    """repr of a name from a file, cut to `most` characters."""
+    return repr(text) if len(text) <= most else repr(text[: most - 3] + "...")
+
+
+def names_list(names: list[str], most: int = 40) -> str:
+    """A list of names for a message, at most `most` of them."""
+    listed = ", ".join(brief(name) for name in names[:most])
+    return f"[{listed}{', ...' if len(names) > most else ''}]"
+
+
+def numbers(
+    source: str, where: str, text: str | None, count: int, default: tuple[float, ...], limit: float = MAX_VALUE
+) -> FloatArray:
+    """`count` finite numbers, each within +-limit, from an attribute's text (space-separated),
+    or `default` when the attribute is absent."""
     if text is None:
         return np.array(default, dtype=np.float64)
     parts = text.split()
+    wanted = "a number" if count == 1 else f"{count} numbers"
+    shown = repr(text) if len(text) <= 80 else repr(text[:77] + "...")
     try:
         values = np.array([float(part) for part in parts], dtype=np.float64)
     except ValueError:
-        raise ArmFileError(f"{source}: {where}: expected {count} numbers; got {text!r}") from None
+        raise ArmFileError(f"{source}: {where}: expected {wanted}; got {shown}") from None
     if values.shape != (count,):
-        raise ArmFileError(f"{source}: {where}: expected {count} numbers; got {len(parts)}: {text!r}")
+        raise ArmFileError(f"{source}: {where}: expected {wanted}; got {len(parts)}: {shown}")
     if not np.all(np.isfinite(values)):
-        raise ArmFileError(f"{source}: {where}: must be finite; got {text!r}")
+        raise ArmFileError(f"{source}: {where}: must be finite; got {shown}")
+    if np.any(np.abs(values) > limit):
+        raise ArmFileError(f"{source}: {where}: each value must be within +-{limit:g}; got {shown}")
     return values
 
 

@@ -17,12 +17,8 @@ import numpy as np
 from ..arm import DEFAULT_DQ_MAX, ArmSource, SerialArm
 from ..exceptions import ArmFileError
 from ..kinematics import Chain
-from ._common import FloatArray, read_text, transform
-
-
-def _show(names: list[str], most: int = 40) -> str:
-    listed = ", ".join(repr(name) for name in names[:most])
-    return f"[{listed}{', ...' if len(names) > most else ''}]"
+from ._common import MAX_VALUE, FloatArray, brief, read_text, transform
+from ._common import names_list as _show
 
 
 def _rotation(quat: FloatArray) -> FloatArray:
@@ -50,11 +46,28 @@ def compile_model(path: Path) -> Any:
     text = read_text(path, "an MJCF is XML text")
     if "<mujoco" not in text:
         raise ArmFileError(f"{path}: not an MJCF file (no <mujoco> element)")
-    try:
-        return mujoco.MjModel.from_xml_path(str(path))
+    warnings: list[str] = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda text: warnings.append(" ".join(str(text).split())))
+    try:  # MuJoCo's warnings are collected, not printed nor logged to MUJOCO_LOG.TXT
+        model = mujoco.MjModel.from_xml_path(str(path))
     except ValueError as error:
         message = " ".join(str(error).split())
         raise ArmFileError(f"{path}: MuJoCo cannot compile it: {message}") from None
+    finally:
+        mujoco.set_mju_user_warning(previous)
+    if warnings:
+        raise ArmFileError(f"{path}: MuJoCo warns while compiling it: {warnings[0]}")
+    return model
+
+
+def _check(source: str, where: str, values: Any) -> None:
+    """Finite and within +-MAX_VALUE, or ArmFileError naming `where`."""
+    array = np.asarray(values, dtype=np.float64)
+    if not np.all(np.isfinite(array)):
+        raise ArmFileError(f"{source}: {where}: must be finite; got {array.tolist()}")
+    if np.any(np.abs(array) > MAX_VALUE):
+        raise ArmFileError(f"{source}: {where}: each value must be within +-{MAX_VALUE:g}; got {array.tolist()}")
 
 
 def _name(model: Any, kind: Any, index: int) -> str:
@@ -67,9 +80,10 @@ def load_mjcf(path: Path, end_effector: str | None = None) -> SerialArm:
     """The arm of MJCF file `path`: the chain from the world body to body or site `end_effector`.
 
     A site of that name is taken before a body of that name. end_effector may be None only
-    when the model has a single leaf body. Hinge joints [rad] and slide joints [m] with their
-    range when limited (else -inf, inf); speed limits 2.0 (MJCF has none). Joints of other
-    branches are ignored. Raises ArmFileError naming the file and the element.
+    when the model has a single leaf body and no sites (a site is usually the tool). Hinge
+    joints [rad] and slide joints [m] with their range when limited (else -inf, inf); speed
+    limits 2.0 (MJCF has none). Joints of other branches are ignored. MuJoCo's compiler
+    warnings are errors. Raises ArmFileError naming the file and the element.
     """
     import mujoco
 
@@ -80,11 +94,14 @@ def load_mjcf(path: Path, end_effector: str | None = None) -> SerialArm:
     has_child = set(int(p) for p in model.body_parentid[1:])
     leaves = [bodies[b] or f"body {b}" for b in range(1, model.nbody) if b not in has_child]
     site = -1
+    if model.njnt == 0:
+        raise ArmFileError(f"{source}: <worldbody>: the model has no joints (an arm needs a hinge or slide joint)")
     if end_effector is None:
-        if len(leaves) != 1:
+        if len(leaves) != 1 or model.nsite > 0:
             raise ArmFileError(
-                f"{source}: end_effector: must be given, the model has {len(leaves)} leaf bodies; candidates: "
-                f"bodies {_show(leaves)}, sites {_show([s for s in sites if s])}"
+                f"{source}: end_effector: must be given, the model has {len(leaves)} leaf "
+                f"bod{'y' if len(leaves) == 1 else 'ies'} and {model.nsite} site{'' if model.nsite == 1 else 's'}; "
+                f"candidates: bodies {_show(leaves)}, sites {_show([s for s in sites if s])}"
             )
         body = next(b for b in range(1, model.nbody) if b not in has_child)
         kind, end_effector = "body", bodies[body] or None
@@ -97,7 +114,7 @@ def load_mjcf(path: Path, end_effector: str | None = None) -> SerialArm:
         kind = "body"
     else:
         raise ArmFileError(
-            f"{source}: end_effector: no body or site {end_effector!r} in the model; bodies: "
+            f"{source}: end_effector: no body or site {brief(end_effector)} in the model; bodies: "
             f"{_show([b for b in bodies[1:] if b])}; sites: {_show([s for s in sites if s])}"
         )
     path_bodies = []
@@ -110,6 +127,8 @@ def load_mjcf(path: Path, end_effector: str | None = None) -> SerialArm:
     placements, axes, prismatic, lower, upper, names = [], [], [], [], [], []
     carried = np.eye(4)
     for b in path_bodies:
+        _check(source, f"body {brief(bodies[b])} pos", model.body_pos[b])
+        _check(source, f"body {brief(bodies[b])} orientation (quat)", model.body_quat[b])
         carried = carried @ transform(_rotation(model.body_quat[b]), model.body_pos[b])
         for j in range(model.body_jntadr[b], model.body_jntadr[b] + model.body_jntnum[b]):
             name = _name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"joint{j}"
@@ -117,14 +136,26 @@ def load_mjcf(path: Path, end_effector: str | None = None) -> SerialArm:
             if kind_j not in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE):
                 what = {int(mujoco.mjtJoint.mjJNT_FREE): "free", int(mujoco.mjtJoint.mjJNT_BALL): "ball"}[kind_j]
                 raise ArmFileError(
-                    f"{source}: joint {name!r} (body {bodies[b]!r}): a {what} joint on the chain to {end_effector!r}; "
-                    f"supported: hinge and slide"
+                    f"{source}: joint {brief(name)} (body {brief(bodies[b])}): a {what} joint on the chain to "
+                    f"{brief(str(end_effector))}; supported: hinge and slide"
                 )
             axis = np.array(model.jnt_axis[j], dtype=np.float64)
+            _check(source, f"joint {brief(name)} axis", axis)
+            _check(source, f"joint {brief(name)} pos", model.jnt_pos[j])
             if np.linalg.norm(axis) < 1e-12:
-                raise ArmFileError(f"{source}: joint {name!r}: axis must be a non-zero vector; got {axis.tolist()}")
+                raise ArmFileError(
+                    f"{source}: joint {brief(name)}: axis must be a non-zero vector; got {axis.tolist()}"
+                )
             axis = axis / np.linalg.norm(axis)
             reference = float(model.qpos0[model.jnt_qposadr[j]])
+            _check(source, f"joint {brief(name)} ref", reference)
+            low, high = (float(x) for x in model.jnt_range[j])
+            if (low, high) != (0.0, 0.0) and not low < high:
+                raise ArmFileError(
+                    f"{source}: joint {brief(name)} range: lower must be below upper; got {low:g} {high:g} "
+                    f"(as compiled, [rad] or [m])"
+                )
+            _check(source, f"joint {brief(name)} range", model.jnt_range[j])
             if kind_j == mujoco.mjtJoint.mjJNT_HINGE:
                 anchor = np.array(model.jnt_pos[j], dtype=np.float64)
                 placements.append(
@@ -142,6 +173,8 @@ def load_mjcf(path: Path, end_effector: str | None = None) -> SerialArm:
             names.append(name)
             on_chain.add(j)
     if site >= 0:
+        _check(source, f"site {brief(sites[site])} pos", model.site_pos[site])
+        _check(source, f"site {brief(sites[site])} orientation (quat)", model.site_quat[site])
         carried = carried @ transform(_rotation(model.site_quat[site]), model.site_pos[site])
     if not names:
         raise ArmFileError(f"{source}: end_effector: no hinge or slide joint between the world and {end_effector!r}")
@@ -154,9 +187,6 @@ def load_mjcf(path: Path, end_effector: str | None = None) -> SerialArm:
                 f"{source}: equality {e} ({_name(model, mujoco.mjtObj.mjOBJ_EQUALITY, e) or 'unnamed'}): couples a "
                 f"joint of the chain to another (like a URDF mimic joint): not supported"
             )
-    for i, (low, high) in enumerate(zip(lower, upper, strict=True)):
-        if not low < high:
-            raise ArmFileError(f"{source}: joint {names[i]!r} range: lower must be below upper; got {low} {high}")
     if len(set(names)) != len(names):
         raise ArmFileError(f"{source}: the chain's joint names repeat: {names}")
     placements.append(carried)

@@ -16,16 +16,12 @@ import numpy as np
 from ..arm import DEFAULT_DQ_MAX, ArmSource, SerialArm
 from ..exceptions import ArmFileError
 from ..kinematics import Chain
-from ._common import FloatArray, numbers, read_text, rpy_matrix, transform
+from ._common import FloatArray, brief, numbers, read_text, rpy_matrix, transform
+from ._common import names_list as _show
 
 MOVABLE = ("revolute", "continuous", "prismatic")
 SUPPORTED = (*MOVABLE, "fixed")
 KNOWN = (*SUPPORTED, "floating", "planar")
-
-
-def _show(names: list[str], most: int = 40) -> str:
-    listed = ", ".join(repr(name) for name in names[:most])
-    return f"[{listed}{', ...' if len(names) > most else ''}]"
 
 
 def _parse(text: str, source: str) -> ET.Element:
@@ -45,9 +41,12 @@ class _Joint:
 
     def __init__(self, element: ET.Element, source: str, links: set[str]) -> None:
         self.name = element.get("name") or ""
-        where = f"joint {self.name!r}"
+        where = f"joint {brief(self.name)}"
         if not self.name:
             raise ArmFileError(f"{source}: <joint>: missing the name attribute")
+        for tag in ("parent", "child", "origin", "axis", "limit", "mimic"):
+            if len(element.findall(tag)) > 1:
+                raise ArmFileError(f"{source}: {where} <{tag}>: given more than once; a joint has at most one")
         self.type = element.get("type") or ""
         if self.type not in KNOWN:
             raise ArmFileError(f"{source}: {where}: unknown type {self.type!r}; URDF joint types: {list(KNOWN)}")
@@ -55,6 +54,8 @@ class _Joint:
         self.element = element
         self.parent = self._link(element, "parent", source, links)
         self.child = self._link(element, "child", source, links)
+        if self.parent == self.child:
+            raise ArmFileError(f"{source}: {where}: parent and child are the same link {brief(self.child)}")
 
     def _link(self, element: ET.Element, tag: str, source: str, links: set[str]) -> str:
         node = element.find(tag)
@@ -62,7 +63,7 @@ class _Joint:
         if not name:
             raise ArmFileError(f'{source}: {self.where} <{tag}>: missing (a joint needs <{tag} link="..."/>)')
         if name not in links:
-            raise ArmFileError(f"{source}: {self.where} <{tag} link={name!r}>: no such <link> in the file")
+            raise ArmFileError(f"{source}: {self.where} <{tag} link={brief(name)}>: no such <link> in the file")
         return name
 
     def placement(self, source: str) -> FloatArray:
@@ -91,8 +92,14 @@ class _Joint:
         if self.type == "continuous":
             return -np.inf, np.inf, speed
         assert node is not None
-        lower = float(numbers(source, f"{self.where} <limit lower>", node.get("lower"), 1, (0.0,))[0])
-        upper = float(numbers(source, f"{self.where} <limit upper>", node.get("upper"), 1, (0.0,))[0])
+        for bound in ("lower", "upper"):
+            if node.get(bound) is None:
+                raise ArmFileError(
+                    f"{source}: {self.where} <limit {bound}>: missing (a {self.type} joint's range, "
+                    f"[{'m' if self.type == 'prismatic' else 'rad'}])"
+                )
+        lower = float(numbers(source, f"{self.where} <limit lower>", node.get("lower"), 1, ())[0])
+        upper = float(numbers(source, f"{self.where} <limit upper>", node.get("upper"), 1, ())[0])
         if not lower < upper:
             raise ArmFileError(
                 f"{source}: {self.where} <limit>: lower must be below upper; got lower={lower}, upper={upper}"
@@ -116,14 +123,23 @@ def load_urdf(path: Path, end_effector: str | None = None) -> SerialArm:
     links = set(link_names)
     if not links:
         raise ArmFileError(f"{source}: <robot>: no <link> elements")
+    if len(links) != len(link_names):
+        twice = next(name for name in link_names if link_names.count(name) > 1)
+        raise ArmFileError(f"{source}: link {brief(twice)}: defined more than once; link names must be unique")
     joints = [_Joint(node, source, links) for node in root.findall("joint")]
+    if not joints:
+        raise ArmFileError(f"{source}: <robot>: no <joint> elements (an arm needs at least one movable joint)")
+    joint_names = [joint.name for joint in joints]
+    if len(set(joint_names)) != len(joint_names):
+        twice = next(name for name in joint_names if joint_names.count(name) > 1)
+        raise ArmFileError(f"{source}: joint {brief(twice)}: defined more than once; joint names must be unique")
     parent_joint: dict[str, _Joint] = {}
     for joint in joints:
         if joint.child in parent_joint:
             other = parent_joint[joint.child].name
             raise ArmFileError(
-                f"{source}: {joint.where} <child link={joint.child!r}>: that link is already the child of joint "
-                f"{other!r}; a URDF is a tree"
+                f"{source}: {joint.where} <child link={brief(joint.child)}>: that link is already the child of joint "
+                f"{brief(other)}; a URDF is a tree"
             )
         parent_joint[joint.child] = joint
     roots = [name for name in link_names if name not in parent_joint]
@@ -140,7 +156,7 @@ def load_urdf(path: Path, end_effector: str | None = None) -> SerialArm:
         end_effector = tips[0]
     elif end_effector not in links:
         raise ArmFileError(
-            f"{source}: end_effector: no link {end_effector!r} in the file; tip links: {_show(tips)}; "
+            f"{source}: end_effector: no link {brief(end_effector)} in the file; tip links: {_show(tips)}; "
             f"all links: {_show(link_names)}"
         )
     chain: list[_Joint] = []
@@ -153,8 +169,8 @@ def load_urdf(path: Path, end_effector: str | None = None) -> SerialArm:
             raise ArmFileError(f"{source}: {joint.where}: the joints form a loop")
     if link != base:
         raise ArmFileError(
-            f"{source}: end_effector: link {end_effector!r} is not connected to the root link {base!r} "
-            f"(its chain starts at link {link!r})"
+            f"{source}: end_effector: link {brief(end_effector)} is not connected to the root link {brief(base)} "
+            f"(its chain starts at link {brief(link)})"
         )
     chain.reverse()
     placements, axes, prismatic, lower, upper, speed, names = [], [], [], [], [], [], []
@@ -162,7 +178,8 @@ def load_urdf(path: Path, end_effector: str | None = None) -> SerialArm:
     for joint in chain:
         if joint.type not in SUPPORTED:
             raise ArmFileError(
-                f"{source}: {joint.where}: type {joint.type!r} on the chain from {base!r} to {end_effector!r}; "
+                f"{source}: {joint.where}: type {joint.type!r} on the chain from {brief(base)} to "
+                f"{brief(end_effector)}; "
                 f"supported: {list(SUPPORTED)}"
             )
         placement = joint.placement(source)
@@ -182,7 +199,8 @@ def load_urdf(path: Path, end_effector: str | None = None) -> SerialArm:
         names.append(joint.name)
     if not names:
         raise ArmFileError(
-            f"{source}: end_effector: no movable joint between the root link {base!r} and link {end_effector!r}"
+            f"{source}: end_effector: no movable joint between the root link {brief(base)} and link "
+            f"{brief(end_effector)}"
         )
     placements.append(carried)
     return SerialArm.from_chain(

@@ -1,4 +1,4 @@
-"""The baseline: lynx-qp 0.1.0's compiled DH kernel (FK + Jacobian of one configuration).
+"""The baseline: the compiled DH kernel lynx-qp had before the chain (FK + Jacobian of one q).
 
 Kept only so that benchmarks/kinematics.py can time today's chain kernel against the kernel it
 replaced in the same run (the any-arm work promised the Lynx's step would be no slower).
