@@ -111,6 +111,26 @@ def main() -> None:
         }
     )
 
+    print("solve_ik on random reachable targets (position only; start: another random configuration)")
+    ik_rows: dict[str, dict[str, float]] = {}
+    for name, arm in (("lynx", robot), ("panda.urdf", panda)):
+        ik_rng = np.random.default_rng(1)
+        lq.solve_ik(arm, arm.fk(arm.random_configurations(1, ik_rng)[0]))  # warm
+        seconds, reached = [], 0
+        for _ in range(50 if args.quick else 200):
+            goal, start = arm.random_configurations(2, ik_rng)
+            result = lq.solve_ik(arm, arm.fk(goal), q0=start)
+            seconds.append(result.seconds)
+            reached += bool(result.success and result.error_m <= 1e-9 and arm.within_limits(result.q))
+        ik_rows[name] = {
+            "targets": len(seconds),
+            "reached": reached,
+            "median_ms": float(np.median(seconds)) * 1e3,
+            "p99_ms": float(np.percentile(seconds, 99)) * 1e3,
+            "max_ms": float(np.max(seconds)) * 1e3,
+        }
+        rows.append({"name": f"{name} solve_ik", "kind": "ik", **ik_rows[name]})
+
     lynx_batch_rate = batch_size / batch["lynx jacobian(Q) batched"]
     panda_single = medians[f"panda.urdf (n = {panda.n}) fk_jacobian(q)"]
     chain_kernel = medians["lynx chain kernel, unchecked (the control loop's call)"]
@@ -129,6 +149,8 @@ def main() -> None:
         "seven_joint_over_lynx_target": 2.0,
         "seven_joint_batched_jacobians_per_second": panda_batch_rate,
         "seven_joint_batched_target_per_second": 1.5e6,
+        "solve_ik_lynx": ik_rows["lynx"],
+        "solve_ik_target_ms": 20.0,
     }
     lines = [
         "# Kinematics benchmark",
@@ -144,6 +166,11 @@ def main() -> None:
         if row["kind"] == "single":
             median_us = float(row["median_us"])  # type: ignore[arg-type]
             lines.append(f"| {name} | {median_us:.2f} us | {1e6 / median_us:,.0f} /s |")
+        elif row["kind"] == "ik":
+            lines.append(
+                f"| {name}: {row['reached']} of {row['targets']} random reachable targets to 1e-9 m | "
+                f"{row['median_ms']:.2f} ms (p99 {row['p99_ms']:.2f}, max {row['max_ms']:.2f}) | |"
+            )
         else:
             median_ms = float(row["median_s"]) * 1e3  # type: ignore[arg-type]
             lines.append(f"| {name} (N = {row['N']:,}) | {median_ms:.1f} ms | {row['per_second']:,.0f} /s |")
@@ -158,6 +185,8 @@ def main() -> None:
         f"- 7-joint URDF arm (panda.urdf): FK + Jacobian {panda_single * 1e6:.2f} us, "
         f"{summary['seven_joint_over_lynx_fk_jacobian']:.2f}x the Lynx's (target <= 2x); batched "
         f"{panda_batch_rate / 1e6:.2f} million Jacobians/s (target >= 1.5).",
+        f"- solve_ik on the Lynx: {ik_rows['lynx']['reached']} of {ik_rows['lynx']['targets']} reachable targets "
+        f"to 1e-9 m within the limits; the slowest call {ik_rows['lynx']['max_ms']:.2f} ms (target <= 20 ms).",
     ]
     table = "\n".join(lines)
     folder = save(

@@ -8,6 +8,7 @@ from .exceptions import (
     SolverNotFoundError,
     TaskFileError,
 )
+from .ik import IKResult, solve_ik
 from .kinematics import Chain
 from .lynx import LynxArm, lynx
 from .qp import (
@@ -34,6 +35,7 @@ __all__ = [
     "ArmSource",
     "Chain",
     "ConstantDamping",
+    "IKResult",
     "InvalidInputError",
     "Limit",
     "LynxArm",
@@ -58,4 +60,5 @@ __all__ = [
     "numerical_rank",
     "select_rows",
     "singular_values",
+    "solve_ik",
 ]

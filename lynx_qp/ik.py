@@ -1,0 +1,203 @@
+"""solve_ik: a global inverse kinematics of a pose within the joint limits (multi-start bounded LSQ).
+
+    minimise   1/2 || W e(q) ||^2,   e(q) = [p(q) - p*; -log(R* R(q)^T)]   over q_min <= q <= q_max
+
+by a compiled bounded Levenberg-Marquardt (the geometric Jacobian W J as the residual's
+Jacobian; a variable at a bound that the gradient pushes outward is held there, the others take
+the damped Gauss-Newton step, clipped into the box), from q0, the middle of the limits and a
+fixed list of quasi-random starts (a scrambled Sobol sequence of a fixed seed: the same inputs
+give the same answer), stopping at the first start that reaches the target to `tol`. When none
+does, the best start is returned: the closest point that the starts found within the limits.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.stats import qmc
+
+from . import kinematics
+from ._checks import as_configuration, as_float_array, check_finite
+from ._jit import R1, R2, W2, f8, i8, njit
+from .arm import SerialArm
+from .exceptions import InvalidInputError
+from .qp.tasks import _pose_twist, as_weights
+
+FloatArray = NDArray[np.float64]
+
+POSITION_ONLY = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+"""solve_ik's default weights: the position rows (vx vy vz), orientation free."""
+STARTS = 16
+"""Starts tried at most by default (q0 and the middle of the limits among them)."""
+ITERATIONS = 200
+"""Levenberg-Marquardt steps per start at most."""
+_SEED = 20261216
+_UNLIMITED_SPAN = np.pi  # an unlimited joint's starts are drawn in [-pi, pi]
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """What solve_ik found.
+
+    q: (n,) within the limits [rad, or m for a prismatic joint]; error_m: position error |p(q) -
+    p*| [m]; orientation_error_rad: |log(R* R(q)^T)| [rad] (whatever the weights); residual: the
+    weighted error |W e(q)|; success: residual <= tol; starts: how many starts were run;
+    seconds: the call's time [s].
+    """
+
+    q: FloatArray
+    error_m: float
+    orientation_error_rad: float
+    residual: float
+    success: bool
+    starts: int
+    seconds: float
+
+
+def _weighted_error(
+    table: FloatArray, q: FloatArray, goal: FloatArray, w: FloatArray, T: FloatArray, J: FloatArray, work: FloatArray
+) -> FloatArray:
+    """r = W [p - p*; -log(R* R^T)] (6,) at q, with T (4, 4) and J (6, n) written in place."""
+    n = q.shape[0]
+    kinematics.frame_pose_jacobian_into(table, q, n, np.zeros(3), T, J, work)
+    error = _pose_twist(T, goal, -1.0)
+    for i in range(6):
+        error[i] *= w[i]
+    return error
+
+
+_weighted_error = njit(R2, R1, R2, R1, W2, W2, W2)(_weighted_error)
+
+
+def bounded_lm(
+    table: FloatArray, start: FloatArray, goal: FloatArray, w: FloatArray, lower: FloatArray, upper: FloatArray,
+    tol: float, iterations: int,
+) -> tuple[FloatArray, float]:  # fmt: skip
+    """(q, |W e(q)|) after at most `iterations` bounded Levenberg-Marquardt steps from `start`."""
+    n = start.shape[0]
+    q = start.copy()
+    T = np.empty((4, 4))
+    J = np.empty((6, n))
+    work = np.empty((8, 3))
+    r = _weighted_error(table, q, goal, w, T, J, work)
+    cost = 0.0
+    for i in range(6):
+        cost += r[i] * r[i]
+    mu = 1e-3
+    g = np.empty(n)
+    A = np.empty((n, n))
+    trial = np.empty(n)
+    for _ in range(iterations):
+        if cost <= tol * tol:
+            break
+        for a in range(n):
+            total = 0.0
+            for k in range(6):
+                total += J[k, a] * w[k] * r[k]
+            g[a] = total
+        free = np.ones(n, dtype=np.bool_)
+        for a in range(n):
+            if (q[a] <= lower[a] and g[a] > 0.0) or (q[a] >= upper[a] and g[a] < 0.0):
+                free[a] = False
+        for a in range(n):
+            for b in range(n):
+                total = 0.0
+                if free[a] and free[b]:
+                    for k in range(6):
+                        total += J[k, a] * J[k, b] * w[k] * w[k]
+                A[a, b] = total
+            A[a, a] += mu * (1.0 + A[a, a]) if free[a] else 1.0
+        step = np.linalg.solve(A, -g * free)
+        for a in range(n):
+            trial[a] = min(max(q[a] + step[a], lower[a]), upper[a])
+        T_trial = np.empty((4, 4))
+        J_trial = np.empty((6, n))
+        r_trial = _weighted_error(table, trial, goal, w, T_trial, J_trial, work)
+        trial_cost = 0.0
+        for i in range(6):
+            trial_cost += r_trial[i] * r_trial[i]
+        if trial_cost < cost:
+            moved = 0.0
+            for a in range(n):
+                moved = max(moved, abs(trial[a] - q[a]))
+            q[:] = trial
+            r, J, cost = r_trial, J_trial, trial_cost
+            mu = max(mu * 0.2, 1e-12)
+            if moved < 1e-15:
+                break
+        else:
+            mu *= 8.0
+            if mu > 1e12:
+                break
+    return q, np.sqrt(cost)
+
+
+bounded_lm = njit(R2, R1, R2, R1, R1, R1, f8, i8)(bounded_lm)
+
+
+def _starts(robot: SerialArm, q0: FloatArray | None, count: int) -> FloatArray:
+    """(count, n) start configurations, all within the limits: q0, the middle, then Sobol points."""
+    lower = np.where(np.isfinite(robot.q_min), robot.q_min, -_UNLIMITED_SPAN)
+    upper = np.where(np.isfinite(robot.q_max), robot.q_max, _UNLIMITED_SPAN)
+    lower, upper = np.minimum(lower, upper - 1e-9), np.maximum(upper, lower + 1e-9)
+    fixed = [] if q0 is None else [np.clip(q0, robot.q_min, robot.q_max)]
+    fixed.append(np.clip(0.5 * (lower + upper), robot.q_min, robot.q_max))
+    sampler = qmc.Sobol(d=robot.n, scramble=True, seed=_SEED)
+    samples = qmc.scale(sampler.random(max(1, count)), lower, upper)
+    return np.vstack([*fixed, samples])[:count]
+
+
+def solve_ik(
+    robot: SerialArm,
+    target: ArrayLike,
+    weights: ArrayLike | None = None,
+    q0: ArrayLike | None = None,
+    *,
+    tol: float = 1e-9,
+    starts: int = STARTS,
+) -> IKResult:
+    """A configuration within `robot`'s limits whose end effector reaches `target` (4, 4).
+
+    weights: 6 per-axis weights (vx vy vz wx wy wz, base frame) as in QPController.solve;
+    default position only. q0: (n,) the first start (clipped into the limits), e.g. the
+    current configuration. tol: the weighted error [m, rad] that counts as reached (default
+    1e-9). starts: at most this many starts (>= 1). Deterministic: the same inputs give the
+    same q. When no start reaches the target, the best is returned with success False.
+    """
+    begin = time.perf_counter()
+    goal = as_float_array("target", target)
+    if goal.shape != (4, 4):
+        raise InvalidInputError(f"target must be a (4, 4) pose; got shape {goal.shape}")
+    check_finite("target", goal)
+    w = POSITION_ONLY if weights is None else as_weights(weights)
+    if not np.any(w > 0):
+        raise InvalidInputError("weights: at least one axis must have a weight > 0 (all 0 asks for nothing)")
+    first = None if q0 is None else as_configuration("q0", q0, robot.n, allow_batch=False)
+    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not 0 < tol < 1:
+        raise InvalidInputError(f"tol must be a number in (0, 1) [m, rad]; got {tol!r}")
+    if isinstance(starts, bool) or not isinstance(starts, (int, np.integer)) or not 1 <= starts <= 10_000:
+        raise InvalidInputError(f"starts must be an integer from 1 to 10000; got {starts!r}")
+    lower, upper = robot.q_min, robot.q_max
+    best_q, best_cost, tried = None, np.inf, 0
+    for start in _starts(robot, first, int(starts)):
+        tried += 1
+        q, cost = bounded_lm(robot.chain.table, start, goal, w, lower, upper, float(tol), ITERATIONS)
+        if cost < best_cost:
+            best_q, best_cost = q, cost
+        if cost <= tol:
+            break
+    assert best_q is not None
+    T = robot.fk(best_q)
+    error = _pose_twist(T, goal, 1.0)
+    return IKResult(
+        q=best_q,
+        error_m=float(np.linalg.norm(error[:3])),
+        orientation_error_rad=float(np.linalg.norm(error[3:])),
+        residual=best_cost,
+        success=best_cost <= tol,
+        starts=tried,
+        seconds=time.perf_counter() - begin,
+    )

@@ -1,0 +1,80 @@
+"""solve_ik: a global IK within the joint limits, deterministic, closest point when out of reach."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lynx_qp as lq
+from lynx_qp.lynx import L1, L2, L3, L4, L5
+
+ARMS = Path(__file__).resolve().parents[1] / "examples" / "arms"
+
+
+def test_reaches_199_of_200_random_reachable_lynx_targets_within_the_limits(robot: lq.LynxArm) -> None:
+    rng = np.random.default_rng(12)
+    reached = 0
+    for _ in range(200):
+        goal, start = robot.random_configurations(2, rng)
+        result = lq.solve_ik(robot, robot.fk(goal), q0=start)
+        assert robot.within_limits(result.q)
+        assert result.residual == pytest.approx(result.error_m, abs=1e-15)  # position only: the same
+        reached += result.success and result.error_m <= 1e-9
+    assert reached >= 199
+
+
+@pytest.mark.parametrize(("name", "tip"), [("panda.urdf", "panda_hand_tcp"), ("mixed_arm.xml", "tool")])
+def test_full_poses_on_file_arms(name: str, tip: str) -> None:
+    arm = lq.load_arm(ARMS / name, end_effector=tip)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        goal = arm.random_configurations(1, rng)[0]
+        result = lq.solve_ik(arm, arm.fk(goal), weights=[1.0] * 6)
+        assert result.success and arm.within_limits(result.q)
+        assert result.error_m <= 1e-9 and result.orientation_error_rad <= 1e-9
+
+
+def test_the_same_inputs_give_the_same_answer(robot: lq.LynxArm) -> None:
+    target = robot.fk([0.4, -0.2, 0.9, 0.3, 0.0])
+    first = lq.solve_ik(robot, target, q0=[1.2, 1.2, -1.5, 1.5, 1.0])
+    second = lq.solve_ik(robot, target, q0=[1.2, 1.2, -1.5, 1.5, 1.0])
+    np.testing.assert_array_equal(first.q, second.q)
+    assert first.starts == second.starts
+
+
+def test_a_target_out_of_reach_gives_the_closest_point_within_the_limits(robot: lq.LynxArm) -> None:
+    shoulder = np.array([0.0, 0.0, L1])
+    reach = L2 + L3 + L4 + L5  # the arm straight from the shoulder
+    direction = np.array([np.sin(np.pi / 4), 0.0, np.cos(np.pi / 4)])  # 45 degrees up: within the limits
+    target = np.eye(4)
+    target[:3, 3] = shoulder + 1.0 * direction
+    result = lq.solve_ik(robot, target)
+    assert not result.success and robot.within_limits(result.q)
+    assert result.error_m == pytest.approx(1.0 - reach, abs=1e-7)
+
+
+def test_q0_is_the_first_start_and_a_met_target_costs_one_start(robot: lq.LynxArm) -> None:
+    q = np.array([0.3, -0.4, 0.5, -0.6, 0.7])
+    result = lq.solve_ik(robot, robot.fk(q), q0=q)
+    assert result.starts == 1 and result.success
+    np.testing.assert_allclose(result.q, q, atol=0)  # already there: nothing moves
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"target": np.eye(3)}, "target must be a (4, 4) pose; got shape (3, 3)"),
+        ({"target": np.full((4, 4), np.nan)}, "target must be finite; entry (0, 0) is nan"),
+        ({"weights": [0.0] * 6}, "weights: at least one axis must have a weight > 0 (all 0 asks for nothing)"),
+        ({"q0": [0.0, 0.0]}, "q0 must have shape (5,) or (6,); got shape (2,)"),
+        ({"tol": 0.0}, "tol must be a number in (0, 1) [m, rad]; got 0.0"),
+        ({"starts": 0}, "starts must be an integer from 1 to 10000; got 0"),
+    ],
+)
+def test_bad_arguments(robot: lq.LynxArm, kwargs: dict[str, object], message: str) -> None:
+    arguments: dict[str, object] = {"target": robot.fk(np.zeros(5)), **kwargs}
+    with pytest.raises(lq.InvalidInputError) as caught:
+        lq.solve_ik(robot, **arguments)  # type: ignore[arg-type]
+    assert str(caught.value).startswith(message)
