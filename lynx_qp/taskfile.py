@@ -24,6 +24,7 @@ from pydantic import (
     model_validator,
 )
 
+from ._text import read_file_text
 from ._yaml import parse
 from .arm import SerialArm
 from .controllers import CONTROLLERS
@@ -324,14 +325,7 @@ class TaskFileModel(_Model):
 
 def read_task_data(path: Path) -> dict[str, Any]:
     """The parsed YAML mapping of a task file, or TaskFileError naming the file."""
-    try:
-        raw = path.read_bytes()
-    except OSError as error:
-        raise TaskFileError(f"{path}: cannot read task file ({error.strerror or error})") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise TaskFileError(f"{path}: not a text file (invalid UTF-8); a task file is YAML text") from None
+    text = read_file_text(path, "task file", "a task file is YAML text", TaskFileError)
     data = parse(text, str(path), TaskFileError)
     if data is None:
         raise TaskFileError(f"{path}: the file is empty; a task file is a mapping with keys {_keys(TaskFileModel)}")

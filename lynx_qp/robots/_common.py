@@ -8,24 +8,15 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from .._text import read_file_text
 from ..exceptions import ArmFileError
 
 FloatArray = NDArray[np.float64]
 
 
 def read_text(path: Path, what: str) -> str:
-    """The UTF-8 text of `path`, or ArmFileError naming it (`what`: what the file should be)."""
-    try:
-        raw = path.read_bytes()
-    except OSError as error:
-        raise ArmFileError(f"{path}: cannot read arm file ({error.strerror or error})") from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise ArmFileError(f"{path}: not a text file (invalid UTF-8); {what}") from None
-    if "\x00" in text:
-        raise ArmFileError(f"{path}: not a text file (it holds NUL bytes); {what}")
-    return text
+    """The UTF-8 text of arm file `path`, or ArmFileError naming it (`what`: what it should be)."""
+    return read_file_text(path, "arm file", what, ArmFileError)
 
 
 MAX_VALUE = 1e3
