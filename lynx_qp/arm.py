@@ -36,8 +36,8 @@ class ArmSource:
     """Where an arm was read from: the file, its format and the end effector named in it.
 
     format: "yaml", "urdf" or "mjcf"; end_effector: the link (URDF) or body / site (MJCF)
-    name; end_effector_kind: "link", "body" or "site". The MuJoCo plant and mink use a
-    user's MJCF itself through this.
+    name; end_effector_kind: "link", "body" or "site". The MuJoCo plant runs a user's MJCF
+    itself through this (mink runs on the model generated from the chain).
     """
 
     path: Path

@@ -125,6 +125,9 @@ def user_model(arm: SerialArm, *, velocity_gain: float, timestep: float) -> mujo
         for element in list(group):
             spec.delete(element)
     chain = set(arm.joint_names)
+    for index, joint in enumerate(spec.joints):  # the loader's names for unnamed joints
+        if not joint.name:
+            joint.name = f"joint{index}"
     for joint in list(spec.joints):
         if joint.name not in chain:
             spec.delete(joint)

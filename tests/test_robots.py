@@ -470,3 +470,141 @@ def test_unknown_suffix_and_end_effector_of_a_dh_file(tmp_path: Path) -> None:
         lq.ArmFileError, match="a DH arm file's end effector is always its last DH frame; leave end_effector out"
     ):
         lq.load_arm(ARM_FILE, end_effector="tool")
+
+
+@pytest.mark.parametrize("name", [*sorted(URDF_ARMS), "mixed_arm.xml"])
+def test_frames_and_joint_points_equal_mujocos_anchors_and_axes(name: str, rng: np.random.Generator) -> None:
+    """frames() (the joints' own frames) against MuJoCo's joint anchors and axes, every joint type."""
+    arm = lq.load_arm(ARMS / name, end_effector=URDF_ARMS.get(name, "tool"))
+    model = mujoco.MjModel.from_xml_path(str(ARMS / name)) if name.endswith(".xml") else _mujoco_of_urdf(ARMS / name)
+    data = mujoco.MjData(model)
+    for q in arm.random_configurations(20, rng):
+        data.qpos[:] = model.qpos0
+        for joint_name, value in zip(arm.joint_names, q, strict=True):
+            data.qpos[model.joint(joint_name).qposadr[0]] = value
+        mujoco.mj_kinematics(model, data)
+        F = arm.frames(q)
+        for k, joint_name in enumerate(arm.joint_names):
+            joint = model.joint(joint_name).id
+            np.testing.assert_allclose(F[k, :3, :3] @ arm.chain.axes[k], data.xaxis[joint], atol=1e-12)
+            if not arm.prismatic[k]:  # a hinge's frame origin is its anchor
+                np.testing.assert_allclose(F[k, :3, 3], data.xanchor[joint], atol=1e-12)
+        points = arm.joint_positions(q)
+        np.testing.assert_allclose(points[0], [0.0, 0.0, 0.0], atol=1e-12)  # drawn from the base origin
+        np.testing.assert_allclose(points[-1], arm.fk(q)[:3, 3], atol=1e-15)
+        np.testing.assert_allclose(F[-1], arm.fk(q), atol=1e-15)
+
+
+EDGE_MJCF = """<mujoco><compiler angle="radian"/>
+  <worldbody>
+    <body name="carriage" pos="0.1 0 0.2">
+      <joint name="rail" type="slide" axis="1 0 0" ref="0.1" range="-0.5 0.5"/>
+      <geom size="0.05"/>
+      <body name="tip" pos="0.3 0 0" euler="0.3 0 0">
+        <joint name="spin" axis="0 1 1"/>
+        <geom size="0.05"/>
+        <site name="tip" pos="0.05 0.02 0"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def test_mjcf_slide_reference_unlimited_hinge_and_a_site_named_like_a_body(
+    tmp_path: Path, rng: np.random.Generator
+) -> None:
+    path = tmp_path / "edge.xml"
+    path.write_text(EDGE_MJCF)
+    arm = lq.load_arm(path, end_effector="tip")  # the site, not the body of the same name
+    assert arm.source is not None and arm.source.end_effector_kind == "site"
+    np.testing.assert_array_equal(arm.q_min, [-0.5, -np.inf])
+    np.testing.assert_array_equal(arm.q_max, [0.5, np.inf])
+    model = mujoco.MjModel.from_xml_path(str(path))
+    for q in rng.uniform(-0.5, 0.5, size=(20, 2)):
+        T, J = _mujoco_pose_jacobian(model, arm, q, site="tip")
+        np.testing.assert_allclose(arm.fk(q), T, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(arm.jacobian(q), J, rtol=0, atol=1e-12)
+
+
+def test_unnamed_mjcf_joints_get_names_and_run_on_their_own_plant(tmp_path: Path) -> None:
+    from lynx_qp.plants import MujocoPlant
+
+    path = tmp_path / "unnamed.xml"
+    path.write_text(
+        '<mujoco><compiler angle="radian"/><worldbody><body name="a"><joint axis="0 0 1" range="-2 2"/>'
+        '<geom type="capsule" fromto="0 0 0 0.2 0 0" size="0.02"/><body name="b" pos="0.2 0 0">'
+        '<joint axis="0 1 0" range="-2 2"/><geom type="capsule" fromto="0 0 0 0.2 0 0" size="0.02"/></body></body></worldbody></mujoco>'
+    )
+    arm = lq.load_arm(path)
+    assert arm.joint_names == ("joint0", "joint1")
+    plant = MujocoPlant(arm, 0.01)
+    q = plant.reset(np.array([0.1, 0.2]))
+    for _ in range(20):
+        q = plant.step(q, np.array([0.5, -0.5]))
+    np.testing.assert_allclose(q, [0.2, 0.1], atol=1e-2)
+
+
+def test_the_users_plant_drops_what_it_cannot_keep_and_sets_the_timestep(tmp_path: Path) -> None:
+    from lynx_qp.plants import MujocoPlant
+
+    text = (
+        (ARMS / "mixed_arm.xml")
+        .read_text()
+        .replace(
+            "</mujoco>",
+            '<keyframe><key qpos="0.1 0 0.5 0.8 0.5 0 0.01"/></keyframe><sensor><jointpos joint="finger"/></sensor>'
+            '<tendon><fixed name="t"><joint joint="finger" coef="1"/></fixed></tendon>'
+            '<equality><joint joint1="finger" polycoef="0.01 0 0 0 0"/></equality></mujoco>',
+        )
+    )
+    path = tmp_path / "busy.xml"
+    path.write_text(text)
+    arm = lq.load_arm(path, end_effector="tool")
+    plant = MujocoPlant(arm, dt=0.003)  # 2 substeps of 1.5 ms, not the file's 2 ms
+    model = plant.model
+    assert (model.nkey, model.nsensor, model.ntendon, model.neq) == (0, 0, 0, 0)
+    assert model.opt.timestep == pytest.approx(0.0015, abs=1e-15) and plant.substeps == 2
+    assert model.nu == arm.n and all(model.actuator(i).name == f"lynx_qp_{n}" for i, n in enumerate(arm.joint_names))
+    assert np.all(model.body_gravcomp == 1.0)
+
+
+def test_limits_overridden_by_a_task_file_on_a_file_arm(tmp_path: Path) -> None:
+    from lynx_qp.taskfile import load_task
+
+    (tmp_path / "arm.urdf").write_text((ARMS / "gantry.urdf").read_text())
+    task = tmp_path / "task.yaml"
+    task.write_text(
+        "robot: {file: arm.urdf, end_effector: tool}\nstart: [0, 0, 0, 0]\nduration: 0.1\nreference: {type: hold}\n"
+        "limits: {q_min: [-0.2, -3, -1, -1], q_max: [0.3, 3, 1, 1]}\n"
+    )
+    robot = load_task(task)[0].robot
+    np.testing.assert_array_equal(robot.q_min, [-0.2, -3, -1, -1])
+    np.testing.assert_array_equal(robot.q_max, [0.3, 3, 1, 1])
+    np.testing.assert_array_equal(robot.dq_max, [0.5, 2.0, 2.0, 1.5])  # the file's, kept
+    assert robot.source is not None and robot.joint_names == ("rail", "turn", "lift", "bend")
+
+
+def test_continuous_joint_with_a_speed_limit(tmp_path: Path) -> None:
+    path = tmp_path / "c.urdf"
+    path.write_text(
+        _urdf(
+            '<joint name="j1" type="continuous"><parent link="a"/><child link="b"/><limit effort="1" velocity="3"/></joint>',
+            "a b",
+        )
+    )
+    arm = lq.load_arm(path)
+    assert (arm.q_min[0], arm.q_max[0], arm.dq_max[0]) == (-np.inf, np.inf, 3.0)
+
+
+@pytest.mark.parametrize("name", [*sorted(URDF_ARMS), "mixed_arm.xml"])
+def test_exported_urdf_of_every_file_arm_is_the_same_arm(name: str, tmp_path: Path, rng: np.random.Generator) -> None:
+    arm = lq.load_arm(ARMS / name, end_effector=URDF_ARMS.get(name, "tool"))
+    path = tmp_path / "again.urdf"
+    path.write_text(urdf(arm))
+    again = lq.load_arm(path)
+    np.testing.assert_array_equal(again.prismatic, arm.prismatic)
+    np.testing.assert_array_equal(again.q_min, arm.q_min)
+    np.testing.assert_array_equal(again.q_max, arm.q_max)
+    Q = arm.random_configurations(50, rng)
+    np.testing.assert_allclose(again.fk(Q), arm.fk(Q), rtol=0, atol=1e-12)
