@@ -47,12 +47,15 @@ NAN3 = np.full(3, np.nan)
 
 
 def trajectory_states(per_class: int, rng: np.random.Generator) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Up to `per_class` states (Q (N, 5), V (N, 3)) per class, taken from QP rollouts of tasks/."""
+    """Up to `per_class` states (Q (N, 5), V (N, 3)) per class, taken from QP rollouts of the
+    Lynx's task files in tasks/ (files of other arms are left out: the rows are the Lynx's)."""
     robot = lq.lynx()
     Q_all, V_all = [], []
     for path in sorted(TASKS.glob("*.yaml")):
         scenario, _ = load_task(path, controller="qp")
         if isinstance(scenario.reference, JointVelocity) or scenario.plant != "kinematic":
+            continue
+        if scenario.robot.name != "lynx" or scenario.robot.source is not None:
             continue
         record = rollout(scenario)
         p_ref, p = record.p_ref[:-1], record.p[:-1]

@@ -17,8 +17,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.stats import qmc
-
 from . import kinematics
 from ._checks import as_configuration, as_float_array, check_finite
 from ._jit import R1, R2, W2, f8, i8, njit
@@ -145,9 +143,22 @@ def _starts(robot: SerialArm, q0: FloatArray | None, count: int) -> FloatArray:
     lower, upper = np.minimum(lower, upper - 1e-9), np.maximum(upper, lower + 1e-9)
     fixed = [] if q0 is None else [np.clip(q0, robot.q_min, robot.q_max)]
     fixed.append(np.clip(0.5 * (lower + upper), robot.q_min, robot.q_max))
-    sampler = qmc.Sobol(d=robot.n, scramble=True, seed=_SEED)
-    samples = qmc.scale(sampler.random(max(1, count)), lower, upper)
+    samples = lower + _unit_samples(robot.n, count) * (upper - lower)
     return np.vstack([*fixed, samples])[:count]
+
+
+_UNIT_SAMPLES: dict[tuple[int, int], FloatArray] = {}
+
+
+def _unit_samples(n: int, count: int) -> FloatArray:
+    """(count, n) points of a scrambled Sobol sequence of a fixed seed in [0, 1)^n (cached)."""
+    key = (n, count)
+    if key not in _UNIT_SAMPLES:
+        from scipy.stats import qmc  # imported here: scipy.stats costs ~0.4 s at import
+
+        power_of_two = 1 << max(0, count - 1).bit_length()  # Sobol's balance needs 2^m points
+        _UNIT_SAMPLES[key] = qmc.Sobol(d=n, scramble=True, seed=_SEED).random(power_of_two)[:count]
+    return _UNIT_SAMPLES[key]
 
 
 def solve_ik(
