@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
 from . import kinematics
 from ._checks import as_configuration, as_float_array, check_finite
 from ._jit import R1, R2, W2, f8, i8, njit
