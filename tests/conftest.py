@@ -1,4 +1,4 @@
-"""Shared fixtures: the Lynx, seeded random configurations, a generic copy of the Lynx table."""
+"""Shared fixtures: the Lynx, seeded random configurations, a plain SerialArm of the Lynx table."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ def robot() -> lq.LynxArm:
 
 @pytest.fixture(scope="session")
 def generic_lynx(robot: lq.LynxArm) -> lq.SerialArm:
-    """The Lynx table through the generic DH path (no closed forms)."""
+    """The Lynx table as a plain SerialArm (no LynxArm subclass)."""
     return lq.SerialArm(robot.dh, robot.q_min, robot.q_max, robot.dq_max, points=LYNX_POINTS)
 
 
