@@ -259,7 +259,7 @@ class SerialArm:
         offset = self.point_offsets[point]
         if single:
             return kinematics.frame_pose_jacobian(self._table, batch[0], frame, offset)[1]
-        return self._batch_pose_jacobian(batch, frame, offset)[1]
+        return self._batch_pose_jacobian(batch, frame, offset, poses=False)[1]
 
     def fk_jacobian(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """End-effector pose (4, 4) and Jacobian (6, n) in one call (single configuration)."""
@@ -288,9 +288,12 @@ class SerialArm:
 
     # -- unchecked paths (q already validated, shape (n,) / (N, n)) --------------------------
 
-    def _batch_pose_jacobian(self, batch: FloatArray, frame: int, offset: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def _batch_pose_jacobian(
+        self, batch: FloatArray, frame: int, offset: FloatArray, poses: bool = True
+    ) -> tuple[FloatArray, FloatArray]:
+        """Poses (N, 4, 4) (or one scratch pose (1, 4, 4) if not `poses`) and Jacobians (N, 6, n)."""
         count = batch.shape[0]
-        T = np.empty((count, 4, 4))
+        T = np.empty((count if poses else 1, 4, 4))
         J = np.empty((count, 6, self.n))
         kinematics.batch_pose_jacobian(self._table, batch, frame, offset, T, J)
         return T, J

@@ -205,10 +205,14 @@ frame_pose_jacobian = njit(R2, R1, i8, R1)(frame_pose_jacobian)
 def batch_pose_jacobian(
     table: FloatArray, Q: FloatArray, frame: int, offset: FloatArray, T: FloatArray, J: FloatArray
 ) -> None:
-    """`frame_pose_jacobian_into` for every row of Q (N, n), into T (N, 4, 4) and J (N, 6, n)."""
+    """`frame_pose_jacobian_into` for every row of Q (N, n), into T (N, 4, 4) and J (N, 6, n).
+
+    T may instead be (1, 4, 4), a scratch pose overwritten per row, when only J is wanted.
+    """
     work = np.empty((8, 3))
+    last = T.shape[0] - 1
     for k in range(Q.shape[0]):
-        frame_pose_jacobian_into(table, Q[k], frame, offset, T[k], J[k], work)
+        frame_pose_jacobian_into(table, Q[k], frame, offset, T[min(k, last)], J[k], work)
 
 
 batch_pose_jacobian = njit(R2, R2, i8, R1, W3, W3)(batch_pose_jacobian)
