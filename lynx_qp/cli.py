@@ -16,10 +16,12 @@ from typing import Any, NoReturn
 
 import numpy as np
 
+from . import __version__
 from .arm import SerialArm
 from .exceptions import LynxQPError
 from .lynx import lynx
 from .robots import load_arm
+from .robots.dh import _number
 from .singularity import condition_number, manipulability, numerical_rank, singular_values
 
 
@@ -93,12 +95,41 @@ class _Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
+def _angle(text: str) -> float:
+    """A joint position from the command line: a number, or an angle like -pi/2 (as task files)."""
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    try:
+        return _number("", text, angle=True)
+    except LynxQPError:
+        raise argparse.ArgumentTypeError(
+            f"invalid joint position: {text!r} (a number, or like -pi/2, 0.5*pi)"
+        ) from None
+
+
+def _negative_angle(word: str) -> str:
+    """'-pi/2' (an angle argparse would take for an option) as its number; any other word as is."""
+    if word.startswith("-") and "pi" in word and not word.startswith("--"):
+        try:
+            return repr(_number("", word, angle=True))
+        except LynxQPError:
+            return word
+    return word
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="lynx-qp", description=__doc__)
+    parser.add_argument("--version", action="version", version=f"lynx-qp {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
     pose = commands.add_parser("pose", help="print the pose, Jacobian and singular values at q")
     pose.add_argument(
-        "q", nargs="*", type=float, help="joint positions [rad, or m for a prismatic joint] (default: all zero)"
+        "q",
+        nargs="*",
+        type=_angle,
+        help="joint positions [rad, or m for a prismatic joint]; angles as in task files: 0.5, -pi/2, 0.25*pi "
+        "(default: all zero)",
     )
     pose.add_argument("--joint", type=int, default=None, help="joint point index (default: end effector)")
     pose.add_argument(
@@ -237,7 +268,10 @@ def _one_line(error: BaseException) -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of `lynx-qp`; returns the exit code (2 on bad input)."""
-    args = _parser().parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
+    if words and words[0] == "pose":  # argparse takes '-pi/2' for an option: give it the number
+        words = [_negative_angle(word) for word in words]
+    args = _parser().parse_args(words)
     try:
         return _command(args)
     except LynxQPError as error:

@@ -50,7 +50,11 @@ def test_bad_input_is_one_line(capsys: pytest.CaptureFixture[str], args: list[st
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["pose", "0", "x"], "error: lynx-qp pose: argument q: invalid float value: 'x' (see lynx-qp pose --help)\n"),
+        (
+            ["pose", "0", "x"],
+            "error: lynx-qp pose: argument q: invalid joint position: 'x' (a number, or like -pi/2, 0.5*pi) "
+            "(see lynx-qp pose --help)\n",
+        ),
         (
             ["spin"],
             "error: lynx-qp: argument command: invalid choice: 'spin' (choose from ",
@@ -79,3 +83,21 @@ def test_console_script_with_an_arm_file(tmp_path: Path) -> None:
     assert result.returncode == 0, result.stderr
     assert "arm: two (n = 2)" in result.stdout
     assert "end effector position [m]: +0.200000 +0.000000 +0.000000" in result.stdout
+
+
+def test_version(capsys: pytest.CaptureFixture[str]) -> None:
+    import lynx_qp as lq
+
+    with pytest.raises(SystemExit) as info:
+        main(["--version"])
+    assert info.value.code == 0
+    assert capsys.readouterr().out == f"lynx-qp {lq.__version__}\n"
+
+
+def test_pose_takes_the_angle_forms_of_task_files(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["pose", "0", "0", "-pi/2", "0", "0", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["q_rad"] == [0.0, 0.0, -np.pi / 2, 0.0, 0.0]
+    np.testing.assert_allclose(report["point_position_m"], [0, 0, 0.477575], atol=1e-9)
+    assert main(["pose", "0.25*pi", "0", "0", "0", "pi/4", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["q_rad"] == [np.pi / 4, 0.0, 0.0, 0.0, np.pi / 4]
