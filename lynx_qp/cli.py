@@ -257,7 +257,11 @@ def _run(args: argparse.Namespace) -> int:
     _replace_folder(out, write)
     width = max(len(key) for key in summary)
     for key, value in summary.items():
-        print(f"{key:<{width}}  {_format(value)}")
+        if key == "joints_at_position_limit":  # how long each joint was pressed against a limit
+            text = ", ".join(f"{name} {steps} steps ({steps * scenario.dt:.3g} s)" for name, steps in value.items())
+            print(f"{key:<{width}}  {text or 'none'}")
+        else:
+            print(f"{key:<{width}}  {_format(value)}")
     print(f"written to {out}/")
     return 0
 

@@ -118,6 +118,8 @@ class Record:
     weights: FloatArray
     prismatic: NDArray[np.bool_] | None = None
     """(n,) True for a prismatic joint, whose q is [m] and dq [m/s] (None: all revolute)."""
+    joint_names: tuple[str, ...] | None = None
+    """The robot's joint names (None: q0, q1, ...)."""
 
 
 def rollout(scenario: Scenario, progress: bool = False) -> Record:
@@ -239,6 +241,7 @@ def _record(
         q_max=robot.q_max,
         weights=weights,
         prismatic=robot.prismatic,
+        joint_names=robot.joint_names,
     )
 
 
@@ -252,8 +255,16 @@ def _nan_min(values: FloatArray) -> float | None:
     return float(finite.min()) if len(finite) else None
 
 
+AT_LIMIT = 1e-6
+"""A joint within this distance of a position limit [rad or m] (or past it) is at that limit."""
+
+
 def summarize(record: Record) -> dict[str, Any]:
     """The metrics of summary.json, from the record (steps 1..N for commands and limits).
+
+    steps_at_position_limit: steps after which some joint was at a position limit (within
+    AT_LIMIT, or past it): a run pressed against its limits says so; joints_at_position_limit:
+    those steps per joint, by name (only joints that were there).
 
     The position-error figures are null when the error was not finite at some step (a command
     that blew up); nan_steps counts the steps with a non-finite dq, q or error.
@@ -268,6 +279,9 @@ def summarize(record: Record) -> dict[str, Any]:
     finite_steps &= np.isfinite(error[1:])
     all_finite = bool(np.isfinite(error).all())
     sigma = record.sigma_min
+    at_limit = (q <= record.q_min + AT_LIMIT) | (q >= record.q_max - AT_LIMIT)  # (N, n)
+    names = record.joint_names or tuple(f"q{i}" for i in range(q.shape[1]))
+    pressed = {names[i]: int(count) for i, count in enumerate(at_limit.sum(axis=0)) if count}
     return {
         "task": record.scenario,
         "controller": record.controller,
@@ -287,6 +301,8 @@ def summarize(record: Record) -> dict[str, Any]:
         "step_time_us_p99": float(np.percentile(times_us, 99)),
         "nan_steps": int(np.count_nonzero(~finite_steps)),
         "statuses": dict(Counter(record.status[1:])),
+        "steps_at_position_limit": int(np.count_nonzero(at_limit.any(axis=1))),
+        "joints_at_position_limit": pressed,
     }
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -227,3 +228,35 @@ def test_an_unstable_mujoco_step_is_flagged(robot: lq.LynxArm, monkeypatch: pyte
     )
     record = rollout(scenario)
     assert all("plant_unstable" in status for status in record.status[1:])
+
+
+def test_a_run_pressed_against_a_limit_says_so_and_names_the_joint(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from lynx_qp.cli import main
+
+    assert main(["run", str(TASKS / "wrist.yaml"), "--out", str(tmp_path / "w"), "--no-plots"]) == 0
+    printed = capsys.readouterr().out
+    summary = json.loads((tmp_path / "w" / "summary.json").read_text())
+    assert summary["statuses"] == {"optimal": 800}  # nothing in the statuses says it
+    assert summary["steps_at_position_limit"] == 582
+    assert summary["joints_at_position_limit"] == {"shoulder_pitch": 9, "wrist_pitch": 582}
+    assert "joints_at_position_limit   shoulder_pitch 9 steps (0.09 s), wrist_pitch 582 steps (5.82 s)" in printed
+    assert main(["run", str(TASKS / "line.yaml"), "--out", str(tmp_path / "l"), "--no-plots"]) == 0
+    line = json.loads((tmp_path / "l" / "summary.json").read_text())
+    assert line["steps_at_position_limit"] == 0 and line["joints_at_position_limit"] == {}
+    assert "joints_at_position_limit   none" in capsys.readouterr().out
+
+
+def test_at_a_position_limit_means_within_1e_6(robot: lq.LynxArm) -> None:
+    from lynx_qp.rollout import summarize
+
+    scenario, _ = load_task(TASKS / "line.yaml")
+    record = rollout(replace(scenario, duration=0.04))
+    q = record.q.copy()
+    q[1, 0] = robot.q_max[0] - 1e-6  # at the limit (within 1e-6)
+    q[2, 2] = robot.q_min[2] + 2e-6  # not yet
+    q[3, 4] = robot.q_min[4] - 0.5  # past it
+    summary = summarize(replace(record, q=q))
+    assert summary["steps_at_position_limit"] == 2
+    assert summary["joints_at_position_limit"] == {"base_yaw": 1, "wrist_roll": 1}
