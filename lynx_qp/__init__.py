@@ -14,6 +14,7 @@ from .lynx import LynxArm, lynx
 from .qp import (
     AdaptiveDamping,
     ConstantDamping,
+    GuideTask,
     Limit,
     PostureTask,
     QPController,
@@ -35,6 +36,7 @@ __all__ = [
     "ArmSource",
     "Chain",
     "ConstantDamping",
+    "GuideTask",
     "IKResult",
     "InvalidInputError",
     "Limit",

@@ -5,11 +5,12 @@ from .controller import QPController, Solution
 from .damping import AdaptiveDamping, ConstantDamping
 from .limits import JointLimits
 from .solvers import available_solvers
-from .tasks import PoseTask, PostureTask, RestPostureTask, TwistTask, orientation_error
+from .tasks import GuideTask, PoseTask, PostureTask, RestPostureTask, TwistTask, orientation_error
 
 __all__ = [
     "AdaptiveDamping",
     "ConstantDamping",
+    "GuideTask",
     "JointLimits",
     "Limit",
     "PoseTask",

@@ -23,7 +23,7 @@ from .base import Limit, StepState, Task
 from .damping import AdaptiveDamping, ConstantDamping
 from .limits import JointLimits, check_dt
 from .solvers import DEFAULT_SOLVER, make_backend
-from .tasks import PoseTask, PostureTask, RestPostureTask, TwistTask, as_weights
+from .tasks import GuideTask, PoseTask, PostureTask, RestPostureTask, TwistTask, as_weights
 
 FloatArray = NDArray[np.float64]
 UNCONSTRAINED = "unconstrained"
@@ -99,6 +99,12 @@ class QPController:
     limit needs no change here. rest: (n,) [rad], a configuration to fall back toward near
     singularities (`RestPostureTask`: free away from them, so it costs no accuracy; near one
     it decides the lost directions, e.g. which way the elbow bends when leaving full stretch).
+    guide: False (default), True or a GuideTask: `track` toward a target that stays the same
+    from one call to the next consults `solve_ik` once for it (within the limits, from the
+    current q, the call's weights) and pulls toward that configuration (GuideTask), so a target
+    that some in-limit configuration reaches is reached even where a straight Cartesian descent
+    would stop against a joint limit; a target that moves every call (a reference path) never
+    triggers it. Out of reach, the guide is the closest point solve_ik finds.
     """
 
     def __init__(
@@ -118,6 +124,7 @@ class QPController:
         tasks: Sequence[Task] = (),
         limits: Sequence[Limit] = (),
         rest: ArrayLike | None = None,
+        guide: bool | GuideTask = False,
     ) -> None:
         if not isinstance(robot, SerialArm):
             raise InvalidInputError(f"robot must be a SerialArm (e.g. lynx_qp.lynx()); got {type(robot).__name__}")
@@ -148,7 +155,19 @@ class QPController:
         self.rest = None if rest is None else RestPostureTask(rest)
         if self.rest is not None and self.rest.q_rest.shape != (robot.n,):
             raise InvalidInputError(f"rest must have shape ({robot.n},) [rad]; got {self.rest.q_rest.shape}")
-        builtin = [task for task in (posture, self.rest) if task is not None]
+        if isinstance(guide, GuideTask):
+            self.guide: GuideTask | None = guide
+        elif isinstance(guide, bool):
+            self.guide = GuideTask() if guide else None
+        else:
+            raise InvalidInputError(f"guide must be True, False or a GuideTask; got {guide!r}")
+        if self.guide is not None:  # solve_ik's starts made now, not in the first guided step
+            from ..ik import STARTS, _unit_samples
+
+            _unit_samples(robot.n, STARTS)
+        self._guide_target: FloatArray | None = None  # the last target track saw
+        self._guided_target: FloatArray | None = None  # the target the guide was solved for
+        builtin = [task for task in (posture, self.rest, self.guide) if task is not None]
         self.tasks: list[Task] = [*builtin, *tasks]
         self.limits: list[Limit] = [self.joint_limits, *limits]
         self._bounds = [getattr(x, "compute_bounds", None) for x in limits]
@@ -161,8 +180,12 @@ class QPController:
         self.try_unconstrained = bool(try_unconstrained)
 
     def reset(self) -> None:
-        """Forget the previous dq (the acceleration limit's reference): the arm is at rest."""
+        """Forget the previous dq (the acceleration limit's reference: the arm is at rest) and
+        any guide."""
         self._dq_prev = np.zeros(self._n)
+        self._guide_target = self._guided_target = None
+        if self.guide is not None:
+            self.guide.set_guide(None)
 
     # -- boundary -----------------------------------------------------------------------------
 
@@ -235,12 +258,29 @@ class QPController:
             if ff.shape != (6,) or not np.all(np.isfinite(ff)):
                 raise InvalidInputError(f"twist_ff must be a finite (6,) twist; got {ff}")
         w = self.twist_task.weights if weights is None else as_weights(weights)
+        if self.guide is not None and np.any(w > 0):
+            self._update_guide(q_now, T_target, w)
         T, J = self.robot._fk_jacobian_unchecked(q_now)
         xi = self.pose_task.compute_twist(T, T_target, ff)
         if self.twist_task.frame == "tool":
             R = T[:3, :3]
             xi = np.concatenate([R.T @ xi[:3], R.T @ xi[3:]])
         return self._step(q_now, T, J, xi, w, start)
+
+    def _update_guide(self, q: FloatArray, target: FloatArray, w: FloatArray) -> None:
+        """Solve for a guide when a target is seen a second time in a row; drop it on a new one."""
+        assert self.guide is not None
+        if self._guided_target is not None and np.array_equal(target, self._guided_target):
+            return
+        if self._guide_target is not None and np.array_equal(target, self._guide_target):
+            from ..ik import solve_ik
+
+            self.guide.set_guide(solve_ik(self.robot, target, weights=w, q0=q).q)
+            self._guided_target = target.copy()
+        else:
+            self.guide.set_guide(None)
+            self._guided_target = None
+        self._guide_target = target.copy()
 
     # -- the per-step path (inputs already checked) ----------------------------------------
 

@@ -184,6 +184,32 @@ class PostureTask(Task):
         return self.weight, -self.weight * self.gain * (self.q_rest - state.q)
 
 
+class GuideTask(Task):
+    """Pull toward a guide configuration that reaches the target (from `solve_ik`): minimise
+    weight/2 ||dq - k (q_guide - q)||^2 while a guide is set, nothing while none is.
+
+    Unlike PostureTask it is strong (default weight 1, well above the twist task's J^T W^2 J):
+    where a straight Cartesian descent runs into a joint limit (a local minimum of
+    differential IK), the arm follows the guide through joint space, inside the limits; at the
+    guide both terms vanish, so it costs no accuracy there. gain k [1/s] (default 10).
+    """
+
+    def __init__(self, weight: float = 1.0, gain: float = 10.0) -> None:
+        self.weight = as_bounded("guide weight", weight, MAX_WEIGHT)
+        self.gain = as_bounded("guide gain", gain, MAX_GAIN, " [1/s]")
+        self.q_guide: FloatArray | None = None
+
+    def set_guide(self, q_guide: FloatArray | None) -> None:
+        """The configuration (n,) [rad] to pull toward, or None to stop pulling."""
+        self.q_guide = q_guide
+
+    def compute_objective(self, state: StepState) -> tuple[float, FloatArray]:
+        """(diagonal weight added to H, term added to c (n,)); (0, 0) while no guide is set."""
+        if self.q_guide is None:
+            return 0.0, np.zeros(state.q.shape[0])
+        return self.weight, -self.weight * self.gain * (self.q_guide - state.q)
+
+
 class RestPostureTask(Task):
     """Near singularities, while the task asks for motion, pull toward a rest configuration:
     minimise s/2 ||dq - k (q_rest - q)||^2 with s = weight p^4 min(1, |v*| / speed)^2, where
