@@ -148,7 +148,8 @@ def main() -> None:
     lines = [
         "# Reachable targets",
         "",
-        f"Machine: {machine()['cpus']} CPUs, Python {machine()['python']}; {'quick run' if args.quick else 'full run'}. "
+        f"Machine: {machine()['cpus']} CPUs, Python {machine()['python']}; "
+        f"{'quick run' if args.quick else 'full run'}. "
         f"{len(pairs)} targets (seed 0): start and target from two random in-limit configurations, position only, "
         f"{STEPS * DT:g} s at dt {DT} s, closed loop gain 10 /s, kinematic plant.",
         "",
@@ -160,7 +161,8 @@ def main() -> None:
         median, p95 = row["time_to_1mm_median_s"], row["time_to_1mm_p95_s"]
         timing = "-" if median is None else f"{median:.2f} / {p95:.2f}"
         lines.append(
-            f"| {row['controller']} | {float(row['fraction_reached']):.1%} | {timing} | {row['runs_with_a_violation']} | "
+            f"| {row['controller']} | {float(row['fraction_reached']):.1%} | {timing} | "
+            f"{row['runs_with_a_violation']} | "
             f"{float(row['final_error_median_m']):.2e} / {float(row['final_error_max_m']):.3g} | "
             f"{float(row['step_us_median']):.1f} / {float(row['step_us_p99']):.0f} / {float(row['step_us_max']):.0f} |"
         )
