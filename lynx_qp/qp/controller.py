@@ -104,7 +104,9 @@ class QPController:
     current q, the call's weights) and pulls toward that configuration (GuideTask), so a target
     that some in-limit configuration reaches is reached even where a straight Cartesian descent
     would stop against a joint limit; a target that moves every call (a reference path) never
-    triggers it. Out of reach, the guide is the closest point solve_ik finds.
+    triggers it. Out of reach, the guide is the closest point solve_ik finds. solve_ik weighs
+    base-frame axes: with frame="tool" the guide takes the call's weights as if they were
+    base-frame ones (the same when the position weights are equal and the angular ones are).
     """
 
     def __init__(

@@ -198,6 +198,7 @@ class GuideTask(Task):
         self.weight = as_bounded("guide weight", weight, MAX_WEIGHT)
         self.gain = as_bounded("guide gain", gain, MAX_GAIN, " [1/s]")
         self.q_guide: FloatArray | None = None
+        self._no_pull = np.zeros(0)
 
     def set_guide(self, q_guide: FloatArray | None) -> None:
         """The configuration (n,) [rad] to pull toward, or None to stop pulling."""
@@ -206,7 +207,9 @@ class GuideTask(Task):
     def compute_objective(self, state: StepState) -> tuple[float, FloatArray]:
         """(diagonal weight added to H, term added to c (n,)); (0, 0) while no guide is set."""
         if self.q_guide is None:
-            return 0.0, np.zeros(state.q.shape[0])
+            if self._no_pull.shape != state.q.shape:  # made once, not per step
+                self._no_pull = np.zeros(state.q.shape[0])
+            return 0.0, self._no_pull
         return self.weight, -self.weight * self.gain * (self.q_guide - state.q)
 
 
