@@ -162,6 +162,43 @@ def _unit_samples(n: int, count: int) -> FloatArray:
     return _UNIT_SAMPLES[key]
 
 
+class IKSearch:
+    """solve_ik spread over calls: `advance(k)` runs at most k more starts, so a controller can
+    search while it keeps stepping (a start costs at most ITERATIONS LM steps).
+
+    Inputs are taken as checked (solve_ik checks them): robot, target (4, 4), w (6,) weights,
+    q0 (n,) or None, tol, starts. `done` is True once a start reached the target to tol or every
+    start ran; `best_q` and `best_residual` are the best found so far.
+    """
+
+    def __init__(
+        self, robot: SerialArm, target: FloatArray, w: FloatArray, q0: FloatArray | None, tol: float, starts: int
+    ) -> None:
+        self.robot = robot
+        self.target = target
+        self.w = w
+        self.tol = float(tol)
+        self._starts = _starts(robot, q0, int(starts))
+        self.tried = 0
+        self.best_q: FloatArray | None = None
+        self.best_residual = np.inf
+        self.done = False
+
+    def advance(self, budget: int) -> bool:
+        """Run up to `budget` further starts; return `done`."""
+        robot, table = self.robot, self.robot.chain.table
+        for _ in range(budget):
+            if self.done:
+                break
+            start = self._starts[self.tried]
+            self.tried += 1
+            q, cost = bounded_lm(table, start, self.target, self.w, robot.q_min, robot.q_max, self.tol, ITERATIONS)
+            if cost < self.best_residual:
+                self.best_q, self.best_residual = q, cost
+            self.done = cost <= self.tol or self.tried == len(self._starts)
+        return self.done
+
+
 def solve_ik(
     robot: SerialArm,
     target: ArrayLike,
@@ -192,24 +229,17 @@ def solve_ik(
         raise InvalidInputError(f"tol must be a number in (0, 1) [m, rad]; got {tol!r}")
     if isinstance(starts, bool) or not isinstance(starts, (int, np.integer)) or not 1 <= starts <= 10_000:
         raise InvalidInputError(f"starts must be an integer from 1 to 10000; got {starts!r}")
-    lower, upper = robot.q_min, robot.q_max
-    best_q, best_cost, tried = None, np.inf, 0
-    for start in _starts(robot, first, int(starts)):
-        tried += 1
-        q, cost = bounded_lm(robot.chain.table, start, goal, w, lower, upper, float(tol), ITERATIONS)
-        if cost < best_cost:
-            best_q, best_cost = q, cost
-        if cost <= tol:
-            break
-    assert best_q is not None
-    T = robot.fk(best_q)
+    search = IKSearch(robot, goal, w, first, float(tol), int(starts))
+    search.advance(int(starts))
+    assert search.best_q is not None
+    T = robot.fk(search.best_q)
     error = _pose_twist(T, goal, 1.0)
     return IKResult(
-        q=best_q,
+        q=search.best_q,
         error_m=float(np.linalg.norm(error[:3])),
         orientation_error_rad=float(np.linalg.norm(error[3:])),
-        residual=best_cost,
-        success=best_cost <= tol,
-        starts=tried,
+        residual=float(search.best_residual),
+        success=bool(search.best_residual <= tol),
+        starts=search.tried,
         seconds=time.perf_counter() - begin,
     )

@@ -1,4 +1,4 @@
-"""The reachability guide of QPController.track (opt-in): solve_ik steers a static target home."""
+"""The reachability guide of QPController.track (on by default): solve_ik steers a held target home."""
 
 from __future__ import annotations
 
@@ -45,31 +45,64 @@ def test_the_guide_on_the_5_and_7_joint_test_arms(name: str, tip: str) -> None:
     assert fraction >= 0.98 and violations == 0
 
 
-def test_a_moving_target_never_consults_solve_ik_and_a_static_one_once(
+def test_a_moving_target_never_searches_and_a_held_one_once_one_start_a_call(
     robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    calls: list[int] = []
-    real = ik.solve_ik
+    searches: list[int] = []
+    starts: list[int] = []
+    real_search, real_lm = ik.IKSearch.__init__, ik.bounded_lm
 
-    def counted(*args: object, **kwargs: object) -> ik.IKResult:
-        calls.append(1)
-        return real(*args, **kwargs)  # type: ignore[arg-type]
+    def counted_search(self: ik.IKSearch, *args: object) -> None:
+        searches.append(1)
+        real_search(self, *args)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(ik, "solve_ik", counted)
-    controller = lq.QPController(robot, dt=0.01, weights=POSITION, guide=True)
+    def counted_lm(*args: object) -> object:
+        starts[-1] += 1
+        return real_lm(*args)
+
+    monkeypatch.setattr(ik.IKSearch, "__init__", counted_search)
+    monkeypatch.setattr(ik, "bounded_lm", counted_lm)
+    controller = lq.QPController(robot, dt=0.01, weights=POSITION)
     q = np.array([0.1, 0.2, 0.3, 0.1, 0.0])
     start = robot.fk(q)
     for k in range(100):  # a line: the target moves every call
         target = start.copy()
         target[:3, 3] += [0.0005 * k, 0.0, 0.0]
+        starts.append(0)
         q = q + controller.track(q, target).dq * 0.01
-    assert calls == []
-    for _ in range(50):  # then it holds still: one solve, on the second call
+    assert searches == [] and max(starts) == 0
+    target = robot.fk(np.array([2.0, 0.9, -1.2, 1.5, 0.0]))  # then a far target, held
+    seen_guide = False
+    for _ in range(200):
+        starts.append(0)
         q = q + controller.track(q, target).dq * 0.01
-    assert calls == [1]
-    assert controller.guide is not None and controller.guide.q_guide is not None
+        seen_guide |= controller.guide is not None and controller.guide.q_guide is not None
+    assert searches == [1] and max(starts) == 1  # one search, never more than one start a call
+    assert seen_guide
+    assert np.linalg.norm(robot.fk(q)[:3, 3] - target[:3, 3]) < 1e-4
+    assert controller.guide is not None and controller.guide.q_guide is None  # let go at the target
+    controller.guide.set_guide(np.zeros(5))
     controller.reset()
     assert controller.guide.q_guide is None
+
+
+def test_a_search_needing_several_starts_is_spread_over_calls(robot: lq.LynxArm) -> None:
+    rng = np.random.default_rng(0)
+    for _ in range(300):  # find a target whose first starts (q0, the middle) both fail
+        q0, goal = robot.random_configurations(2, rng)
+        target = robot.fk(goal)
+        search = ik.IKSearch(robot, target, ik.POSITION_ONLY, q0, 1e-9, ik.STARTS)
+        search.advance(ik.STARTS)
+        if search.tried >= 3:
+            break
+    assert search.tried >= 3 and search.best_residual <= 1e-9
+    controller = lq.QPController(robot, dt=0.01, weights=POSITION)
+    q = q0.copy()
+    for _ in range(search.tried + 1):  # the first call only sees the target
+        assert controller.guide is not None and controller.guide.q_guide is None
+        q = q + controller.track(q, target).dq * 0.01
+    assert controller.guide.q_guide is not None  # found on the call that ran the last start
+    assert np.linalg.norm(robot.fk(controller.guide.q_guide)[:3, 3] - target[:3, 3]) < 1e-9
 
 
 def test_out_of_reach_the_guide_ends_within_0_05_mm_of_the_closest_point(robot: lq.LynxArm) -> None:
@@ -101,10 +134,13 @@ def test_out_of_reach_the_guide_ends_within_0_05_mm_of_the_closest_point(robot: 
 
 def test_guide_argument() -> None:
     robot = lq.lynx()
-    assert lq.QPController(robot).guide is None
+    assert isinstance(lq.QPController(robot).guide, lq.GuideTask)  # on by default
+    assert lq.QPController(robot, guide=False).guide is None
     task = lq.GuideTask(weight=2.0, gain=5.0)
     assert lq.QPController(robot, guide=task).guide is task
     with pytest.raises(lq.InvalidInputError, match=r"^guide must be True, False or a GuideTask; got 'yes'$"):
         lq.QPController(robot, guide="yes")  # type: ignore[arg-type]
     with pytest.raises(lq.InvalidInputError, match=r"^guide weight must be a finite number from 0 to"):
         lq.GuideTask(weight=-1.0)
+    with pytest.raises(lq.InvalidInputError, match=r"^guide release must be a finite number from 0 to 1 \[m, rad\]"):
+        lq.GuideTask(release=2.0)

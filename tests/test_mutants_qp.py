@@ -50,7 +50,8 @@ def test_pose_defects_are_exact_for_a_general_matrix() -> None:
             [0.01, -0.02, 0.04, 1.03],
         ]
     )
-    bottom, worst, det = qc._pose_defects(T)
+    finite, bottom, worst, det = qc._pose_defects(T)
+    assert finite
     R = T[:3, :3]
     assert bottom == pytest.approx(0.04, abs=1e-15)
     assert worst == pytest.approx(np.abs(R.T @ R - np.eye(3)).max(), abs=1e-15)
@@ -58,10 +59,10 @@ def test_pose_defects_are_exact_for_a_general_matrix() -> None:
     for k, value in enumerate([0.07, -0.08, 0.09]):  # each entry of the last row counts
         U = np.eye(4)
         U[3, k] = value
-        assert qc._pose_defects(U)[0] == pytest.approx(abs(value), abs=1e-16)
+        assert qc._pose_defects(U)[1] == pytest.approx(abs(value), abs=1e-16)
     U = np.eye(4)
     U[3, 3] = 0.95
-    assert qc._pose_defects(U)[0] == pytest.approx(0.05, abs=1e-15)
+    assert qc._pose_defects(U)[1] == pytest.approx(0.05, abs=1e-15)
 
 
 def test_track_accepts_defects_exactly_at_the_tolerances(robot: lq.LynxArm) -> None:
@@ -73,11 +74,11 @@ def test_track_accepts_defects_exactly_at_the_tolerances(robot: lq.LynxArm) -> N
     skew = np.eye(4)
     skew[:3, 3] = target[:3, 3]
     skew[0, 1] = 1e-6  # columns 0, 1 have dot exactly 1e-6; det 1: allowed
-    assert qc._pose_defects(skew)[1] == 1e-6
+    assert qc._pose_defects(skew)[2] == 1e-6
     controller.track(Q, skew)
     shrunk = target.copy()
     shrunk[:3, :3] *= 1.0 - 1e-7  # det ~ 1 - 3e-7 < 1, |R^T R - I| ~ 2e-7: allowed
-    assert qc._pose_defects(shrunk)[2] < 1.0
+    assert qc._pose_defects(shrunk)[3] < 1.0
     controller.track(Q, shrunk)
 
 
@@ -99,8 +100,14 @@ def test_track_names_its_arguments_in_errors(robot: lq.LynxArm) -> None:
         controller.track(Q, "abc")
     with pytest.raises(InvalidInputError, match=r"^twist_ff must be an array of numbers"):
         controller.track(Q, target, twist_ff="abc")
-    with pytest.raises(InvalidInputError, match=r"^twist_ff must be a finite \(6,\) twist; got \[0. 0. 0. 0. 0.\]$"):
+    with pytest.raises(InvalidInputError, match=r"^twist_ff must have shape \(6,\); got shape \(5,\)$"):
         controller.track(Q, target, twist_ff=np.zeros(5))
+    with pytest.raises(InvalidInputError, match=r"^twist_ff must be finite; entry 2 is nan"):
+        controller.track(Q, target, twist_ff=[0, 0, np.nan, 0, 0, 0])
+    with pytest.raises(InvalidInputError, match=r"^target must be finite; entry \(1, 3\) is nan"):
+        nan_target = target.copy()
+        nan_target[1, 3] = np.nan
+        controller.track(Q, nan_target)
 
 
 def test_track_without_weights_uses_the_controllers(robot: lq.LynxArm) -> None:
@@ -754,7 +761,8 @@ def test_controller_defaults_and_bookkeeping(robot: lq.LynxArm) -> None:
     assert controller.dt == 0.01
     assert controller.pose_task.gain == 10.0
     assert controller.posture is posture
-    assert controller.tasks == [posture]
+    assert controller.tasks == [posture, controller.guide]
+    assert isinstance(controller.guide, qt.GuideTask)  # on by default
     assert controller.limits == [controller.joint_limits, extra]
     task = qt.TwistTask()
     assert task.frame == "base" and task.weights.tolist() == [1.0] * 6

@@ -286,7 +286,7 @@ def test_bad_step_arguments(robot: lq.LynxArm) -> None:
         lq.InvalidInputError, match=re.escape("omega must be finite or NaN (unconstrained); entry 2 is inf")
     ):
         controller.solve(np.zeros(5), [0, 0, 0], [0, 0, np.inf])
-    with pytest.raises(lq.InvalidInputError, match=re.escape("target must be a finite (4, 4) pose; got shape (3, 3)")):
+    with pytest.raises(lq.InvalidInputError, match=re.escape("target must be a (4, 4) pose; got shape (3, 3)")):
         controller.track(np.zeros(5), np.eye(3))
 
 

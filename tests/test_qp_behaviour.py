@@ -212,6 +212,7 @@ def test_rest_posture_decides_the_way_out_of_full_stretch(robot: lq.LynxArm) -> 
     from lynx_qp.taskfile import load_task
 
     scenario, _ = load_task(bench_task("stretch.yaml"))
+    scenario.controller.options["guide"] = False  # the rest pull alone
     with_rest = rollout(scenario)
     scenario.controller.options.pop("rest")
     without = rollout(scenario)

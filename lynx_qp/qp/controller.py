@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import as_configuration, as_float_array
+from .. import ik  # at call time only: ik imports qp.tasks
+from .._checks import as_configuration, as_float_array, as_vector, check_finite
 from .._jit import R1, R2, W1, W2, f8, i8, njit
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
@@ -23,7 +24,7 @@ from .base import Limit, StepState, Task
 from .damping import AdaptiveDamping, ConstantDamping
 from .limits import JointLimits, check_dt
 from .solvers import DEFAULT_SOLVER, make_backend
-from .tasks import GuideTask, PoseTask, PostureTask, RestPostureTask, TwistTask, as_weights
+from .tasks import GuideTask, PoseTask, PostureTask, RestPostureTask, TwistTask, _pose_twist, as_weights
 
 FloatArray = NDArray[np.float64]
 UNCONSTRAINED = "unconstrained"
@@ -126,7 +127,7 @@ class QPController:
         tasks: Sequence[Task] = (),
         limits: Sequence[Limit] = (),
         rest: ArrayLike | None = None,
-        guide: bool | GuideTask = False,
+        guide: bool | GuideTask = True,
     ) -> None:
         if not isinstance(robot, SerialArm):
             raise InvalidInputError(f"robot must be a SerialArm (e.g. lynx_qp.lynx()); got {type(robot).__name__}")
@@ -164,11 +165,10 @@ class QPController:
         else:
             raise InvalidInputError(f"guide must be True, False or a GuideTask; got {guide!r}")
         if self.guide is not None:  # solve_ik's starts made now, not in the first guided step
-            from ..ik import STARTS, _unit_samples
-
-            _unit_samples(robot.n, STARTS)
-        self._guide_target: FloatArray | None = None  # the last target track saw
-        self._guided_target: FloatArray | None = None  # the target the guide was solved for
+            ik._unit_samples(robot.n, ik.STARTS)
+        self._held_target = np.full((4, 4), np.nan)  # the last target track saw, and its weights
+        self._held_weights = np.zeros(6)
+        self._search: ik.IKSearch | None = None
         builtin = [task for task in (posture, self.rest, self.guide) if task is not None]
         self.tasks: list[Task] = [*builtin, *tasks]
         self.limits: list[Limit] = [self.joint_limits, *limits]
@@ -185,7 +185,8 @@ class QPController:
         """Forget the previous dq (the acceleration limit's reference: the arm is at rest) and
         any guide."""
         self._dq_prev = np.zeros(self._n)
-        self._guide_target = self._guided_target = None
+        self._held_target.fill(np.nan)  # NaN equals nothing: the next target is new
+        self._search = None
         if self.guide is not None:
             self.guide.set_guide(None)
 
@@ -239,50 +240,53 @@ class QPController:
         """One closed-loop step toward the target pose (4, 4): xi* = xi_ff + K (pose error).
 
         twist_ff: (6,) feed-forward twist [m/s, rad/s] of the reference, or None. weights as
-        in `solve`; weight the angular axes 0 to track the position only.
+        in `solve`; weight the angular axes 0 to track the position only. With the guide on
+        (the default), a target held from one call to the next is also steered toward by
+        `solve_ik`'s answer (see the class docstring).
         """
         start = time.perf_counter()
         q_now = as_configuration("q", q, self._n, allow_batch=False)
-        T_target = as_float_array("target", target)
-        if T_target.shape != (4, 4) or not np.all(np.isfinite(T_target)):
-            raise InvalidInputError(f"target must be a finite (4, 4) pose; got shape {T_target.shape}")
-        bottom, orthonormality, determinant = _pose_defects(T_target)
-        if bottom > 1e-9:
-            raise InvalidInputError(f"target's last row must be [0, 0, 0, 1]; got {T_target[3].tolist()}")
-        if orthonormality > 1e-6 or determinant < 0.0:
-            raise InvalidInputError(
-                f"target's rotation is not a rotation: max |R^T R - I| = {orthonormality:.3g}, det R = "
-                f"{determinant:.6g} (allowed: 1e-6 and > 0); orthonormalise it"
-            )
-        ff = None
-        if twist_ff is not None:
-            ff = as_float_array("twist_ff", twist_ff)
-            if ff.shape != (6,) or not np.all(np.isfinite(ff)):
-                raise InvalidInputError(f"twist_ff must be a finite (6,) twist; got {ff}")
+        T_target = _as_pose("target", target)
+        ff = None if twist_ff is None else _as_finite_vector("twist_ff", twist_ff, 6)
         w = self.twist_task.weights if weights is None else as_weights(weights)
-        if self.guide is not None and np.any(w > 0):
-            self._update_guide(q_now, T_target, w)
         T, J = self.robot._fk_jacobian_unchecked(q_now)
+        if self.guide is not None:
+            self._update_guide(q_now, T, T_target, w)
         xi = self.pose_task.compute_twist(T, T_target, ff)
         if self.twist_task.frame == "tool":
             R = T[:3, :3]
             xi = np.concatenate([R.T @ xi[:3], R.T @ xi[3:]])
         return self._step(q_now, T, J, xi, w, start)
 
-    def _update_guide(self, q: FloatArray, target: FloatArray, w: FloatArray) -> None:
-        """Solve for a guide when a target is seen a second time in a row; drop it on a new one."""
-        assert self.guide is not None
-        if self._guided_target is not None and np.array_equal(target, self._guided_target):
-            return
-        if self._guide_target is not None and np.array_equal(target, self._guide_target):
-            from ..ik import solve_ik
+    def _update_guide(self, q: FloatArray, T: FloatArray, target: FloatArray, w: FloatArray) -> None:
+        """Guide the arm toward a target held from one call to the next (with the same weights).
 
-            self.guide.set_guide(solve_ik(self.robot, target, weights=w, q0=q).q)
-            self._guided_target = target.copy()
-        else:
-            self.guide.set_guide(None)
-            self._guided_target = None
-        self._guide_target = target.copy()
+        A new target (or new weights) drops the guide. While the target is held and the error
+        on a weighted axis exceeds the guide's `release`, a solve_ik search (IKSearch) runs one
+        start per call until a start reaches the target or every start has run (then its
+        closest point is the guide): no call waits for a whole multi-start solve. Once the
+        error is under `release` the guide lets go, so posture and null-space tasks work at
+        the target; a target out of reach keeps it.
+        """
+        guide = self.guide
+        assert guide is not None
+        if not _remember(target, w, self._held_target, self._held_weights):
+            self._search = None
+            guide.set_guide(None)
+            return
+        if _axis_error(T, target, w) <= guide.release:
+            self._search = None
+            guide.set_guide(None)
+            return
+        if guide.q_guide is not None:
+            return
+        if self._search is None:
+            self._search = ik.IKSearch(
+                self.robot, self._held_target.copy(), self._held_weights.copy(), q, 1e-9, ik.STARTS
+            )
+        if self._search.advance(1):
+            guide.set_guide(self._search.best_q)
+            self._search = None
 
     # -- the per-step path (inputs already checked) ----------------------------------------
 
@@ -437,8 +441,12 @@ def _finite_sum(H: FloatArray, c: FloatArray) -> bool:
     return math.isfinite(float(H.sum()) + float(c.sum()))
 
 
-def _pose_defects(T: FloatArray) -> tuple[float, float, float]:
-    """(max |last row - [0 0 0 1]|, max |R^T R - I|, det R) of a (4, 4) matrix."""
+def _pose_defects(T: FloatArray) -> tuple[bool, float, float, float]:
+    """(all 16 entries finite, max |last row - [0 0 0 1]|, max |R^T R - I|, det R) of a (4, 4) matrix."""
+    total = 0.0
+    for i in range(4):
+        for j in range(4):
+            total += T[i, j]
     bottom = max(abs(T[3, 0]), abs(T[3, 1]), abs(T[3, 2]), abs(T[3, 3] - 1.0))
     worst = 0.0
     for i in range(3):
@@ -450,10 +458,69 @@ def _pose_defects(T: FloatArray) -> tuple[float, float, float]:
         - T[0, 1] * (T[1, 0] * T[2, 2] - T[1, 2] * T[2, 0])
         + T[0, 2] * (T[1, 0] * T[2, 1] - T[1, 1] * T[2, 0])
     )
-    return bottom, worst, det
+    return math.isfinite(total), bottom, worst, det
 
 
 _pose_defects = njit(R2)(_pose_defects)
+
+
+def _as_pose(name: str, value: ArrayLike) -> FloatArray:
+    """A (4, 4) homogeneous pose (finite, last row [0 0 0 1], a rotation), or InvalidInputError."""
+    T = value if type(value) is np.ndarray and value.dtype == np.float64 else as_float_array(name, value)
+    if T.shape != (4, 4):
+        raise InvalidInputError(f"{name} must be a (4, 4) pose; got shape {T.shape}")
+    finite, bottom, orthonormality, determinant = _pose_defects(T)
+    if not finite:
+        check_finite(name, T)
+    if bottom > 1e-9:
+        raise InvalidInputError(f"{name}'s last row must be [0, 0, 0, 1]; got {T[3].tolist()}")
+    if orthonormality > 1e-6 or determinant < 0.0:
+        raise InvalidInputError(
+            f"{name}'s rotation is not a rotation: max |R^T R - I| = {orthonormality:.3g}, det R = "
+            f"{determinant:.6g} (allowed: 1e-6 and > 0); orthonormalise it"
+        )
+    return T
+
+
+def _as_finite_vector(name: str, value: ArrayLike, length: int) -> FloatArray:
+    """A finite float vector of the given length, or InvalidInputError (a plain float sum as the fast test)."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (length,):
+        total = sum(value.tolist())
+        if total - total == 0.0:
+            return value
+    return as_vector(name, value, length)
+
+
+def _axis_error(T: FloatArray, target: FloatArray, w: FloatArray) -> float:
+    """The largest error [m or rad] on an axis of weight > 0 from pose T (4, 4) to target (4, 4)."""
+    error = _pose_twist(T, target, 1.0)
+    worst = 0.0
+    for i in range(6):
+        if w[i] > 0.0:
+            worst = max(worst, abs(error[i]))
+    return worst
+
+
+_axis_error = njit(R2, R2, R1)(_axis_error)
+
+
+def _remember(target: FloatArray, w: FloatArray, held_target: FloatArray, held_weights: FloatArray) -> bool:
+    """Whether target (4, 4) and w (6,) equal the held ones; if not, they are copied in."""
+    same = True
+    for i in range(4):
+        for j in range(4):
+            if target[i, j] != held_target[i, j]:
+                same = False
+    for i in range(6):
+        if w[i] != held_weights[i]:
+            same = False
+    if not same:
+        held_target[:, :] = target
+        held_weights[:] = w
+    return same
+
+
+_remember = njit(R2, R1, W2, W1)(_remember)
 
 
 def _gradient(H: FloatArray, c: FloatArray, x: FloatArray) -> FloatArray:

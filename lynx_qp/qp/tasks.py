@@ -191,12 +191,16 @@ class GuideTask(Task):
     Unlike PostureTask it is strong (default weight 1, well above the twist task's J^T W^2 J):
     where a straight Cartesian descent runs into a joint limit (a local minimum of
     differential IK), the arm follows the guide through joint space, inside the limits; at the
-    guide both terms vanish, so it costs no accuracy there. gain k [1/s] (default 10).
+    guide both terms vanish, so it costs no accuracy there. gain k [1/s] (default 40; a step
+    covers at most half the way, k dt <= 0.5, whatever the gain). release [m or rad]: the
+    controller lets the guide go once every weighted axis is within it of the target (default
+    1e-4), and sets none while it is.
     """
 
-    def __init__(self, weight: float = 1.0, gain: float = 10.0) -> None:
+    def __init__(self, weight: float = 1.0, gain: float = 40.0, release: float = 1e-4) -> None:
         self.weight = as_bounded("guide weight", weight, MAX_WEIGHT)
         self.gain = as_bounded("guide gain", gain, MAX_GAIN, " [1/s]")
+        self.release = as_bounded("guide release", release, 1.0, " [m, rad]")
         self.q_guide: FloatArray | None = None
         self._no_pull = np.zeros(0)
 
@@ -210,7 +214,8 @@ class GuideTask(Task):
             if self._no_pull.shape != state.q.shape:  # made once, not per step
                 self._no_pull = np.zeros(state.q.shape[0])
             return 0.0, self._no_pull
-        return self.weight, -self.weight * self.gain * (self.q_guide - state.q)
+        gain = min(self.gain, 0.5 / state.dt)
+        return self.weight, -self.weight * gain * (self.q_guide - state.q)
 
 
 class RestPostureTask(Task):
