@@ -57,3 +57,52 @@ def save(name: str, payload: dict[str, Any], table: str, out: Path | None = None
     (folder / f"{name}.json").write_text(json.dumps(payload, indent=2) + "\n")
     (folder / f"{name}.md").write_text(table + "\n")
     return folder
+
+
+def reach_targets(robot: Any, count: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(start q, target pose) pairs from seed 0: two random in-limit configurations, so every
+    target is reachable within the limits."""
+    rng = np.random.default_rng(0)
+    pairs = []
+    for _ in range(count):
+        start, goal = robot.random_configurations(2, rng)
+        pairs.append((start, robot.fk(goal)))
+    return pairs
+
+
+def guided_track_cost(
+    robot: Any, pairs: list[tuple[np.ndarray, np.ndarray]], steps: int, dt: float
+) -> dict[str, float]:
+    """`track` with the guide (the default) against `solve` of the same closed-loop command
+    (position rows, gain 10 /s), on the same states, alternating call by call, along closed loops
+    toward each held target of `pairs` for `steps` steps: medians, p99 and the slowest call [us]."""
+    import lynx_qp as lq
+
+    position = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+    guided = lq.QPController(robot, dt, weights=position)
+    plain = lq.QPController(robot, dt, weights=position)
+    track_us, solve_us = [], []
+    perf = time.perf_counter
+    for start, target in pairs:
+        guided.reset()
+        q = start.copy()
+        for _ in range(steps):
+            v = 10.0 * (target[:3, 3] - robot.fk(q)[:3, 3])
+            begin = perf()
+            plain.solve(q, v)
+            middle = perf()
+            dq = guided.track(q, target).dq
+            end = perf()
+            solve_us.append((middle - begin) * 1e6)
+            track_us.append((end - middle) * 1e6)
+            q = q + dq * dt
+    track, solve = np.array(track_us), np.array(solve_us)
+    return {
+        "calls": float(len(track)),
+        "track_guided_us_median": float(np.median(track)),
+        "track_guided_us_p99": float(np.percentile(track, 99)),
+        "track_guided_us_max": float(track.max()),
+        "solve_us_median": float(np.median(solve)),
+        "solve_us_p99": float(np.percentile(solve, 99)),
+        "track_over_solve_median": float(np.median(track) / np.median(solve)),
+    }

@@ -20,6 +20,11 @@ States are split by what the default QP met there: "easy" (no bound active: the 
 minimiser was the answer) and "bound-active" (a velocity or position bound is active). The
 methods take turns round by round; each call is timed alone; medians and p99 per class.
 No pass/fail targets: the figures are reported as measured.
+
+Then the guide's cost: `track` (the reachability guide on, its default) against `solve` of the
+same closed-loop command on the same states, along closed loops toward 100 held random
+reachable targets (20 with --quick), 300 steps each: the steps that run a solve_ik start are
+among them, so the p99 and the slowest call show what the guide adds.
 """
 
 from __future__ import annotations
@@ -34,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _common import machine, save
+from _common import guided_track_cost, machine, reach_targets, save
 
 import lynx_qp as lq
 from lynx_qp.rollout import rollout
@@ -175,6 +180,8 @@ def main() -> None:
         }
         for label in classes
     }
+    print("timing guided track against solve on closed loops to held targets...", flush=True)
+    guide = guided_track_cost(robot, reach_targets(robot, 20 if args.quick else 100), 300, DT)
     info = machine()
     lines = [
         "# Control-step latency (position rows, states from trajectories)",
@@ -200,9 +207,19 @@ def main() -> None:
             f"{values['qp_default_over_pinv']:.2f}, / numpy DLS {values['qp_default_over_numpy_dls']:.2f}; "
             f"mink step / default QP step {values['mink_over_qp_default']:.1f}."
         )
+    lines += [
+        "",
+        f"Guided track (closed loops to {20 if args.quick else 100} held random reachable targets, "
+        f"{int(guide['calls'])} calls, alternating with solve of the same command on the same states): "
+        f"track median {guide['track_guided_us_median']:.1f} us = {guide['track_over_solve_median']:.2f}x "
+        f"solve's {guide['solve_us_median']:.1f} us; track p99 {guide['track_guided_us_p99']:.0f} us "
+        f"(solve {guide['solve_us_p99']:.0f}); slowest track call {guide['track_guided_us_max']:.0f} us "
+        "(the guide's search runs one solve_ik start a call).",
+    ]
     table = "\n".join(lines)
+    payload = {"machine": info, "quick": args.quick, "rows": rows, "ratios": ratios, "guided_track": guide}
     name = "latency" + ("_quick" if args.quick else "")
-    folder = save(name, {"machine": info, "quick": args.quick, "rows": rows, "ratios": ratios}, table, args.out)
+    folder = save(name, payload, table, args.out)
     print()
     print(table)
     print(f"\nsaved to {folder}")

@@ -3,8 +3,8 @@
 Run: python benchmarks/reach.py [--quick] [--out DIR]. N seeded targets on the Lynx (300; 50
 with --quick): start at a random in-limit configuration, target = the pose of another (so
 every target is reachable within the limits), position only, 3 s at dt 0.01 s, closed loop
-(gain 10 /s), kinematic plant. Per controller (pinv, dls, qp, qp with the guide, mink): the
-fraction under 1 mm at 3 s, the median and p95 time to get under 1 mm and stay, runs with a
+(gain 10 /s), kinematic plant. Per controller (pinv, dls, qp with the guide on (its default)
+and off, mink): the fraction under 1 mm at 3 s, the median and p95 time to get under 1 mm and stay, runs with a
 limit violation, the final errors; a plot of the fraction reached against time; and the
 guided track's step time against `solve` on the same states (the guide's cost per step).
 """
@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _common import machine, save
+from _common import guided_track_cost, machine, reach_targets, save
 
 import lynx_qp as lq
 from lynx_qp.controllers import make_controller
@@ -27,18 +27,8 @@ from lynx_qp.controllers import make_controller
 DT = 0.01
 STEPS = 300
 POSITION = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
-CONTROLLERS = {"pinv": ("pinv", {}), "dls": ("dls", {}), "qp": ("qp", {}), "qp+guide": ("qp", {"guide": True}),
+CONTROLLERS = {"pinv": ("pinv", {}), "dls": ("dls", {}), "qp": ("qp", {}), "qp, guide off": ("qp", {"guide": False}),
                "mink": ("mink", {})}  # fmt: skip
-
-
-def targets(robot: lq.SerialArm, count: int) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(start q, target pose) pairs from seed 0."""
-    rng = np.random.default_rng(0)
-    pairs = []
-    for _ in range(count):
-        start, goal = robot.random_configurations(2, rng)
-        pairs.append((start, robot.fk(goal)))
-    return pairs
 
 
 def run(robot: lq.SerialArm, name: str, pairs: list[tuple[np.ndarray, np.ndarray]]) -> dict[str, object]:
@@ -82,34 +72,6 @@ def run(robot: lq.SerialArm, name: str, pairs: list[tuple[np.ndarray, np.ndarray
     }
 
 
-def guide_cost(robot: lq.SerialArm, pairs: list[tuple[np.ndarray, np.ndarray]]) -> dict[str, float]:
-    """Guided `track` against `solve` of the same closed-loop command, on the same states."""
-    guided = lq.QPController(robot, DT, weights=POSITION, guide=True)
-    plain = lq.QPController(robot, DT, weights=POSITION)
-    track_us, solve_us = [], []
-    for start, target in pairs:
-        guided.reset()
-        q = start.copy()
-        for _ in range(STEPS):
-            v = 10.0 * (target[:3, 3] - robot.fk(q)[:3, 3])
-            begin = time.perf_counter()
-            plain.solve(q, v)
-            middle = time.perf_counter()
-            dq = guided.track(q, target).dq
-            end = time.perf_counter()
-            solve_us.append((middle - begin) * 1e6)
-            track_us.append((end - middle) * 1e6)
-            q = q + dq * DT
-    track, solve = np.array(track_us), np.array(solve_us)
-    return {
-        "track_guided_us_median": float(np.median(track)),
-        "track_guided_us_p99": float(np.percentile(track, 99)),
-        "track_guided_us_max": float(track.max()),
-        "solve_us_median": float(np.median(solve)),
-        "track_over_solve_median": float(np.median(track) / np.median(solve)),
-    }
-
-
 def plot(rows: list[dict[str, object]], path: Path) -> None:
     """Fraction of targets under 1 mm (and staying) against time, one line per controller."""
     import matplotlib
@@ -139,12 +101,12 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=None, help="folder for reach.json/.md/.png (default: results/)")
     args = parser.parse_args()
     robot = lq.lynx()
-    pairs = targets(robot, 50 if args.quick else 300)
+    pairs = reach_targets(robot, 50 if args.quick else 300)
     rows = []
     for name in CONTROLLERS:
         print(f"  {name} ...", flush=True)
         rows.append(run(robot, name, pairs))
-    cost = guide_cost(robot, pairs[: 20 if args.quick else 100])
+    cost = guided_track_cost(robot, pairs[: 20 if args.quick else 100], STEPS, DT)
     lines = [
         "# Reachable targets",
         "",
@@ -174,7 +136,8 @@ def main() -> None:
         f"{cost['track_guided_us_max']:.0f} us (the step that runs solve_ik).",
         "",
         "pinv and DLS reach by breaking the joint limits (the runs with a violation); the QP and mink keep them and",
-        "stop where a straight Cartesian descent meets a limit; the guide takes the QP around through joint space.",
+        "stop where a straight Cartesian descent meets a limit; the guide (on by default) takes the QP around through",
+        "joint space. Its search runs one solve_ik start a step: no step waits for a whole multi-start solve.",
     ]
     table = "\n".join(lines)
     payload = {"machine": machine(), "quick": args.quick, "rows": rows, "guide_cost": cost}
