@@ -167,21 +167,34 @@ class IKSearch:
     search while it keeps stepping (a start costs at most ITERATIONS LM steps).
 
     Inputs are taken as checked (solve_ik checks them): robot, target (4, 4), w (6,) weights,
-    q0 (n,) or None, tol, starts. `done` is True once a start reached the target to tol or every
-    start ran; `best_q` and `best_residual` are the best found so far.
+    q0 (n,) or None, tol, starts. first: stop at the first start that reaches the target to
+    tol (solve_ik's rule); False runs every start (a controller then picks among the answers).
+    `done` is True once that holds or every start ran; `best_q` and `best_residual` are the
+    best so far; `last_q` and `last_residual` the last start's answer.
     """
 
     def __init__(
-        self, robot: SerialArm, target: FloatArray, w: FloatArray, q0: FloatArray | None, tol: float, starts: int
+        self,
+        robot: SerialArm,
+        target: FloatArray,
+        w: FloatArray,
+        q0: FloatArray | None,
+        tol: float,
+        starts: int,
+        *,
+        first: bool = True,
     ) -> None:
         self.robot = robot
         self.target = target
         self.w = w
         self.tol = float(tol)
+        self.first = first
         self._starts = _starts(robot, q0, int(starts))
         self.tried = 0
         self.best_q: FloatArray | None = None
         self.best_residual = np.inf
+        self.last_q: FloatArray | None = None
+        self.last_residual = np.inf
         self.done = False
 
     def advance(self, budget: int) -> bool:
@@ -193,9 +206,10 @@ class IKSearch:
             start = self._starts[self.tried]
             self.tried += 1
             q, cost = bounded_lm(table, start, self.target, self.w, robot.q_min, robot.q_max, self.tol, ITERATIONS)
+            self.last_q, self.last_residual = q, cost
             if cost < self.best_residual:
                 self.best_q, self.best_residual = q, cost
-            self.done = cost <= self.tol or self.tried == len(self._starts)
+            self.done = (self.first and cost <= self.tol) or self.tried == len(self._starts)
         return self.done
 
 

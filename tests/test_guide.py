@@ -52,9 +52,9 @@ def test_a_moving_target_never_searches_and_a_held_one_once_one_start_a_call(
     starts: list[int] = []
     real_search, real_lm = ik.IKSearch.__init__, ik.bounded_lm
 
-    def counted_search(self: ik.IKSearch, *args: object) -> None:
+    def counted_search(self: ik.IKSearch, *args: object, **kwargs: object) -> None:
         searches.append(1)
-        real_search(self, *args)  # type: ignore[arg-type]
+        real_search(self, *args, **kwargs)  # type: ignore[arg-type]
 
     def counted_lm(*args: object) -> object:
         starts[-1] += 1
@@ -65,11 +65,13 @@ def test_a_moving_target_never_searches_and_a_held_one_once_one_start_a_call(
     controller = lq.QPController(robot, dt=0.01, weights=POSITION)
     q = np.array([0.1, 0.2, 0.3, 0.1, 0.0])
     start = robot.fk(q)
-    for k in range(100):  # a line: the target moves every call
+    feed_forward = np.array([0.05, 0.0, 0.0, 0.0, 0.0, 0.0])
+    for k in range(100):  # a line, followed within 1 mm: the target moves every call
         target = start.copy()
         target[:3, 3] += [0.0005 * k, 0.0, 0.0]
         starts.append(0)
-        q = q + controller.track(q, target).dq * 0.01
+        q = q + controller.track(q, target, feed_forward).dq * 0.01
+    assert np.linalg.norm(robot.fk(q)[:3, 3] - target[:3, 3]) < 1e-3
     assert searches == [] and max(starts) == 0
     target = robot.fk(np.array([2.0, 0.9, -1.2, 1.5, 0.0]))  # then a far target, held
     seen_guide = False
@@ -78,6 +80,7 @@ def test_a_moving_target_never_searches_and_a_held_one_once_one_start_a_call(
         q = q + controller.track(q, target).dq * 0.01
         seen_guide |= controller.guide is not None and controller.guide.q_guide is not None
     assert searches == [1] and max(starts) == 1  # one search, never more than one start a call
+    assert sum(starts[100:]) == ik.STARTS + 1  # the first call follows it (one LM run), then every start
     assert seen_guide
     assert np.linalg.norm(robot.fk(q)[:3, 3] - target[:3, 3]) < 1e-4
     assert controller.guide is not None and controller.guide.q_guide is None  # let go at the target
@@ -142,5 +145,41 @@ def test_guide_argument() -> None:
         lq.QPController(robot, guide="yes")  # type: ignore[arg-type]
     with pytest.raises(lq.InvalidInputError, match=r"^guide weight must be a finite number from 0 to"):
         lq.GuideTask(weight=-1.0)
-    with pytest.raises(lq.InvalidInputError, match=r"^guide release must be a finite number from 0 to 1 \[m, rad\]"):
+    with pytest.raises(lq.InvalidInputError, match=r"^guide release must be a finite number from 0 to 1 \[m\]"):
         lq.GuideTask(release=2.0)
+
+
+def test_singular_start_leaves_no_later_than_mink_plus_0_15_s_through_the_followed_guide() -> None:
+    from lynx_qp import bench
+
+    path = Path(__file__).resolve().parents[1] / "tasks" / "singular_start.yaml"
+    rows, _ = bench.run_scenario(path, controllers=("qp", "mink"))
+    qp, mink = (row["recovery_s"] for row in rows)
+    assert rows[0]["velocity_limit_violations"] == rows[0]["position_limit_violations"] == 0
+    assert isinstance(qp, float) and isinstance(mink, float) and qp <= mink + 0.15
+    unfollowed = lq.QPController(lq.lynx(), 0.01, weights=POSITION, rest=np.zeros(5), guide=lq.GuideTask(follow=False))
+    followed = lq.QPController(lq.lynx(), 0.01, weights=POSITION, rest=np.zeros(5))
+    robot = lq.lynx()
+    times = []
+    for controller in (followed, unfollowed):  # the same line, by hand: 1 mm after how long?
+        q = np.array([0.0, 0.0, -np.pi / 2, 0.0, 0.0])
+        start = robot.fk(q)[:3, 3]
+        end = np.array([0.1, 0.1, 0.40])
+        last_above = 0.0
+        for k in range(150):
+            t = k * 0.01
+            target = np.eye(4)
+            target[:3, 3] = start + (end - start) * t / 4.0
+            error = np.linalg.norm(robot.fk(q)[:3, 3] - target[:3, 3])
+            if error >= 1e-3:
+                last_above = t
+            q = q + controller.track(q, target, np.r_[(end - start) / 4.0, 0, 0, 0]).dq * 0.01
+        times.append(last_above)
+    assert times[0] + 0.15 < times[1]  # without following, the base yaw is damped and slow
+
+
+def test_sweep_run_120_recovers_because_the_guide_picks_the_configuration_reached_soonest() -> None:
+    from lynx_qp import bench
+
+    (row,) = bench.sweep_run(120, controllers=("qp",))  # pressed against the elbow limit at the hold
+    assert row["recovery_s"] != "never" and row["final_error_m"] < 1e-3 and not row["violation"]

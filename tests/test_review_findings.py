@@ -69,7 +69,7 @@ def test_qp_gain_reaches_qp():
     q = np.array([0.1, 0.2, -0.3, 0.2, 0.0])
     target = r.fk(q)
     target[:3, 3] += [0.001, -0.002, 0.0005]
-    c = make_controller("qp", r, 0.01, [1, 1, 1, 0, 0, 0], gain=4.0)
+    c = make_controller("qp", r, 0.01, [1, 1, 1, 0, 0, 0], gain=4.0, options={"guide": False})  # 2.3 mm: no guide
     dq, _ = c.step(q, target, np.zeros(6))
     expected = lq.ik_velocity(r, q, 4.0 * np.array([0.001, -0.002, 0.0005]), [np.nan] * 3)
     np.testing.assert_allclose(dq, expected, atol=1e-5)

@@ -239,9 +239,9 @@ def test_a_run_pressed_against_a_limit_says_so_and_names_the_joint(
     printed = capsys.readouterr().out
     summary = json.loads((tmp_path / "w" / "summary.json").read_text())
     assert summary["statuses"] == {"optimal": 800}  # nothing in the statuses says it
-    assert summary["steps_at_position_limit"] == 582
-    assert summary["joints_at_position_limit"] == {"shoulder_pitch": 9, "wrist_pitch": 582}
-    assert "joints_at_position_limit   shoulder_pitch 9 steps (0.09 s), wrist_pitch 582 steps (5.82 s)" in printed
+    assert summary["steps_at_position_limit"] == 584
+    assert summary["joints_at_position_limit"] == {"shoulder_pitch": 9, "wrist_pitch": 584}
+    assert "joints_at_position_limit   shoulder_pitch 9 steps (0.09 s), wrist_pitch 584 steps (5.84 s)" in printed
     assert main(["run", str(TASKS / "line.yaml"), "--out", str(tmp_path / "l"), "--no-plots"]) == 0
     line = json.loads((tmp_path / "l" / "summary.json").read_text())
     assert line["steps_at_position_limit"] == 0 and line["joints_at_position_limit"] == {}

@@ -31,6 +31,10 @@ UNCONSTRAINED = "unconstrained"
 """Solution.solver when the unconstrained minimiser already met every bound (no solver call)."""
 FALLBACK = "fallback"
 """Solution.solver when the solver failed and clipped DLS produced dq."""
+_FOLLOW_ITERATIONS = 50  # a followed guide starts from the last one: a few steps suffice
+_FOLLOW_WAIT = 10  # calls to wait after a follow run that did not reach the target
+ANGLE_LENGTH = 0.1
+"""[m/rad]: the guide weighs an angular error as this lever arm times the angle (1 mrad = 0.1 mm)."""
 _POSITION_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
 _BOUND_TOL = 1e-9
 _ROW_TOL = 1e-9
@@ -169,6 +173,8 @@ class QPController:
         self._held_target = np.full((4, 4), np.nan)  # the last target track saw, and its weights
         self._held_weights = np.zeros(6)
         self._search: ik.IKSearch | None = None
+        self._searched = False  # a search has run for the held target
+        self._follow_wait = 0
         builtin = [task for task in (posture, self.rest, self.guide) if task is not None]
         self.tasks: list[Task] = [*builtin, *tasks]
         self.limits: list[Limit] = [self.joint_limits, *limits]
@@ -187,6 +193,8 @@ class QPController:
         self._dq_prev = np.zeros(self._n)
         self._held_target.fill(np.nan)  # NaN equals nothing: the next target is new
         self._search = None
+        self._searched = False
+        self._follow_wait = 0
         if self.guide is not None:
             self.guide.set_guide(None)
 
@@ -259,34 +267,69 @@ class QPController:
         return self._step(q_now, T, J, xi, w, start)
 
     def _update_guide(self, q: FloatArray, T: FloatArray, target: FloatArray, w: FloatArray) -> None:
-        """Guide the arm toward a target held from one call to the next (with the same weights).
-
-        A new target (or new weights) drops the guide. While the target is held and the error
-        on a weighted axis exceeds the guide's `release`, a solve_ik search (IKSearch) runs one
-        start per call until a start reaches the target or every start has run (then its
-        closest point is the guide): no call waits for a whole multi-start solve. Once the
-        error is under `release` the guide lets go, so posture and null-space tasks work at
-        the target; a target out of reach keeps it.
-        """
+        """Set, move or drop the guide for this call's target (see GuideTask for the rules)."""
         guide = self.guide
         assert guide is not None
-        if not _remember(target, w, self._held_target, self._held_weights):
+        error = _axis_error(T, target, w)
+        if not _remember(target, w, self._held_target, self._held_weights):  # a new target
             self._search = None
-            guide.set_guide(None)
+            self._searched = False
+            if error > guide.engage and guide.follow and self._follow_wait == 0:
+                self._follow(q, target, w)
+            else:
+                self._follow_wait = max(0, self._follow_wait - 1)
+                guide.set_guide(None)
             return
-        if _axis_error(T, target, w) <= guide.release:
+        if error <= guide.release:
             self._search = None
+            self._searched = False  # should the error grow past engage again, search again
             guide.set_guide(None)
-            return
-        if guide.q_guide is not None:
             return
         if self._search is None:
+            if self._searched or (guide.q_guide is None and error <= guide.engage):
+                return
+            if guide.q_guide is not None:
+                guide.set_guide(guide.q_guide)  # a followed guide, now still
             self._search = ik.IKSearch(
-                self.robot, self._held_target.copy(), self._held_weights.copy(), q, 1e-9, ik.STARTS
+                self.robot, self._held_target.copy(), self._held_weights.copy(), q, 1e-9, ik.STARTS, first=False
             )
-        if self._search.advance(1):
-            guide.set_guide(self._search.best_q)
+            self._searched = True
+        search = self._search
+        search.advance(1)
+        found = search.last_q if search.last_residual <= 1e-9 else None
+        if found is not None and (guide.q_guide is None or self._travel(q, found) < self._travel(q, guide.q_guide)):
+            guide.set_guide(found)
+        if search.done:
+            if guide.q_guide is None:  # out of reach: the closest point found
+                guide.set_guide(search.best_q)
             self._search = None
+
+    def _follow(self, q: FloatArray, target: FloatArray, w: FloatArray) -> None:
+        """A moving target the arm is more than `engage` off: one bounded LM run from the last
+        guide (or q) for it; the guide moves with it (its velocity a feed-forward), or is
+        dropped where the run does not reach it (out of reach: the task alone decides)."""
+        guide = self.guide
+        assert guide is not None
+        robot = self.robot
+        previous = guide.q_guide
+        start = q if previous is None else previous
+        found, residual = ik.bounded_lm(
+            robot.chain.table, start, target, w, robot.q_min, robot.q_max, 1e-9, ik.ITERATIONS
+        )
+        if residual > 1e-9:  # out of reach, or too far for a short run: wait, then try again
+            guide.set_guide(None)
+            self._follow_wait = _FOLLOW_WAIT
+            return
+        velocity = None
+        if previous is not None:
+            velocity = (found - previous) / self.dt
+            if np.any(np.abs(velocity) > robot.dq_max):  # a jump to another branch, not a motion
+                velocity = None
+        guide.set_guide(found, velocity)
+
+    def _travel(self, q: FloatArray, q_goal: FloatArray) -> float:
+        """Seconds from q to q_goal at the joints' speed limits (the slowest joint's)."""
+        return float(np.max(np.abs(q_goal - q) / self.robot.dq_max))
 
     # -- the per-step path (inputs already checked) ----------------------------------------
 
@@ -492,12 +535,13 @@ def _as_finite_vector(name: str, value: ArrayLike, length: int) -> FloatArray:
 
 
 def _axis_error(T: FloatArray, target: FloatArray, w: FloatArray) -> float:
-    """The largest error [m or rad] on an axis of weight > 0 from pose T (4, 4) to target (4, 4)."""
+    """The largest error on an axis of weight > 0 from pose T (4, 4) to target (4, 4): [m] on
+    the position axes, [rad] x ANGLE_LENGTH on the angular ones."""
     error = _pose_twist(T, target, 1.0)
     worst = 0.0
     for i in range(6):
         if w[i] > 0.0:
-            worst = max(worst, abs(error[i]))
+            worst = max(worst, abs(error[i]) * (1.0 if i < 3 else ANGLE_LENGTH))
     return worst
 
 

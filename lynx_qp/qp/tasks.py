@@ -186,27 +186,45 @@ class PostureTask(Task):
 
 class GuideTask(Task):
     """Pull toward a guide configuration that reaches the target (from `solve_ik`): minimise
-    weight/2 ||dq - k (q_guide - q)||^2 while a guide is set, nothing while none is.
+    weight/2 ||dq - v_g - k (q_guide - q)||^2 while a guide is set, nothing while none is.
 
     Unlike PostureTask it is strong (default weight 1, well above the twist task's J^T W^2 J):
     where a straight Cartesian descent runs into a joint limit (a local minimum of
-    differential IK), the arm follows the guide through joint space, inside the limits; at the
-    guide both terms vanish, so it costs no accuracy there. gain k [1/s] (default 40; a step
-    covers at most half the way, k dt <= 0.5, whatever the gain). release [m or rad]: the
-    controller lets the guide go once every weighted axis is within it of the target (default
-    1e-4), and sets none while it is.
+    differential IK), or stalls at a singularity, the arm follows the guide through joint
+    space, inside the limits; at the guide both terms vanish, so it costs no accuracy there.
+    gain k [1/s] (default 40; a step covers at most half the way, k dt <= 0.5, whatever the
+    gain); v_g [rad/s] the guide's own velocity when it moves (else 0).
+
+    QPController.track sets it, judging the error by its largest weighted axis (m; an angle
+    counts as 0.1 m per rad). A target held from one call to the next and more than `engage`
+    off (default 1e-3 m) is searched by solve_ik's starts, one start a call (every start runs;
+    the guide is the answer the joints reach soonest at their speed limits; out of reach, the
+    closest point found). A moving target more than `engage` off (follow=True) is followed by
+    one bounded Levenberg-Marquardt run a call from the last guide (the way out of a singular
+    start). Within `release` of a held target (default 1e-4 m) or `engage` of a moving one,
+    the guide lets go, so posture and null-space tasks work there, and a task that is nearly
+    met is never overridden by a joint-space pull.
     """
 
-    def __init__(self, weight: float = 1.0, gain: float = 40.0, release: float = 1e-4) -> None:
+    def __init__(
+        self, weight: float = 1.0, gain: float = 40.0, release: float = 1e-4, engage: float = 1e-3, follow: bool = True
+    ) -> None:
         self.weight = as_bounded("guide weight", weight, MAX_WEIGHT)
         self.gain = as_bounded("guide gain", gain, MAX_GAIN, " [1/s]")
-        self.release = as_bounded("guide release", release, 1.0, " [m, rad]")
+        self.release = as_bounded("guide release", release, 1.0, " [m]")
+        self.engage = as_bounded("guide engage", engage, 1.0, " [m]")
+        if not isinstance(follow, bool):
+            raise InvalidInputError(f"guide follow must be True or False; got {follow!r}")
+        self.follow = follow
         self.q_guide: FloatArray | None = None
+        self.velocity: FloatArray | None = None
         self._no_pull = np.zeros(0)
 
-    def set_guide(self, q_guide: FloatArray | None) -> None:
-        """The configuration (n,) [rad] to pull toward, or None to stop pulling."""
+    def set_guide(self, q_guide: FloatArray | None, velocity: FloatArray | None = None) -> None:
+        """The configuration (n,) [rad] to pull toward, or None to stop pulling; velocity (n,)
+        [rad/s]: how fast that configuration moves (a feed-forward), None for a still one."""
         self.q_guide = q_guide
+        self.velocity = velocity
 
     def compute_objective(self, state: StepState) -> tuple[float, FloatArray]:
         """(diagonal weight added to H, term added to c (n,)); (0, 0) while no guide is set."""
@@ -215,7 +233,10 @@ class GuideTask(Task):
                 self._no_pull = np.zeros(state.q.shape[0])
             return 0.0, self._no_pull
         gain = min(self.gain, 0.5 / state.dt)
-        return self.weight, -self.weight * gain * (self.q_guide - state.q)
+        pull = gain * (self.q_guide - state.q)
+        if self.velocity is not None:
+            pull += self.velocity
+        return self.weight, -self.weight * pull
 
 
 class RestPostureTask(Task):
