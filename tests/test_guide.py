@@ -80,7 +80,7 @@ def test_a_moving_target_never_searches_and_a_held_one_once_one_start_a_call(
         q = q + controller.track(q, target).dq * 0.01
         seen_guide |= controller.guide is not None and controller.guide.q_guide is not None
     assert searches == [1] and max(starts) == 1  # one search, never more than one start a call
-    assert sum(starts[100:]) == ik.STARTS + 1  # the first call follows it (one LM run), then every start
+    assert sum(starts[100:]) == ik.STARTS  # every start (the pose is not near a singularity: no following)
     assert seen_guide
     assert np.linalg.norm(robot.fk(q)[:3, 3] - target[:3, 3]) < 1e-4
     assert controller.guide is not None and controller.guide.q_guide is None  # let go at the target

@@ -32,6 +32,7 @@ UNCONSTRAINED = "unconstrained"
 FALLBACK = "fallback"
 """Solution.solver when the solver failed and clipped DLS produced dq."""
 _FOLLOW_ITERATIONS = 50  # a followed guide starts from the last one: a few steps suffice
+_FOLLOW_TRAVEL = 1.0  # [s] at the speed limits: a followed guide farther off is another branch, not a way out
 _FOLLOW_WAIT = 10  # calls to wait after a follow run that did not reach the target
 ANGLE_LENGTH = 0.1
 """[m/rad]: the guide weighs an angular error as this lever arm times the angle (1 mrad = 0.1 mm)."""
@@ -104,14 +105,17 @@ class QPController:
     limit needs no change here. rest: (n,) [rad], a configuration to fall back toward near
     singularities (`RestPostureTask`: free away from them, so it costs no accuracy; near one
     it decides the lost directions, e.g. which way the elbow bends when leaving full stretch).
-    guide: False (default), True or a GuideTask: `track` toward a target that stays the same
-    from one call to the next consults `solve_ik` once for it (within the limits, from the
-    current q, the call's weights) and pulls toward that configuration (GuideTask), so a target
-    that some in-limit configuration reaches is reached even where a straight Cartesian descent
-    would stop against a joint limit; a target that moves every call (a reference path) never
-    triggers it. Out of reach, the guide is the closest point solve_ik finds. solve_ik weighs
-    base-frame axes: with frame="tool" the guide takes the call's weights as if they were
-    base-frame ones (the same when the position weights are equal and the angular ones are).
+    guide: True (default), False or a GuideTask: `track` consults `solve_ik` so that a target
+    some in-limit configuration reaches is reached even where a straight Cartesian descent
+    would stop against a joint limit or stall at a singularity: a target held from one call
+    to the next is searched (one start a call, never a whole multi-start solve in one step) and
+    the arm pulled toward the answer its joints reach soonest; near a singularity a moving
+    target the arm lags is followed. The guide lets go once the target is (nearly) met, so
+    posture tasks work there; a target that moves every call and is tracked within 1 mm never
+    triggers it. Out of reach, the guide is the closest point solve_ik finds. See GuideTask.
+    solve_ik weighs base-frame axes: with frame="tool" the guide takes the call's weights as if
+    they were base-frame ones (the same when the position weights are equal and the angular
+    ones are).
     """
 
     def __init__(
@@ -175,6 +179,7 @@ class QPController:
         self._search: ik.IKSearch | None = None
         self._searched = False  # a search has run for the held target
         self._follow_wait = 0
+        self._near_singular = 0.0
         builtin = [task for task in (posture, self.rest, self.guide) if task is not None]
         self.tasks: list[Task] = [*builtin, *tasks]
         self.limits: list[Limit] = [self.joint_limits, *limits]
@@ -195,6 +200,7 @@ class QPController:
         self._search = None
         self._searched = False
         self._follow_wait = 0
+        self._near_singular = 0.0
         if self.guide is not None:
             self.guide.set_guide(None)
 
@@ -274,7 +280,7 @@ class QPController:
         if not _remember(target, w, self._held_target, self._held_weights):  # a new target
             self._search = None
             self._searched = False
-            if error > guide.engage and guide.follow and self._follow_wait == 0:
+            if error > guide.engage and guide.follow and self._follow_wait == 0 and self._near_singular > 0.0:
                 self._follow(q, target, w)
             else:
                 self._follow_wait = max(0, self._follow_wait - 1)
@@ -316,7 +322,7 @@ class QPController:
         found, residual = ik.bounded_lm(
             robot.chain.table, start, target, w, robot.q_min, robot.q_max, 1e-9, ik.ITERATIONS
         )
-        if residual > 1e-9:  # out of reach, or too far for a short run: wait, then try again
+        if residual > 1e-9 or self._travel(q, found) > _FOLLOW_TRAVEL:  # out of reach, or far: wait, retry
             guide.set_guide(None)
             self._follow_wait = _FOLLOW_WAIT
             return
@@ -345,6 +351,7 @@ class QPController:
         if self._threshold > 0.0 and sigma_min < self._threshold:  # False for NaN
             proximity = 1.0 - sigma_min / self._threshold
         state = StepState(q, T, J, self.dt, self._dq_prev, sigma_min, damping, proximity, xi)
+        self._near_singular = proximity
         for task in self.tasks:
             H_task, c_task = task.compute_objective(state)
             if isinstance(H_task, float):

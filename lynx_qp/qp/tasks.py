@@ -199,9 +199,11 @@ class GuideTask(Task):
     counts as 0.1 m per rad). A target held from one call to the next and more than `engage`
     off (default 1e-3 m) is searched by solve_ik's starts, one start a call (every start runs;
     the guide is the answer the joints reach soonest at their speed limits; out of reach, the
-    closest point found). A moving target more than `engage` off (follow=True) is followed by
-    one bounded Levenberg-Marquardt run a call from the last guide (the way out of a singular
-    start). Within `release` of a held target (default 1e-4 m) or `engage` of a moving one,
+    closest point found). Near a singularity (the adaptive damping's threshold), a moving
+    target more than `engage` off (follow=True) is followed by one bounded Levenberg-Marquardt
+    run a call from the last guide, its velocity fed forward (the way out of a singular start;
+    an answer more than 1 s away at the speed limits is another branch and is not taken).
+    Within `release` of a held target (default 1e-4 m) or `engage` of a moving one,
     the guide lets go, so posture and null-space tasks work there, and a task that is nearly
     met is never overridden by a joint-space pull.
     """
