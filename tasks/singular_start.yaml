@@ -19,7 +19,9 @@ benchmark:                  # a scenario of `lynx-qp bench`
   returns_at: 0.01             # [s]: the reference is back in the reachable, non-singular region
   note: >-
     Start at the singular q = [0, 0, -pi/2, 0, 0] (position Jacobian of rank 1) and leave along
-    lost directions; the reference is reachable from the first step. mink recovers sooner (0.38
-    against 0.71 s, max error 2.8 against 7.8 mm): its damping is a constant 1e-6, the QP's is
-    0.02 at the singularity, which slows its first half second; both keep every limit, where
-    pinv asks for 327 x the speed limit.
+    lost directions; the reference is reachable from the first step. The QP is under 1 mm 0.44 s
+    in, mink 0.38 s: once the error passes 1 mm near the singularity, the QP's guide follows the
+    reference by bounded least squares in joint space and turns the base yaw at its speed limit
+    (without it, the adaptive damping and the rest pull hold the base back: 0.71 s). mink's
+    error stays lower (max 2.8 against 8.8 mm): its damping is a constant 1e-6 from the first
+    step. Both keep every limit, where pinv asks for 327 x the speed limit.
