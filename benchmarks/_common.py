@@ -60,14 +60,10 @@ def save(name: str, payload: dict[str, Any], table: str, out: Path | None = None
 
 
 def reach_targets(robot: Any, count: int) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(start q, target pose) pairs from seed 0: two random in-limit configurations, so every
-    target is reachable within the limits."""
-    rng = np.random.default_rng(0)
-    pairs = []
-    for _ in range(count):
-        start, goal = robot.random_configurations(2, rng)
-        pairs.append((start, robot.fk(goal)))
-    return pairs
+    """The reachable-targets experiment's (start q, target pose) pairs from seed 0."""
+    from lynx_qp.reach import reach_targets as targets
+
+    return targets(robot, count)
 
 
 def guided_track_cost(

@@ -151,7 +151,10 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--out", type=Path, default=Path("runs") / "bench", help="output folder (default: runs/bench)")
     bench.add_argument("--tasks", type=Path, default=Path("tasks"), help="folder of task files (default: tasks)")
     bench.add_argument("--runs", type=int, default=300, help="random sweep runs (default 300)")
-    bench.add_argument("--seed", type=int, default=0, help="first seed of the sweep (default 0)")
+    bench.add_argument(
+        "--targets", type=int, default=None, help="reachable-targets experiment size (default 300; --quick 50)"
+    )
+    bench.add_argument("--seed", type=int, default=0, help="first seed of the sweep and the targets (default 0)")
     bench.add_argument("--jobs", type=int, default=2, help="sweep processes (joblib; default 2)")
     bench.add_argument("--no-plots", action="store_true", help="results only")
     heat = commands.add_parser("map", help="the workspace singularity map (PNG and its data)")
@@ -304,17 +307,25 @@ def _bench(args: argparse.Namespace) -> int:
         raise LynxQPError(f"--jobs: must be from 1 to {4 * cpus} (4 x this machine's {cpus} CPUs); got {args.jobs}")
     if args.seed < 0:
         raise LynxQPError(f"--seed: must be >= 0; got {args.seed}")
+    if args.targets is not None and not 1 <= args.targets <= 100_000:
+        raise LynxQPError(f"--targets: must be from 1 to 100000; got {args.targets}")
     out = args.out.resolve()
     if out.exists() and not out.is_dir():
         raise LynxQPError(f"--out: {out} is a file, not a folder")
     payload = run_all(
         args.tasks, out, quick=args.quick, runs=args.runs, seed=args.seed, n_jobs=min(args.jobs, args.runs),
-        plots=not args.no_plots, progress=True,
+        plots=not args.no_plots, progress=True, targets=args.targets,
     )  # fmt: skip
     for row in payload["sweep"]["statistics"]:
         print(
             f"sweep {row['controller']:5s}: violations {row['violation_fraction']:.1%}, NaN {row['nan_fraction']:.1%}, "
             f"never recover {row['never_recovers_fraction']:.1%}"
+        )
+    for row in payload["reach"]:
+        median = row["time_to_1mm_median_s"]
+        print(
+            f"reach {row['controller']:13s}: {row['fraction_reached']:.1%} under 1 mm in 3 s, median "
+            f"{'-' if median is None else f'{median:.2f} s'}, runs breaking a limit {row['runs_with_a_violation']}"
         )
     print(f"written to {out}/ (results.md, results.json{'' if args.no_plots else ', plots/'})")
     return 0

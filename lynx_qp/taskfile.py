@@ -46,7 +46,7 @@ MAX_STEPS = 10_000_000
 OPTIONS = {
     "pinv": (),
     "dls": ("damping",),
-    "qp": ("damping", "solver", "position_gain", "rest"),
+    "qp": ("damping", "solver", "position_gain", "rest", "guide"),
     "mink": ("damping", "solver"),
 }
 """Controller keys beyond type, closed_loop, gain and feedforward, per controller type."""
@@ -172,6 +172,7 @@ class ControllerModel(_Model):
     solver: str | None = None
     position_gain: Annotated[float, Field(gt=0, le=1)] | None = None
     rest: list[Angle] | Literal[False] | None = None
+    guide: bool | None = None  # None: the library's default (on)
 
     @field_validator("solver")
     @classmethod
@@ -554,6 +555,8 @@ def _controller(model: ControllerModel, robot: SerialArm, source: str) -> Contro
         options["solver"] = model.solver
     if model.position_gain is not None:
         options["position_gain"] = model.position_gain
+    if model.guide is not None:
+        options["guide"] = model.guide
     return ControllerSpec(model.type, model.closed_loop, model.gain, model.feedforward, options)
 
 

@@ -80,8 +80,13 @@ def test_bench_and_map_commands_write_their_files(tmp_path: Path) -> None:
     for name in ("line.yaml", "up_and_back.yaml"):
         (tasks / name).write_text((TASKS / name).read_text())
     out = tmp_path / "bench"
-    assert main(["bench", "--tasks", str(tasks), "--out", str(out), "--runs", "2", "--no-plots"]) == 0
+    bench = ["bench", "--tasks", str(tasks), "--out", str(out), "--runs", "2", "--targets", "3", "--no-plots"]
+    assert main(bench) == 0
     payload = json.loads((out / "results.json").read_text())
+    reach = {row["controller"]: row for row in payload["reach"]}
+    assert list(reach)[:5] == ["pinv", "dls", "qp", "qp, guide off", "mink"]
+    assert all(row["targets"] == 3 and 0.0 <= row["fraction_reached"] <= 1.0 for row in reach.values())
+    assert "## Reachable targets" in (out / "results.md").read_text()
     assert {(r["scenario"], r["controller"]) for r in payload["results"]} == {
         (s, c) for s in ("line", "up_and_back") for c in ("pinv", "dls", "qp", "mink")
     }
@@ -108,6 +113,7 @@ def test_bench_arguments_are_checked_before_anything_runs(tmp_path: Path, capsys
     cases = [
         (["--seed", "-5"], "error: --seed: must be >= 0; got -5"),
         (["--runs", "0"], "error: --runs: must be >= 1; got 0"),
+        (["--targets", "0"], "error: --targets: must be from 1 to 100000; got 0"),
         (
             ["--jobs", "99999"],
             f"error: --jobs: must be from 1 to {4 * cpus} (4 x this machine's {cpus} CPUs); got 99999",

@@ -14,34 +14,43 @@ ARMS = Path(__file__).resolve().parents[1] / "examples" / "arms"
 POSITION = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]
 
 
-def _reach(arm: lq.SerialArm, guide: bool, count: int, seed: int = 5) -> tuple[float, int]:
-    """(fraction of random reachable targets under 1 mm after 3 s, limit violations)."""
+def _reach(arm: lq.SerialArm, guide: bool, count: int, seed: int = 5) -> tuple[float, int, float]:
+    """(fraction of random reachable targets under 1 mm after 3 s, limit violations, median
+    time [s] to get under 1 mm) through `track`, the default controller unless guide is False."""
     rng = np.random.default_rng(seed)
-    controller = lq.QPController(arm, dt=0.01, weights=POSITION, guide=guide)
+    options = {} if guide else {"guide": False}
+    controller = lq.QPController(arm, dt=0.01, weights=POSITION, **options)  # type: ignore[arg-type]
     reached = violations = 0
+    times = []
     for _ in range(count):
         q, goal = arm.random_configurations(2, rng)
         target = arm.fk(goal)
         controller.reset()
-        for _ in range(300):
+        first_under = None
+        for step in range(300):
             dq = controller.track(q, target).dq
             q = q + dq * 0.01
             violations += bool(np.any(np.abs(dq) > arm.dq_max + 1e-9) or not arm.within_limits(q, tol=1e-9))
-        reached += bool(np.linalg.norm(arm.fk(q)[:3, 3] - target[:3, 3]) < 1e-3)
-    return reached / count, violations
+            under = np.linalg.norm(arm.fk(q)[:3, 3] - target[:3, 3]) < 1e-3
+            first_under = (step + 1) * 0.01 if under and first_under is None else (first_under if under else None)
+        if first_under is not None:
+            reached += 1
+            times.append(first_under)
+    return reached / count, violations, float(np.median(times))
 
 
 def test_the_guide_reaches_99_percent_of_random_reachable_lynx_targets(robot: lq.LynxArm) -> None:
-    with_guide, violations = _reach(robot, True, 200)
-    assert with_guide >= 0.99 and violations == 0
-    without, violations = _reach(robot, False, 200)
+    with_guide, violations, median = _reach(robot, True, 200)  # the default track
+    assert with_guide >= 0.99 and violations == 0 and median <= 1.0
+    without, violations, median_without = _reach(robot, False, 200)
     assert without < 0.9 and violations == 0  # the local descent stops against joint limits
+    assert median < median_without  # and the guide gets there sooner
 
 
 @pytest.mark.parametrize(("name", "tip"), [("so_arm.urdf", "gripper_tip"), ("panda.urdf", "panda_hand_tcp")])
 def test_the_guide_on_the_5_and_7_joint_test_arms(name: str, tip: str) -> None:
     arm = lq.load_arm(ARMS / name, end_effector=tip)
-    fraction, violations = _reach(arm, True, 50)
+    fraction, violations, _ = _reach(arm, True, 50)
     assert fraction >= 0.98 and violations == 0
 
 

@@ -32,10 +32,16 @@ MALFORMED = [
     (
         "controller_unknown.yaml",
         GOOD + "controller: {type: qp, lambda: 2}\n",
-        "controller.lambda: unknown key; accepted keys: ['type', 'closed_loop', 'gain', 'feedforward', 'damping', 'solver', 'position_gain', 'rest']",
+        "controller.lambda: unknown key; accepted keys: ['type', 'closed_loop', 'gain', 'feedforward', 'damping', 'solver', 'position_gain', 'rest', 'guide']",
     ),
     ("wrong_type.yaml", "duration: one\nreference: {type: hold}\n", "duration: must be a number; got 'one'"),
     ("bool_type.yaml", GOOD + "controller: {closed_loop: 1}\n", "controller.closed_loop: must be true or false; got 1"),
+    ("guide_type.yaml", GOOD + "controller: {guide: 'off'}\n", "controller.guide: must be true or false; got 'off'"),
+    (
+        "guide_of_dls.yaml",
+        GOOD + "controller: {type: dls, guide: false}\n",
+        "controller.guide: not an option of controller type 'dls'; its keys: ['type', 'closed_loop', 'gain', 'feedforward', 'damping']",
+    ),
     ("negative_dt.yaml", GOOD + "dt: -0.01\n", "dt: must be > 0; got -0.01"),
     ("short_weights.yaml", GOOD + "weights: [1, 1, 1]\n", "weights: must hold exactly 6 entries; got [1, 1, 1]"),
     ("negative_weight.yaml", GOOD + "weights: [1, 1, 1, 0, -1, 0]\n", "weights[4]: must be >= 0; got -1"),
@@ -352,3 +358,15 @@ def test_pinv_controller_from_a_file_is_the_course_pinv(tmp_path: Path) -> None:
     q = np.array([0.3, -0.4, 0.5, -0.6, 0.7])
     dq, _ = controller.step(q, np.eye(4), np.array([0.01, 0.02, 0.0, 0.0, 0.0, 0.0]))
     np.testing.assert_allclose(dq, lq.ik_velocity(scenario.robot, q, [0.01, 0.02, 0.0], [np.nan] * 3), atol=1e-12)
+
+
+def test_controller_guide_key_reaches_the_qp(tmp_path: Path) -> None:
+    from lynx_qp.controllers import make_controller
+
+    for text, expected in (("", True), ("controller: {guide: false}\n", False), ("controller: {guide: true}\n", True)):
+        path = tmp_path / "task.yaml"
+        path.write_text(GOOD + text)
+        scenario, _ = load_task(path)
+        spec = scenario.controller
+        controller = make_controller(spec.type, scenario.robot, scenario.dt, scenario.weights, options=spec.options)
+        assert (controller.qp.guide is not None) is expected  # type: ignore[attr-defined]

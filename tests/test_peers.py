@@ -1,0 +1,35 @@
+"""The optional benchmark peers (pink, Drake's DiffIK), when installed: wired to the same arm,
+twist, weights and limits as lynx-qp's controllers. Skipped where they are not installed."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import lynx_qp as lq
+from lynx_qp.peers import available_peers, make_peer
+
+Q = np.array([0.3, 0.2, -0.6, 0.4, 0.1])
+POSITION = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+
+
+@pytest.mark.parametrize("kind", ["pink", "drake"])
+def test_a_peer_step_on_an_easy_state_moves_the_hand_as_asked(kind: str) -> None:
+    if kind not in available_peers():
+        pytest.skip(f"{kind} is not installed (the optional extra 'peers')")
+    robot = lq.lynx()
+    peer = make_peer(kind, robot, 0.01, POSITION)
+    target = robot.fk(Q)
+    target[:3, 3] += [0.002, -0.001, 0.0015]  # 2.7 mm away: the command is gain x error
+    dq, status = peer.step(Q, target, np.zeros(6))
+    assert status == "ok"
+    hand = robot.jacobian(Q)[:3] @ dq
+    # within 1e-4 of 0.027 m/s: a wrong frame, sign or unit is off by the whole command; pink's
+    # damping and SE3-log error leave about 1e-5 m/s, Drake's answer is exact
+    np.testing.assert_allclose(hand, 10.0 * (target[:3, 3] - robot.fk(Q)[:3, 3]), atol=1e-4)
+    assert np.all(np.abs(dq) <= robot.dq_max + 1e-9)
+
+
+def test_asking_for_a_missing_or_unknown_peer_is_a_clear_error() -> None:
+    with pytest.raises(lq.InvalidInputError, match=r"^peer must be 'pink' or 'drake'; got 'pinocchio'$"):
+        make_peer("pinocchio", lq.lynx(), 0.01, POSITION)
