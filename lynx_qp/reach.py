@@ -114,13 +114,16 @@ REASONS = """\
 Why they differ: pinv and DLS reach by breaking the joint limits (the runs with a violation: they
 have none). The QP with its guide off, mink and pink keep the limits and descend straight in
 Cartesian space, so they stop where that descent presses a joint against its limit (a local
-minimum of differential IK; all three miss the same fifth). Drake's DiffIK scales its velocity
-down to keep the commanded direction, so it stalls ("kStuck") even sooner. The QP's guide
-(on by default) searches the target with solve_ik's starts, one a step, and pulls the arm
-through joint space toward the answer its joints reach soonest, inside the limits: every target
-is reached, and sooner, since the joint-space path does not wait on the Cartesian one. mink's,
-pink's and Drake's violations are position overshoots of about 1e-6 rad (their QP solvers'
-tolerances), counted at 1e-9; pink stops with "no solution" once outside a limit.
+minimum of differential IK); {common}
+Drake's DiffIK keeps the commanded direction and scales the speed down, and reports "stuck"
+once a limit leaves no speed in that direction, so it stops sooner and more often. The QP's
+guide (on by default) searches the target with solve_ik's starts, one a step, and pulls the
+arm through joint space toward the answer its joints reach soonest, inside the limits, so those
+local minima do not hold it, and it gets there sooner: the joint-space path does not wait on
+the Cartesian one.
+mink's, pink's and Drake's violations are position overshoots of about 1e-6 rad (their QP
+solvers' tolerances), counted at 1e-9; pink finds no solution once a joint is outside its limit
+and stops there.
 """
 
 
@@ -148,7 +151,11 @@ def reach_markdown(rows: list[dict[str, Any]]) -> str:
             f"| {row['controller']} | {row['fraction_reached']:.1%} | {timing} | {violations} | "
             f"{row['final_error_median_m']:.2e} / {row['final_error_max_m']:.3g} |"
         )
-    return "\n".join([*lines, "", REASONS])
+    missed = {row["controller"]: set(row["not_reached"]) for row in rows}
+    local = [name for name in ("qp, guide off", "mink", "pink") if name in missed]
+    shared = set.intersection(*(missed[name] for name in local)) if local else set()
+    common = f"{len(shared)} of the targets are missed by every one of {', '.join(local)}."
+    return "\n".join([*lines, "", REASONS.format(common=common)])
 
 
 def reach_plot(rows: list[dict[str, Any]], path: Path) -> Path:
