@@ -354,35 +354,31 @@ _REFINE_CYCLING += [
 
 
 @pytest.mark.parametrize("problem", _REFINE_CYCLING)
-def test_refine_reports_failure_and_leaves_x_unchanged_when_it_cycles(problem: tuple) -> None:
+def test_refine_now_solves_the_problems_the_old_primal_dual_iteration_cycled_on(problem: tuple) -> None:
     H, c, lb, ub, x0 = problem
     ok, x = _refine(H, c, lb, ub, x0)
-    assert not ok
-    assert x.tolist() == x0
+    assert ok
+    expected = _box_qp_optimum(np.array(H), np.array(c), np.array(lb), np.array(ub))
+    np.testing.assert_allclose(x, expected, rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize(
     ("H", "c", "lb", "ub", "expected"),
     [
-        # tol = 1e-12 * max(1, |c|, |H_ii|): here |c| ~ 1000, so y = ub + 5e-10 stays free
-        (1.0, -(1000.0 + 5e-10), -1.0, 1000.0, 1000.0 + 5e-10),
-        # |H_ii| = 1000 sets tol = 1e-9: y = 1e-3 + 5e-10 stays free
-        (1000.0, -1000.0 * (1e-3 + 5e-10), -1.0, 1e-3, np.linalg.solve([[1000.0]], [1000.0 * (1e-3 + 5e-10)])[0]),
-        # the floor 1.0 of the scale: tol = 1e-12, y = 7e-13 above ub = 0 stays free
-        (0.5, -0.5 * 7e-13, -1.0, 0.0, 7e-13),
-        # y = 1.5e-12 above ub = 0 (tol 1e-12): fixed at ub
+        # the unconstrained optimum 5e-10 past ub: the answer is ub, exactly (never outside the box)
+        (1.0, -(1000.0 + 5e-10), -1.0, 1000.0, 1000.0),
+        (1000.0, -1000.0 * (1e-3 + 5e-10), -1.0, 1e-3, 1e-3),
+        (0.5, -0.5 * 7e-13, -1.0, 0.0, 0.0),
         (1.0, -1.5e-12, -1.0, 0.0, 0.0),
-        # y = 5e-13 above lb = 0, 5e-13 below ub = 0: both stay free
+        # inside the box by 5e-13 or 1e-12: the unconstrained optimum itself, exactly
         (1.0, -5e-13, 0.0, 1.0, 5e-13),
         (1.0, 5e-13, -1.0, 0.0, -5e-13),
-        # y exactly tol beyond a bound: not beyond it, so free
-        (1.0, 1e-12, 0.0, 1.0, -1e-12),
-        (1.0, -1e-12, -1.0, 0.0, 1e-12),
+        (1.0, 1e-12, -1.0, 1.0, -1e-12),
+        # past lb by 1e-12: lb
+        (1.0, 1e-12, 0.0, 1.0, 0.0),
     ],
 )
-def test_refine_bound_tolerance_is_1e_12_of_the_scale(
-    H: float, c: float, lb: float, ub: float, expected: float
-) -> None:
+def test_refine_answers_are_in_the_box_exactly(H: float, c: float, lb: float, ub: float, expected: float) -> None:
     ok, x = _refine([[H]], [c], [lb], [ub], [0.5 * (lb + ub)])
     assert ok
     assert x[0] == expected
@@ -687,29 +683,19 @@ def test_minimiser_exactly_on_a_bound_is_within(robot: lq.LynxArm) -> None:
     assert sol.dq.tolist() == [0.0] * 5
 
 
-@pytest.mark.parametrize(
-    ("x0", "expected"),
-    [
-        (1.0, 1.0),  # at lb, gradient 5e-13 > 0: starts (and stays) fixed at lb
-        (1.0 + 1.5e-7, 1.0),  # within 1e-7 (1 + |x|) of lb: also starts fixed
-        (1.0 + 3e-7, 1.0 - 5e-13),  # farther: starts free; y = lb - 5e-13 is within tol, so stays free
-    ],
-)
-def test_refine_warm_start_takes_bounds_within_1e_7_relative(x0: float, expected: float) -> None:
+@pytest.mark.parametrize("x0", [1.0, 1.0 + 1.5e-7, 1.0 + 3e-7, 2.0])
+def test_refine_from_any_warm_start_ends_at_lb_when_the_optimum_is_below_it(x0: float) -> None:
     # min 1/2 x^2 - (1 - 5e-13) x on [1, 2]: unconstrained optimum 5e-13 below lb
     ok, x = _refine([[1.0]], [-(1.0 - 5e-13)], [1.0], [2.0], [x0])
     assert ok
-    assert x[0] == expected
+    assert x[0] == 1.0
 
 
-@pytest.mark.parametrize(
-    ("x0", "expected"),
-    [(-1.0, -1.0), (-1.0 - 1.5e-7, -1.0), (-1.0 - 3e-7, -1.0 + 5e-13)],
-)
-def test_refine_warm_start_at_the_upper_bound(x0: float, expected: float) -> None:
+@pytest.mark.parametrize("x0", [-1.0, -1.0 - 1.5e-7, -1.0 - 3e-7, -2.0])
+def test_refine_from_any_warm_start_ends_at_ub_when_the_optimum_is_above_it(x0: float) -> None:
     ok, x = _refine([[1.0]], [1.0 - 5e-13], [-2.0], [-1.0], [x0])
     assert ok
-    assert x[0] == expected
+    assert x[0] == -1.0
 
 
 def test_pose_task_default_gain_and_its_message() -> None:

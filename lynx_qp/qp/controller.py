@@ -21,6 +21,7 @@ from .._jit import R1, R2, W1, W2, f8, i8, njit
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
 from .base import Limit, StepState, Task
+from .boxqp import OPTIMAL, box_qp
 from .damping import AdaptiveDamping, ConstantDamping
 from .limits import JointLimits, check_dt
 from .solvers import DEFAULT_SOLVER, make_backend
@@ -574,82 +575,12 @@ def _remember(target: FloatArray, w: FloatArray, held_target: FloatArray, held_w
 _remember = njit(R2, R1, W2, W1)(_remember)
 
 
-def _gradient(H: FloatArray, c: FloatArray, x: FloatArray) -> FloatArray:
-    """H x + c (n,)."""
-    n = x.shape[0]
-    g = np.empty(n)
-    for i in range(n):
-        total = c[i]
-        for j in range(n):
-            total += H[i, j] * x[j]
-        g[i] = total
-    return g
-
-
-_gradient = njit(R2, R1, R1)(_gradient)
-
-
 def _refine(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, x: FloatArray) -> bool:
-    """Turn an iterative solver's x (n,) into the exact optimum of the box QP, in place.
-
-    Primal-dual active-set iterations started from x's active set: fix the variables at their
-    bounds, solve the rest exactly, free a bound whose multiplier has the wrong sign, fix a
-    variable that left its box. True when x meets the KKT conditions (to 1e-12 relative);
-    False (x unchanged) if that takes more than 3 n iterations.
-    """
-    n = x.shape[0]
-    state = np.zeros(n, dtype=np.int64)  # -1 at lb, +1 at ub, 0 free
-    g = _gradient(H, c, x)
-    scale = 1.0
-    for i in range(n):
-        scale = max(scale, abs(c[i]), abs(H[i, i]))
-        tol_x = 1e-7 * (1.0 + abs(x[i]))
-        if x[i] <= lb[i] + tol_x and g[i] > 0.0:
-            state[i] = -1
-        elif x[i] >= ub[i] - tol_x and g[i] < 0.0:
-            state[i] = 1
-    tol = 1e-12 * scale
-    y = np.empty(n)
-    for _ in range(3 * n + 1):
-        free = np.flatnonzero(state == 0)
-        for i in range(n):
-            y[i] = lb[i] if state[i] < 0 else (ub[i] if state[i] > 0 else 0.0)
-        if free.size:
-            m = free.size
-            A = np.empty((m, m))
-            rhs = np.empty(m)
-            for a in range(m):
-                i = free[a]
-                total = -c[i]
-                for j in range(n):
-                    if state[j] != 0:
-                        total -= H[i, j] * y[j]
-                rhs[a] = total
-                for b in range(m):
-                    A[a, b] = H[i, free[b]]
-            solution = np.linalg.solve(A, rhs)
-            for a in range(m):
-                y[free[a]] = solution[a]
-        changed = False
-        for a in range(free.size):
-            k = free[a]
-            if y[k] < lb[k] - tol:
-                state[k] = -1
-                changed = True
-            elif y[k] > ub[k] + tol:
-                state[k] = 1
-                changed = True
-        if changed:
-            continue
-        g = _gradient(H, c, y)
-        for i in range(n):
-            if (state[i] < 0 and g[i] < -tol) or (state[i] > 0 and g[i] > tol):
-                state[i] = 0
-                changed = True
-        if not changed:
-            x[:] = y
-            return True
-    return False
-
-
-_refine = njit(R2, R1, R1, R1, W1)(_refine)
+    """Turn an iterative solver's x (n,) into the exact optimum of the box QP, in place: box_qp
+    (a primal active-set method that ends on every input) warm-started at x. True when it
+    ends OPTIMAL; False (x unchanged) otherwise."""
+    y = x.copy()
+    if box_qp(H, c, lb, ub, y) != OPTIMAL:
+        return False
+    x[:] = y
+    return True
