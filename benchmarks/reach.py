@@ -40,7 +40,9 @@ def main() -> None:
         f"Guided track against solve on the same states ({timed} targets, {int(cost['calls'])} calls, alternating): "
         f"track median {cost['track_guided_us_median']:.1f} us ({cost['track_over_solve_median']:.2f}x solve's "
         f"{cost['solve_us_median']:.1f} us), p99 {cost['track_guided_us_p99']:.0f} us, slowest "
-        f"{cost['track_guided_us_max']:.0f} us (a step that runs a solve_ik start).",
+        f"{cost['track_guided_us_max']:.0f} us (a step that ran a solve_ik start, or the machine's noise: "
+        "on this shared machine single slow calls land on different steps from run to run; p99 is the steadier "
+        "figure).",
     ]
     table = "\n".join(lines)
     name = "reach" + ("_quick" if args.quick else "")

@@ -12,7 +12,15 @@ from .exceptions import InvalidInputError
 
 
 def _describe(value: object) -> str:
-    text = np.array2string(np.asarray(value), precision=6, threshold=12) if _is_arraylike(value) else repr(value)
+    """A one-line picture of a value for an error message (at most 120 characters)."""
+    if _is_arraylike(value):
+        try:
+            text = np.array2string(np.asarray(value), precision=6, threshold=12, max_line_width=10**6)
+        except (TypeError, ValueError):
+            text = repr(value)
+    else:
+        text = repr(value)
+    text = " ".join(text.split())
     return text if len(text) <= 120 else text[:117] + "..."
 
 

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import kinematics
-from ._checks import as_configuration, as_float_array, check_finite
+from ._checks import as_configuration
 from ._jit import R1, R2, W2, f8, i8, njit
 from .arm import SerialArm
 from .exceptions import InvalidInputError
@@ -231,10 +231,11 @@ def solve_ik(
     same q. When no start reaches the target, the best is returned with success False.
     """
     begin = time.perf_counter()
-    goal = as_float_array("target", target)
-    if goal.shape != (4, 4):
-        raise InvalidInputError(f"target must be a (4, 4) pose; got shape {goal.shape}")
-    check_finite("target", goal)
+    from .qp.controller import _as_pose  # track's checks, the same words
+
+    if not isinstance(robot, SerialArm):
+        raise InvalidInputError(f"robot must be a SerialArm (e.g. lynx_qp.lynx()); got {type(robot).__name__}")
+    goal = _as_pose("target", target)
     w = POSITION_ONLY if weights is None else as_weights(weights)
     if not np.any(w > 0):
         raise InvalidInputError("weights: at least one axis must have a weight > 0 (all 0 asks for nothing)")

@@ -110,21 +110,44 @@ def reach_experiment(count: int, seed: int = 0, n_jobs: int = 2) -> list[dict[st
     return list(rows)
 
 
-REASONS = """\
-Why they differ: pinv and DLS reach by breaking the joint limits (the runs with a violation: they
-have none). The QP with its guide off, mink and pink keep the limits and descend straight in
-Cartesian space, so they stop where that descent presses a joint against its limit (a local
-minimum of differential IK); {common}
-Drake's DiffIK keeps the commanded direction and scales the speed down, and reports "stuck"
-once a limit leaves no speed in that direction, so it stops sooner and more often. The QP's
-guide (on by default) searches the target with solve_ik's starts, one a step, and pulls the
-arm through joint space toward the answer its joints reach soonest, inside the limits, so those
-local minima do not hold it, and it gets there sooner: the joint-space path does not wait on
-the Cartesian one.
-mink's, pink's and Drake's violations are position overshoots of about 1e-6 rad (their QP
-solvers' tolerances), counted at 1e-9; pink finds no solution once a joint is outside its limit
-and stops there.
-"""
+def _reasons(rows: list[dict[str, Any]]) -> str:
+    """Why the rows differ, naming only the controllers that ran."""
+    missed = {row["controller"]: set(row["not_reached"]) for row in rows}
+    local = [name for name in ("qp, guide off", "mink", "pink") if name in missed]
+    shared = set.intersection(*(missed[name] for name in local)) if local else set()
+    named = ["the QP with its guide off" if name == "qp, guide off" else name for name in local]
+    both = " and ".join(named) if len(named) < 3 else ", ".join(named[:-1]) + " and " + named[-1]
+    parts = [
+        "Why they differ: pinv and DLS have no joint limits, so they reach by breaking them (the runs "
+        f"with a violation). {both[0].upper() + both[1:]} keep the limits and descend straight in "
+        "Cartesian space, so they "
+        "stop where that descent presses a joint against its limit (a local minimum of differential "
+        f"IK): {len(shared)} {'target is' if len(shared) == 1 else 'targets are'} missed by "
+        f"{'it' if len(local) == 1 else 'all of them'}.",
+    ]
+    if "drake" in missed:
+        parts.append(
+            "Drake's DiffIK keeps the commanded direction and scales the speed down, and reports "
+            '"stuck" once a limit leaves no speed in that direction, so it stops sooner and more often.'
+        )
+    parts.append(
+        "The QP's guide (on by default) searches the target with solve_ik's starts, one a step, and "
+        "pulls the arm through joint space toward the answer its joints reach soonest, inside the "
+        "limits, so those local minima do not hold it, and it gets there sooner: the joint-space path "
+        "does not wait on the Cartesian one."
+    )
+    peers = [name for name in ("mink", "pink", "drake") if name in missed]
+    if peers:
+        parts.append(
+            f"The violations of {', '.join(peers)} are position overshoots of about 1e-6 rad (their QP "
+            "solvers' tolerances; the largest is in the table), counted at 1e-9."
+        )
+    if "pink" in missed:
+        parts.append("pink finds no solution once a joint is outside its limit, and stops there.")
+    skipped = [name for name in ("pink", "drake") if name not in missed]
+    if skipped:
+        parts.append(f'Not run here (not installed; `pip install -e ".[peers]"`): {", ".join(skipped)}.')
+    return " ".join(parts) + "\n"
 
 
 def reach_markdown(rows: list[dict[str, Any]]) -> str:
@@ -151,11 +174,7 @@ def reach_markdown(rows: list[dict[str, Any]]) -> str:
             f"| {row['controller']} | {row['fraction_reached']:.1%} | {timing} | {violations} | "
             f"{row['final_error_median_m']:.2e} / {row['final_error_max_m']:.3g} |"
         )
-    missed = {row["controller"]: set(row["not_reached"]) for row in rows}
-    local = [name for name in ("qp, guide off", "mink", "pink") if name in missed]
-    shared = set.intersection(*(missed[name] for name in local)) if local else set()
-    common = f"{len(shared)} of the targets are missed by every one of {', '.join(local)}."
-    return "\n".join([*lines, "", REASONS.format(common=common)])
+    return "\n".join([*lines, "", _reasons(rows)])
 
 
 def reach_plot(rows: list[dict[str, Any]], path: Path) -> Path:

@@ -174,6 +174,14 @@ class ControllerModel(_Model):
     rest: list[Angle] | Literal[False] | None = None
     guide: bool | None = None  # None: the library's default (on)
 
+    @field_validator("guide", mode="before")
+    @classmethod
+    def _guide_given(cls, value: Any) -> Any:
+        """Absent means the library's default; written, it must be true or false (not null)."""
+        if not isinstance(value, bool):
+            raise ValueError(f"must be true or false; got {_show(value)}")
+        return value
+
     @field_validator("solver")
     @classmethod
     def _known_solver(cls, value: str | None) -> str | None:

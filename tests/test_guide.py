@@ -148,8 +148,22 @@ def test_guide_argument() -> None:
     robot = lq.lynx()
     assert isinstance(lq.QPController(robot).guide, lq.GuideTask)  # on by default
     assert lq.QPController(robot, guide=False).guide is None
-    task = lq.GuideTask(weight=2.0, gain=5.0)
-    assert lq.QPController(robot, guide=task).guide is task
+    task = lq.GuideTask(weight=2.0, gain=5.0, release=2e-4, engage=3e-3, follow=False)
+    own = lq.QPController(robot, guide=task).guide
+    assert own is not task and isinstance(own, lq.GuideTask)  # each controller's own copy
+    assert (own.weight, own.gain, own.release, own.engage, own.follow) == (2.0, 5.0, 2e-4, 3e-3, False)
+    with pytest.raises(AttributeError):
+        task.gain = float("nan")  # type: ignore[misc]
+    for bad, message in (
+        ({"gain": 0.0}, r"^guide gain must be > 0 \(QPController\(guide=False\) turns the guide off\)$"),
+        ({"weight": 0.0}, r"^guide weight must be > 0"),
+        (
+            {"release": 2e-3, "engage": 1e-3},
+            r"^guide release must be <= engage .*got release 0.002, engage 0.001 \[m\]$",
+        ),
+    ):
+        with pytest.raises(lq.InvalidInputError, match=message):
+            lq.GuideTask(**bad)  # type: ignore[arg-type]
     with pytest.raises(lq.InvalidInputError, match=r"^guide must be True, False or a GuideTask; got 'yes'$"):
         lq.QPController(robot, guide="yes")  # type: ignore[arg-type]
     with pytest.raises(lq.InvalidInputError, match=r"^guide weight must be a finite number from 0 to"):
@@ -192,3 +206,56 @@ def test_sweep_run_120_recovers_because_the_guide_picks_the_configuration_reache
 
     (row,) = bench.sweep_run(120, controllers=("qp",))  # pressed against the elbow limit at the hold
     assert row["recovery_s"] != "never" and row["final_error_m"] < 1e-3 and not row["violation"]
+
+
+def test_one_guide_task_given_to_two_controllers_guides_each_on_its_own(robot: lq.LynxArm) -> None:
+    task = lq.GuideTask()
+    first = lq.QPController(robot, 0.01, weights=POSITION, guide=task)
+    second = lq.QPController(robot, 0.01, weights=POSITION, guide=task)
+    rng = np.random.default_rng(5)
+    for _ in range(4):
+        (q1, goal1), (q2, goal2) = robot.random_configurations(2, rng), robot.random_configurations(2, rng)
+        t1, t2 = robot.fk(goal1), robot.fk(goal2)
+        first.reset()
+        second.reset()
+        for _ in range(300):  # interleaved, toward different targets
+            q1 = q1 + first.track(q1, t1).dq * 0.01
+            q2 = q2 + second.track(q2, t2).dq * 0.01
+        assert np.linalg.norm(robot.fk(q1)[:3, 3] - t1[:3, 3]) < 1e-3
+        assert np.linalg.norm(robot.fk(q2)[:3, 3] - t2[:3, 3]) < 1e-3
+
+
+@pytest.mark.parametrize("jitter", [1e-12, 1e-6, 3e-5])
+def test_a_held_target_with_jitter_is_still_held(robot: lq.LynxArm, jitter: float) -> None:
+    rng = np.random.default_rng(1)
+    missed_without = 0
+    for _ in range(20):
+        q0, goal = robot.random_configurations(2, rng)
+        target = robot.fk(goal)
+        for guide in (True, False):
+            controller = lq.QPController(robot, 0.01, weights=POSITION, guide=guide)
+            noise = np.random.default_rng(2)
+            q = q0.copy()
+            for _ in range(300):
+                shaken = target.copy()
+                shaken[:3, 3] += noise.normal(0.0, jitter, 3)
+                q = q + controller.track(q, shaken).dq * 0.01
+            error = np.linalg.norm(robot.fk(q)[:3, 3] - target[:3, 3])
+            if guide:
+                assert error < 1e-3
+            else:
+                missed_without += error >= 1e-3
+    assert missed_without > 0  # the set has targets the plain descent misses
+
+
+def test_a_slowly_drifting_target_is_reached_and_followed(robot: lq.LynxArm) -> None:
+    rng = np.random.default_rng(1)
+    for _ in range(12):
+        q, goal = robot.random_configurations(2, rng)
+        base = robot.fk(goal)
+        controller = lq.QPController(robot, 0.01, weights=POSITION)
+        for k in range(400):  # 1e-4 m/s along x: 1e-6 m a call
+            target = base.copy()
+            target[0, 3] += 1e-6 * k
+            q = q + controller.track(q, target).dq * 0.01
+        assert np.linalg.norm(robot.fk(q)[:3, 3] - target[:3, 3]) < 1e-3

@@ -37,6 +37,7 @@ MALFORMED = [
     ("wrong_type.yaml", "duration: one\nreference: {type: hold}\n", "duration: must be a number; got 'one'"),
     ("bool_type.yaml", GOOD + "controller: {closed_loop: 1}\n", "controller.closed_loop: must be true or false; got 1"),
     ("guide_type.yaml", GOOD + "controller: {guide: 'off'}\n", "controller.guide: must be true or false; got 'off'"),
+    ("guide_null.yaml", GOOD + "controller: {guide: null}\n", "controller.guide: must be true or false; got None"),
     (
         "guide_of_dls.yaml",
         GOOD + "controller: {type: dls, guide: false}\n",

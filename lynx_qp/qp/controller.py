@@ -7,6 +7,7 @@ subject to lb <= dq <= ub   (velocity, position through dt, optional acceleratio
 
 from __future__ import annotations
 
+import copy
 import math
 import time
 from collections.abc import Sequence
@@ -35,6 +36,8 @@ FALLBACK = "fallback"
 _FOLLOW_ITERATIONS = 50  # a followed guide starts from the last one: a few steps suffice
 _FOLLOW_TRAVEL = 1.0  # [s] at the speed limits: a followed guide farther off is another branch, not a way out
 _FOLLOW_WAIT = 10  # calls to wait after a follow run that did not reach the target
+MAX_POSITION = 1e3
+"""[m]: the largest target coordinate accepted (as for arm and task files)."""
 ANGLE_LENGTH = 0.1
 """[m/rad]: the guide weighs an angular error as this lever arm times the angle (1 mrad = 0.1 mm)."""
 _POSITION_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
@@ -168,7 +171,8 @@ class QPController:
         if self.rest is not None and self.rest.q_rest.shape != (robot.n,):
             raise InvalidInputError(f"rest must have shape ({robot.n},) [rad]; got {self.rest.q_rest.shape}")
         if isinstance(guide, GuideTask):
-            self.guide: GuideTask | None = guide
+            self.guide: GuideTask | None = copy.copy(guide)  # its state is this controller's
+            self.guide.set_guide(None)
         elif isinstance(guide, bool):
             self.guide = GuideTask() if guide else None
         else:
@@ -278,7 +282,7 @@ class QPController:
         guide = self.guide
         assert guide is not None
         error = _axis_error(T, target, w)
-        if not _remember(target, w, self._held_target, self._held_weights):  # a new target
+        if not _remember(target, w, self._held_target, self._held_weights, guide.release):  # a new target
             self._search = None
             self._searched = False
             if error > guide.engage and guide.follow and self._follow_wait == 0 and self._near_singular > 0.0:
@@ -523,6 +527,10 @@ def _as_pose(name: str, value: ArrayLike) -> FloatArray:
     finite, bottom, orthonormality, determinant = _pose_defects(T)
     if not finite:
         check_finite(name, T)
+    if max(abs(T[0, 3]), abs(T[1, 3]), abs(T[2, 3])) > MAX_POSITION:
+        raise InvalidInputError(
+            f"{name}'s position must be within {MAX_POSITION:g} m of the base on each axis; got {T[:3, 3].tolist()}"
+        )
     if bottom > 1e-9:
         raise InvalidInputError(f"{name}'s last row must be [0, 0, 0, 1]; got {T[3].tolist()}")
     if orthonormality > 1e-6 or determinant < 0.0:
@@ -556,12 +564,17 @@ def _axis_error(T: FloatArray, target: FloatArray, w: FloatArray) -> float:
 _axis_error = njit(R2, R2, R1)(_axis_error)
 
 
-def _remember(target: FloatArray, w: FloatArray, held_target: FloatArray, held_weights: FloatArray) -> bool:
-    """Whether target (4, 4) and w (6,) equal the held ones; if not, they are copied in."""
+def _remember(
+    target: FloatArray, w: FloatArray, held_target: FloatArray, held_weights: FloatArray, tolerance: float
+) -> bool:
+    """Whether target (4, 4) is within `tolerance` [m] of the held one (rotation entries within
+    tolerance / ANGLE_LENGTH) and w (6,) equals the held weights; if not, both are copied in."""
     same = True
-    for i in range(4):
-        for j in range(4):
-            if target[i, j] != held_target[i, j]:
+    for i in range(3):  # "not <=": a NaN held target (after a reset) is never the same
+        if not abs(target[i, 3] - held_target[i, 3]) <= tolerance:
+            same = False
+        for j in range(3):
+            if not abs(target[i, j] - held_target[i, j]) <= tolerance / ANGLE_LENGTH:
                 same = False
     for i in range(6):
         if w[i] != held_weights[i]:
@@ -572,7 +585,7 @@ def _remember(target: FloatArray, w: FloatArray, held_target: FloatArray, held_w
     return same
 
 
-_remember = njit(R2, R1, W2, W1)(_remember)
+_remember = njit(R2, R1, W2, W1, f8)(_remember)
 
 
 def _refine(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, x: FloatArray) -> bool:

@@ -196,31 +196,50 @@ class GuideTask(Task):
     gain); v_g [rad/s] the guide's own velocity when it moves (else 0).
 
     QPController.track sets it, judging the error by its largest weighted axis (m; an angle
-    counts as 0.1 m per rad). A target held from one call to the next and more than `engage`
-    off (default 1e-3 m) is searched by solve_ik's starts, one start a call (every start runs;
-    the guide is the answer the joints reach soonest at their speed limits; out of reach, the
+    counts as 0.1 m per rad). A target held from one call to the next (moved by at most
+    `release` since the guide's search began: jitter and slow drift count as held) and more
+    than `engage` off is searched by solve_ik's starts, one start a call (every start runs; the
+    guide is the answer the joints reach soonest at their speed limits; out of reach, the
     closest point found). Near a singularity (the adaptive damping's threshold), a moving
     target more than `engage` off (follow=True) is followed by one bounded Levenberg-Marquardt
     run a call from the last guide, its velocity fed forward (the way out of a singular start;
     an answer more than 1 s away at the speed limits is another branch and is not taken).
-    Within `release` of a held target (default 1e-4 m) or `engage` of a moving one,
-    the guide lets go, so posture and null-space tasks work there, and a task that is nearly
-    met is never overridden by a joint-space pull.
+    Within `release` of a held target or `engage` of a moving one, the guide lets go, so
+    posture and null-space tasks work there, and a task that is nearly met is never overridden
+    by a joint-space pull.
+
+    weight > 0 (default 1), gain > 0 [1/s] (default 40), release [m] (default 1e-4) <= engage
+    [m] (default 1e-3, at most 1), follow (default True). The parameters are read-only; each
+    QPController keeps its own copy of the task it is given (the guide is per controller).
     """
 
     def __init__(
         self, weight: float = 1.0, gain: float = 40.0, release: float = 1e-4, engage: float = 1e-3, follow: bool = True
     ) -> None:
-        self.weight = as_bounded("guide weight", weight, MAX_WEIGHT)
-        self.gain = as_bounded("guide gain", gain, MAX_GAIN, " [1/s]")
-        self.release = as_bounded("guide release", release, 1.0, " [m]")
-        self.engage = as_bounded("guide engage", engage, 1.0, " [m]")
+        self._weight = as_bounded("guide weight", weight, MAX_WEIGHT)
+        self._gain = as_bounded("guide gain", gain, MAX_GAIN, " [1/s]")
+        for name, value in (("weight", self._weight), ("gain", self._gain)):
+            if value == 0.0:
+                raise InvalidInputError(f"guide {name} must be > 0 (QPController(guide=False) turns the guide off)")
+        self._release = as_bounded("guide release", release, 1.0, " [m]")
+        self._engage = as_bounded("guide engage", engage, 1.0, " [m]")
+        if self._release > self._engage:
+            raise InvalidInputError(
+                f"guide release must be <= engage (let go closer than it takes hold); got release {release!r}, "
+                f"engage {engage!r} [m]"
+            )
         if not isinstance(follow, bool):
             raise InvalidInputError(f"guide follow must be True or False; got {follow!r}")
-        self.follow = follow
+        self._follow = follow
         self.q_guide: FloatArray | None = None
         self.velocity: FloatArray | None = None
         self._no_pull = np.zeros(0)
+
+    weight = property(lambda self: self._weight, doc="Weight of the pull (> 0).")
+    gain = property(lambda self: self._gain, doc="Gain of the pull [1/s] (> 0).")
+    release = property(lambda self: self._release, doc="Error [m] under which the guide lets go of a held target.")
+    engage = property(lambda self: self._engage, doc="Error [m] over which the guide takes hold.")
+    follow = property(lambda self: self._follow, doc="Whether a moving target is followed near a singularity.")
 
     def set_guide(self, q_guide: FloatArray | None, velocity: FloatArray | None = None) -> None:
         """The configuration (n,) [rad] to pull toward, or None to stop pulling; velocity (n,)

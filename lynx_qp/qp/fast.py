@@ -1,0 +1,200 @@
+"""The QP step of the built-in terms in one compiled call: the general path's maths, unrolled.
+
+QPController takes this path when every term is built in (the twist task with its weights and
+frame, constant or adaptive damping, PostureTask, RestPostureTask, GuideTask, JointLimits with
+its optional acceleration bound) and the solver is the default: normal equations, sigma_min,
+damping, the tasks' diagonal and linear terms, the box bounds, the Cholesky shortcut and, when
+a bound is met, the exact box-QP solve (boxqp.box_qp) in one call, with the parameters packed
+once at construction. The general path (a Task / Limit list, any solver) gives the same answer
+to 1e-12 (tests/test_fast_path.py); user tasks or limits, another solver or fast=False take it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._jit import R1, R2, W2, njit
+from .boxqp import OPTIMAL, box_qp
+
+FloatArray = NDArray[np.float64]
+
+# indices of the packed scalar parameters
+TOOL, THRESHOLD, LAMBDA_MAX, FLOOR, POSTURE_W, POSTURE_K, REST_W, REST_K, REST_SPEED = range(9)
+K_OVER_DT, DT, HAS_ACCELERATION, GUIDE_W, GUIDE_K, TRY_UNCONSTRAINED = range(9, 15)
+SCALARS = 15
+# rows of the packed per-joint parameters
+Q_MIN, Q_MAX, DQ_MAX, BRAKE, DV_MAX, POSTURE_Q, REST_Q, GUIDE_Q, GUIDE_V = range(9)
+VECTORS = 9
+TOUCH = 1e-9
+"""Gap [rad/s] between the acceleration and position bounds taken as rounding (JointLimits')."""
+# bits of the returned flags
+OUTSIDE, RELAXED, SOLVED, NEEDS_FALLBACK = 1, 2, 4, 8
+
+
+def fast_step(
+    J: FloatArray, T: FloatArray, xi: FloatArray, w: FloatArray, q: FloatArray, dq_prev: FloatArray,
+    scalars: FloatArray, vectors: FloatArray, out: FloatArray,
+) -> tuple[float, float, int]:  # fmt: skip
+    """One step: writes dq, lb, ub into out (3, n); returns (sigma_min, damping, flags).
+
+    J (6, n) base-frame Jacobian, T (4, 4) pose, xi (6,) command (finite; in the tool frame
+    when scalars[TOOL]), w (6,) weights (0 on the unconstrained axes), q, dq_prev (n,);
+    scalars (SCALARS,), vectors (VECTORS, n) packed by QPController. flags: OUTSIDE, RELAXED,
+    SOLVED (the box QP ran; else the unconstrained minimiser met every bound), NEEDS_FALLBACK
+    (the QP was not finite or not positive definite: the caller falls back).
+    """
+    n = q.shape[0]
+    Jt = np.empty((6, n))
+    if scalars[TOOL] != 0.0:
+        for r in range(3):
+            for j in range(n):
+                Jt[r, j] = T[0, r] * J[0, j] + T[1, r] * J[1, j] + T[2, r] * J[2, j]
+                Jt[3 + r, j] = T[0, r] * J[3, j] + T[1, r] * J[4, j] + T[2, r] * J[5, j]
+    else:
+        Jt[:, :] = J
+    H = np.zeros((n, n))
+    c = np.zeros(n)
+    weighted = 0
+    for r in range(6):
+        if w[r] == 0.0:
+            continue
+        weighted += 1
+        w2 = w[r] * w[r]
+        for i in range(n):
+            a = w2 * Jt[r, i]
+            c[i] -= a * xi[r]
+            for j in range(i, n):
+                H[i, j] += a * Jt[r, j]
+    for i in range(n):
+        for j in range(i):
+            H[i, j] = H[j, i]
+    weighted = min(weighted, n)
+    sigma_min = math.nan
+    if weighted > 0:
+        eigenvalues = np.linalg.eigvalsh(H)
+        sigma_min = math.sqrt(max(eigenvalues[n - weighted], 0.0))
+    threshold, floor = scalars[THRESHOLD], scalars[FLOOR]
+    if sigma_min < threshold:
+        ratio = sigma_min / threshold
+        damping = math.sqrt(floor**2 + scalars[LAMBDA_MAX] ** 2 * (1.0 - ratio * ratio))
+    else:
+        damping = floor
+    diagonal = damping * damping
+    proximity = 0.0
+    if threshold > 0.0 and sigma_min < threshold:
+        proximity = 1.0 - sigma_min / threshold
+    # the built-in tasks, in QPController's order: posture, rest, guide
+    weight = scalars[POSTURE_W]
+    if weight >= 0.0:
+        diagonal += weight
+        gain = scalars[POSTURE_K]
+        for i in range(n):
+            c[i] += -weight * gain * (vectors[POSTURE_Q, i] - q[i])
+    if scalars[REST_W] >= 0.0:
+        s = scalars[REST_W] * (proximity * proximity) ** 2
+        if s > 0.0:
+            speed = scalars[REST_SPEED]
+            ratio = math.sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]) / speed if speed > 0 else 1.0
+            s *= min(1.0, ratio) ** 2
+        diagonal += s
+        gain = scalars[REST_K]
+        for i in range(n):
+            c[i] += -s * gain * (vectors[REST_Q, i] - q[i])
+    weight = scalars[GUIDE_W]
+    if weight >= 0.0:
+        diagonal += weight
+        gain = scalars[GUIDE_K]
+        for i in range(n):
+            c[i] += -weight * (gain * (vectors[GUIDE_Q, i] - q[i]) + vectors[GUIDE_V, i])
+    # joint limits (JointLimits.compute_bounds)
+    lb = out[1]
+    ub = out[2]
+    outside = False
+    k_over_dt, dt = scalars[K_OVER_DT], scalars[DT]
+    for i in range(n):
+        room_up = vectors[Q_MAX, i] - q[i]
+        room_down = q[i] - vectors[Q_MIN, i]
+        outside = outside or room_up < 0.0 or room_down < 0.0
+        a = vectors[BRAKE, i]
+        if a > 0.0 and room_up >= 0.0:
+            high = math.sqrt(2.0 * a * room_up) - 0.5 * a * dt
+        else:
+            high = k_over_dt * room_up
+        if a > 0.0 and room_down >= 0.0:
+            low = 0.5 * a * dt - math.sqrt(2.0 * a * room_down)
+        else:
+            low = -k_over_dt * room_down
+        top = vectors[DQ_MAX, i]
+        lb[i] = min(max(low, -top), top)
+        ub[i] = min(max(high, -top), top)
+    relaxed = False
+    if scalars[HAS_ACCELERATION] != 0.0:
+        for i in range(n):
+            low = max(lb[i], dq_prev[i] - vectors[DV_MAX, i])
+            high = min(ub[i], dq_prev[i] + vectors[DV_MAX, i])
+            gap = low - high
+            if gap > 0.0:
+                if gap <= TOUCH:
+                    low = high
+                else:
+                    relaxed = True
+                    low, high = lb[i], ub[i]
+            lb[i], ub[i] = low, high
+    flags = (OUTSIDE if outside else 0) | (RELAXED if relaxed else 0)
+    # the Cholesky shortcut (_damp_and_minimise), then the exact box QP
+    for i in range(n):
+        H[i, i] += diagonal
+    dq = out[0]
+    total = 0.0
+    for i in range(n):
+        total += c[i]
+        for j in range(n):
+            total += H[i, j]
+    if not math.isfinite(total):
+        return sigma_min, damping, flags | NEEDS_FALLBACK
+    L = np.zeros((n, n))
+    within = True
+    factored = True
+    for j in range(n):
+        pivot = H[j, j]
+        for k in range(j):
+            pivot -= L[j, k] * L[j, k]
+        if not pivot > 1e-12 * H[j, j]:
+            factored = False
+            within = False
+            break
+        L[j, j] = math.sqrt(pivot)
+        for i in range(j + 1, n):
+            value = H[i, j]
+            for k in range(j):
+                value -= L[i, k] * L[j, k]
+            L[i, j] = value / L[j, j]
+    if factored:
+        y = np.empty(n)
+        for i in range(n):
+            value = -c[i]
+            for k in range(i):
+                value -= L[i, k] * y[k]
+            y[i] = value / L[i, i]
+        for i in range(n - 1, -1, -1):
+            value = y[i]
+            for k in range(i + 1, n):
+                value -= L[k, i] * dq[k]
+            dq[i] = value / L[i, i]
+        for i in range(n):
+            if not (lb[i] <= dq[i] <= ub[i]):
+                within = False
+    else:
+        for i in range(n):
+            dq[i] = 0.0
+    if within and scalars[TRY_UNCONSTRAINED] != 0.0:
+        return sigma_min, damping, flags
+    if box_qp(H, c, lb, ub, dq) != OPTIMAL:
+        return sigma_min, damping, flags | NEEDS_FALLBACK
+    return sigma_min, damping, flags | SOLVED
+
+
+fast_step = njit(R2, R2, R1, R1, R1, R1, R1, R2, W2)(fast_step)
