@@ -14,8 +14,8 @@ import lynx_qp as lq
 @pytest.mark.parametrize(
     ("q", "message"),
     [
-        ([0, 0, np.nan, 0, 0], "q must be finite; entry 2 is nan (in [ 0.  0. nan  0.  0.])"),
-        (np.array([0, np.inf, 0, 0, 0]), "q must be finite; entry 1 is inf (in [ 0. inf  0.  0.  0.])"),
+        ([0, 0, np.nan, 0, 0], "q must be finite; entry 2 is nan (in [ 0. 0. nan 0. 0.])"),
+        (np.array([0, np.inf, 0, 0, 0]), "q must be finite; entry 1 is inf (in [ 0. inf 0. 0. 0.])"),
         ([0, 0, 0], "q must have shape (5,) or (6,), or (N, 5) / (N, 6) for a batch; got shape (3,)"),
         (np.zeros((2, 7)), "q must have shape (5,) or (6,), or (N, 5) / (N, 6) for a batch; got shape (2, 7)"),
         ("abc", "q must be an array of numbers; got 'abc'"),

@@ -62,7 +62,7 @@ def test_daqp_answer_is_checked(robot: lq.LynxArm, monkeypatch: pytest.MonkeyPat
         def solve(self) -> tuple[np.ndarray, float, int, dict[str, float]]:
             return np.full(5, np.nan), 0.0, 1, {}
 
-    controller = lq.QPController(robot, try_unconstrained=False)
+    controller = lq.QPController(robot, try_unconstrained=False, fast=False)  # the daqp backend's path
     monkeypatch.setattr(controller._backend, "_daqp", type("daqp", (), {"Model": NanModel}), raising=False)
     monkeypatch.setattr(controller._backend, "_model", NanModel())
     sol = controller.solve(Q, [0.01, 0, 0])

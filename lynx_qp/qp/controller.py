@@ -21,6 +21,7 @@ from .._checks import as_configuration, as_float_array, as_vector, check_finite
 from .._jit import R1, R2, W1, W2, f8, i8, njit
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
+from . import fast as fast_path
 from .base import Limit, StepState, Task
 from .boxqp import OPTIMAL, box_qp
 from .damping import AdaptiveDamping, ConstantDamping
@@ -40,6 +41,8 @@ MAX_POSITION = 1e3
 """[m]: the largest target coordinate accepted (as for arm and task files)."""
 ANGLE_LENGTH = 0.1
 """[m/rad]: the guide weighs an angular error as this lever arm times the angle (1 mrad = 0.1 mm)."""
+ZERO_EIGENVALUE = 1e-13
+"""An eigenvalue of H below this fraction of the largest is taken as 0 (sigma_min = 0)."""
 _POSITION_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
 _BOUND_TOL = 1e-9
 _ROW_TOL = 1e-9
@@ -140,6 +143,7 @@ class QPController:
         limits: Sequence[Limit] = (),
         rest: ArrayLike | None = None,
         guide: bool | GuideTask = True,
+        fast: bool = True,
     ) -> None:
         if not isinstance(robot, SerialArm):
             raise InvalidInputError(f"robot must be a SerialArm (e.g. lynx_qp.lynx()); got {type(robot).__name__}")
@@ -196,6 +200,9 @@ class QPController:
         self._n = robot.n
         self._dq_prev = np.zeros(robot.n)
         self.try_unconstrained = bool(try_unconstrained)
+        if not isinstance(fast, bool):
+            raise InvalidInputError(f"fast must be True or False; got {fast!r}")
+        self._fast = self._pack_fast() if fast else None
 
     def reset(self) -> None:
         """Forget the previous dq (the acceleration limit's reference: the arm is at rest) and
@@ -344,7 +351,95 @@ class QPController:
 
     # -- the per-step path (inputs already checked) ----------------------------------------
 
+    def _pack_fast(self) -> tuple[FloatArray, FloatArray, FloatArray, object] | None:
+        """The compiled path's packed parameters, or None when a term is not a built-in one."""
+        if self.tasks != [task for task in (self.posture, self.rest, self.guide) if task is not None]:
+            return None  # a user's task
+        if len(self.limits) != 1 or self._backend.name != DEFAULT_SOLVER:
+            return None
+        if type(self.damping) not in (ConstantDamping, AdaptiveDamping):
+            return None
+        if self.posture is not None and type(self.posture) is not PostureTask:
+            return None
+        if self.guide is not None and type(self.guide) is not GuideTask:
+            return None
+        n = self._n
+        scalars = np.zeros(fast_path.SCALARS)
+        vectors = np.zeros((fast_path.VECTORS, n))
+        scalars[fast_path.TOOL] = 1.0 if self.twist_task.frame == "tool" else 0.0
+        if isinstance(self.damping, AdaptiveDamping):
+            scalars[fast_path.THRESHOLD] = self.damping.threshold
+            scalars[fast_path.LAMBDA_MAX] = self.damping.lambda_max
+            scalars[fast_path.FLOOR] = self.damping.floor
+        else:
+            scalars[fast_path.FLOOR] = self.damping.value
+        scalars[fast_path.POSTURE_W] = -1.0 if self.posture is None else self.posture.weight
+        if self.posture is not None:
+            scalars[fast_path.POSTURE_K] = self.posture.gain
+            vectors[fast_path.POSTURE_Q] = self.posture.q_rest
+        scalars[fast_path.REST_W] = -1.0 if self.rest is None else self.rest.weight
+        if self.rest is not None:
+            scalars[fast_path.REST_K] = self.rest.gain
+            scalars[fast_path.REST_SPEED] = self.rest.speed
+            vectors[fast_path.REST_Q] = self.rest.q_rest
+        limits = self.joint_limits
+        scalars[fast_path.K_OVER_DT] = limits._k_over_dt
+        scalars[fast_path.DT] = self.dt
+        scalars[fast_path.HAS_ACCELERATION] = 0.0 if limits._dv_max is None else 1.0
+        vectors[fast_path.Q_MIN] = limits.q_min
+        vectors[fast_path.Q_MAX] = limits.q_max
+        vectors[fast_path.DQ_MAX] = limits.dq_max
+        vectors[fast_path.BRAKE] = limits._brake
+        if limits._dv_max is not None:
+            vectors[fast_path.DV_MAX] = limits._dv_max
+        scalars[fast_path.GUIDE_W] = -1.0
+        return scalars, vectors, np.empty((3, n)), self._backend
+
     def _step(
+        self, q: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray, w: FloatArray, start: float
+    ) -> Solution:
+        packed = self._fast
+        if packed is not None and packed[3] is self._backend:
+            scalars, vectors, out, _ = packed
+            guide = self.guide
+            if guide is not None and guide.q_guide is not None:
+                scalars[fast_path.GUIDE_W] = guide.weight
+                scalars[fast_path.GUIDE_K] = min(guide.gain, 0.5 / self.dt)
+                vectors[fast_path.GUIDE_Q] = guide.q_guide
+                if guide.velocity is None:
+                    vectors[fast_path.GUIDE_V] = 0.0
+                else:
+                    vectors[fast_path.GUIDE_V] = guide.velocity
+            else:
+                scalars[fast_path.GUIDE_W] = -1.0
+            scalars[fast_path.TRY_UNCONSTRAINED] = 1.0 if self.try_unconstrained else 0.0
+            sigma_min, damping, flags = fast_path.fast_step(J, T, xi, w, q, self._dq_prev, scalars, vectors, out)
+            if not flags & fast_path.NEEDS_FALLBACK:
+                threshold = self._threshold
+                self._near_singular = 1.0 - sigma_min / threshold if sigma_min < threshold else 0.0
+                dq = out[0].copy()
+                self._dq_prev = dq.copy()
+                outside, relaxed = bool(flags & fast_path.OUTSIDE), bool(flags & fast_path.RELAXED)
+                self.joint_limits.outside, self.joint_limits.relaxed = outside, relaxed
+                if outside or relaxed:
+                    status = "+".join(
+                        name for name, on in (("outside_limits", outside), ("acceleration_relaxed", relaxed)) if on
+                    )
+                else:
+                    status = "optimal"
+                return Solution(
+                    dq=dq,
+                    status=status,
+                    solve_time_s=time.perf_counter() - start,
+                    sigma_min=sigma_min,
+                    damping=damping,
+                    lb=out[1].copy(),
+                    ub=out[2].copy(),
+                    solver=fast_path.SOLVER if flags & fast_path.SOLVED else UNCONSTRAINED,
+                )
+        return self._general_step(q, T, J, xi, w, start)
+
+    def _general_step(
         self, q: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray, w: FloatArray, start: float
     ) -> Solution:
         H, c, weighted = self.twist_task.compute_objective(J, T, xi, w)
@@ -369,6 +464,7 @@ class QPController:
         if self._bounds:
             lb, ub, G, h = self._stack_limits(state, lb, ub)
         minimiser, within = _damp_and_minimise(H, c, diagonal, lb, ub)
+        self.last_qp = (H, c, lb, ub)  # the step's QP (H damped), for checks and inspection
         if within and G is not None and h is not None:
             within = bool(np.all(G @ minimiser <= h + _ROW_TOL))
         inaccurate = False
@@ -439,7 +535,10 @@ class QPController:
 def _singular_value(H: FloatArray, k: int) -> float:
     """sigma_k, the k-th largest singular value of W J, from H = (W J)^T W J (n, n), 1 <= k <= n."""
     eigenvalues = np.linalg.eigvalsh(H)  # ascending: sigma_i^2
-    return math.sqrt(max(eigenvalues[H.shape[0] - k], 0.0))
+    value = eigenvalues[H.shape[0] - k]
+    if value <= ZERO_EIGENVALUE * eigenvalues[H.shape[0] - 1]:
+        return 0.0  # rounding noise around an exact 0 (its square root would be ~1e-8, not 0)
+    return math.sqrt(value)
 
 
 _singular_value = njit(R2, i8)(_singular_value)

@@ -28,8 +28,12 @@ SCALARS = 15
 # rows of the packed per-joint parameters
 Q_MIN, Q_MAX, DQ_MAX, BRAKE, DV_MAX, POSTURE_Q, REST_Q, GUIDE_Q, GUIDE_V = range(9)
 VECTORS = 9
+ZERO_EIGENVALUE = 1e-13
+"""As QPController's: an eigenvalue below this fraction of the largest is 0."""
 TOUCH = 1e-9
 """Gap [rad/s] between the acceleration and position bounds taken as rounding (JointLimits')."""
+SOLVER = "box_qp"
+"""Solution.solver when the compiled path's box QP produced dq."""
 # bits of the returned flags
 OUTSIDE, RELAXED, SOLVED, NEEDS_FALLBACK = 1, 2, 4, 8
 
@@ -75,7 +79,8 @@ def fast_step(
     sigma_min = math.nan
     if weighted > 0:
         eigenvalues = np.linalg.eigvalsh(H)
-        sigma_min = math.sqrt(max(eigenvalues[n - weighted], 0.0))
+        value = eigenvalues[n - weighted]
+        sigma_min = 0.0 if value <= ZERO_EIGENVALUE * eigenvalues[n - 1] else math.sqrt(value)
     threshold, floor = scalars[THRESHOLD], scalars[FLOOR]
     if sigma_min < threshold:
         ratio = sigma_min / threshold
