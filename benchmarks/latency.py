@@ -7,7 +7,11 @@ the position twist it commanded there [m/s]. Every method then computes dq for t
 states and the same rows, the position rows vx vy vz (orientation free):
 
 - the QP step (`QPController.solve(q, v)`: checks, FK and Jacobian, the QP, the limits), by
-  default (the unconstrained minimiser first), with daqp on every step, and with OSQP;
+  default (the compiled whole-step path: the unconstrained minimiser first, else the exact
+  box QP), through the general path (fast=False: tasks and limits as objects, daqp), the
+  general path with daqp on every step, and with OSQP;
+- the QP's `track(q, target)` toward target = pose + v / 10 (the command v at the gain
+  10 /s; the guide on, its default);
 - pinv: `np.linalg.pinv(J_p) @ v` with the Jacobian computed in the call, and the course's
   `ik_velocity` (its checks, its Jacobian, NaN rows deleted);
 - DLS: plain numpy `J_p^T (J_p J_p^T + lambda^2 I)^-1 v` (lambda 0.05, Jacobian in the call),
@@ -102,7 +106,8 @@ def mink_step_factory(robot: lq.LynxArm, Q: np.ndarray, V: np.ndarray) -> Callab
 
 def methods_for(robot: lq.LynxArm, Q: np.ndarray, V: np.ndarray) -> dict[str, Callable[[int], object]]:
     default = lq.QPController(robot, DT)
-    every = lq.QPController(robot, DT, try_unconstrained=False)
+    general = lq.QPController(robot, DT, fast=False)
+    every = lq.QPController(robot, DT, try_unconstrained=False, fast=False)
     osqp = lq.QPController(robot, DT, solver="osqp", try_unconstrained=False)
     damping2 = np.eye(3) * 0.05**2
 
@@ -114,9 +119,21 @@ def methods_for(robot: lq.LynxArm, Q: np.ndarray, V: np.ndarray) -> dict[str, Ca
         J = robot.fk_jacobian(Q[k])[1][:3]
         return J.T @ np.linalg.solve(J @ J.T + damping2, V[k])
 
+    position = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+    tracker = lq.QPController(robot, DT, weights=position)
+    targets = []
+    for q, v in zip(Q, V, strict=True):  # the pose a gain of 10 /s turns into the command v
+        target = robot.fk(q)
+        target[:3, 3] += v / 10.0
+        targets.append(target)
+
     return {
-        "QP step, default (daqp; unconstrained minimiser first)": lambda k: default.solve(Q[k], V[k]),
-        "QP step, daqp on every step": lambda k: every.solve(Q[k], V[k]),
+        "QP step, default (solve: compiled path, box_qp; unconstrained minimiser first)": lambda k: default.solve(
+            Q[k], V[k]
+        ),
+        "QP track, default (target = pose + v / gain; guide on)": lambda k: tracker.track(Q[k], targets[k]),
+        "QP step, general path (fast=False: tasks and limits as objects, daqp)": lambda k: general.solve(Q[k], V[k]),
+        "QP step, general path, daqp on every step": lambda k: every.solve(Q[k], V[k]),
         "QP step, OSQP (persistent, refined)": lambda k: osqp.solve(Q[k], V[k]),
         "pinv(J_p) @ v (Jacobian in the call)": pinv,
         "course ik_velocity (checks, Jacobian, pinv)": lambda k: lq.ik_velocity(robot, Q[k], V[k], NAN3),
@@ -176,6 +193,8 @@ def main() -> None:
         label: {
             "qp_default_over_pinv": median(label, "QP step, default") / median(label, "pinv(J_p)"),
             "qp_default_over_numpy_dls": median(label, "QP step, default") / median(label, "DLS, plain"),
+            "qp_track_over_numpy_dls": median(label, "QP track, default") / median(label, "DLS, plain"),
+            "qp_general_over_numpy_dls": median(label, "QP step, general path") / median(label, "DLS, plain"),
             "mink_over_qp_default": median(label, "mink step") / median(label, "QP step, default"),
         }
         for label in classes
@@ -205,6 +224,8 @@ def main() -> None:
         lines.append(
             f"- {label} ({len(classes[label][0])} states): default QP step / pinv "
             f"{values['qp_default_over_pinv']:.2f}, / numpy DLS {values['qp_default_over_numpy_dls']:.2f}; "
+            f"track / numpy DLS {values['qp_track_over_numpy_dls']:.2f}; general path / numpy DLS "
+            f"{values['qp_general_over_numpy_dls']:.2f}; "
             f"mink step / default QP step {values['mink_over_qp_default']:.1f}."
         )
     lines += [

@@ -18,16 +18,17 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import ik  # at call time only: ik imports qp.tasks
 from .._checks import as_configuration, as_float_array, as_vector, check_finite
-from .._jit import R1, R2, W1, W2, f8, i8, njit
+from .._jit import R1, R2, W2, f8, i8, njit
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
 from . import fast as fast_path
 from .base import Limit, StepState, Task
 from .boxqp import OPTIMAL, box_qp
 from .damping import AdaptiveDamping, ConstantDamping
+from .fast import _axis_error, _pose_defects, _remember
 from .limits import JointLimits, check_dt
 from .solvers import DEFAULT_SOLVER, make_backend
-from .tasks import GuideTask, PoseTask, PostureTask, RestPostureTask, TwistTask, _pose_twist, as_weights
+from .tasks import GuideTask, PoseTask, PostureTask, RestPostureTask, TwistTask, as_weights
 
 FloatArray = NDArray[np.float64]
 UNCONSTRAINED = "unconstrained"
@@ -39,10 +40,10 @@ _FOLLOW_TRAVEL = 1.0  # [s] at the speed limits: a followed guide farther off is
 _FOLLOW_WAIT = 10  # calls to wait after a follow run that did not reach the target
 MAX_POSITION = 1e3
 """[m]: the largest target coordinate accepted (as for arm and task files)."""
-ANGLE_LENGTH = 0.1
-"""[m/rad]: the guide weighs an angular error as this lever arm times the angle (1 mrad = 0.1 mm)."""
 ZERO_EIGENVALUE = 1e-13
 """An eigenvalue of H below this fraction of the largest is taken as 0 (sigma_min = 0)."""
+_NO_OMEGA = np.full(3, np.nan)  # solve's omega=None: orientation free
+_NO_TWIST = np.zeros(6)  # track's twist_ff=None
 _POSITION_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
 _BOUND_TOL = 1e-9
 _ROW_TOL = 1e-9
@@ -252,9 +253,23 @@ class QPController:
         """
         start = time.perf_counter()
         q_now = as_configuration("q", q, self._n, allow_batch=False)
-        xi, w = self._command(v, omega, weights)
+        packed = self._fast
+        if packed is not None and packed[3] is self._backend:
+            v_now = _vector3("v", v)
+            omega_now = _NO_OMEGA if omega is None else _vector3("omega", omega)
+            if weights is not None:
+                w_now = as_weights(weights) if omega is not None else as_weights(weights) * _POSITION_AXES
+            else:
+                w_now = self.twist_task.weights if omega is not None else self._position_weights
+            self._pack_guide(packed[0], packed[1])
+            out, sigma_min, damping, flags = fast_path.fast_solve(
+                self.robot._table, q_now, v_now, omega_now, w_now, self._dq_prev, packed[0], packed[1]
+            )
+            if not flags & (fast_path.NEEDS_FALLBACK | fast_path.INFINITE):
+                return self._fast_solution(out, sigma_min, damping, flags, start)
+        xi, w = self._command(v, omega, weights)  # the checks' words; or the general path's fallback
         T, J = self.robot._fk_jacobian_unchecked(q_now)
-        return self._step(q_now, T, J, xi, w, start)
+        return self._general_step(q_now, T, J, xi, w, start)
 
     def track(
         self,
@@ -272,24 +287,61 @@ class QPController:
         """
         start = time.perf_counter()
         q_now = as_configuration("q", q, self._n, allow_batch=False)
+        packed = self._fast
+        if (
+            packed is not None
+            and packed[3] is self._backend
+            and type(target) is np.ndarray
+            and target.dtype == np.float64
+            and target.shape == (4, 4)
+        ):
+            ff = _NO_TWIST if twist_ff is None else _as_finite_vector("twist_ff", twist_ff, 6)
+            w = self.twist_task.weights if weights is None else as_weights(weights)
+            guide = self.guide
+            tolerance = -1.0 if guide is None else guide.release
+            T, J, error, same, bad = fast_path.track_prepare(
+                self.robot._table, q_now, target, w, self._held_target, self._held_weights, tolerance, MAX_POSITION
+            )
+            if bad:
+                _as_pose("target", target)  # raises, in the words of the checks
+            if guide is not None:
+                self._guide_decide(q_now, target, w, error, same)
+            self._pack_guide(packed[0], packed[1])
+            out, sigma_min, damping, flags = fast_path.track_finish(
+                J, T, target, ff, self.pose_task.gain, w, q_now, self._dq_prev, packed[0], packed[1]
+            )
+            if not flags & fast_path.NEEDS_FALLBACK:
+                return self._fast_solution(out, sigma_min, damping, flags, start)
+            return self._general_step(q_now, T, J, self._track_twist(T, target, ff), w, start)
         T_target = _as_pose("target", target)
-        ff = None if twist_ff is None else _as_finite_vector("twist_ff", twist_ff, 6)
+        feed = None if twist_ff is None else _as_finite_vector("twist_ff", twist_ff, 6)
         w = self.twist_task.weights if weights is None else as_weights(weights)
         T, J = self.robot._fk_jacobian_unchecked(q_now)
         if self.guide is not None:
             self._update_guide(q_now, T, T_target, w)
-        xi = self.pose_task.compute_twist(T, T_target, ff)
+        return self._step(q_now, T, J, self._track_twist(T, T_target, feed), w, start)
+
+    def _track_twist(self, T: FloatArray, target: FloatArray, ff: FloatArray | None) -> FloatArray:
+        """track's command xi* (6,), in the tool frame if the controller's frame is "tool"."""
+        xi = self.pose_task.compute_twist(T, target, ff)
         if self.twist_task.frame == "tool":
             R = T[:3, :3]
             xi = np.concatenate([R.T @ xi[:3], R.T @ xi[3:]])
-        return self._step(q_now, T, J, xi, w, start)
+        return xi
 
     def _update_guide(self, q: FloatArray, T: FloatArray, target: FloatArray, w: FloatArray) -> None:
         """Set, move or drop the guide for this call's target (see GuideTask for the rules)."""
         guide = self.guide
         assert guide is not None
         error = _axis_error(T, target, w)
-        if not _remember(target, w, self._held_target, self._held_weights, guide.release):  # a new target
+        same = _remember(target, w, self._held_target, self._held_weights, guide.release)
+        self._guide_decide(q, target, w, error, same)
+
+    def _guide_decide(self, q: FloatArray, target: FloatArray, w: FloatArray, error: float, same: bool) -> None:
+        """The guide's rules, given the axis error [m] and whether the target is the held one."""
+        guide = self.guide
+        assert guide is not None
+        if not same:  # a new target
             self._search = None
             self._searched = False
             if error > guide.engage and guide.follow and self._follow_wait == 0 and self._near_singular > 0.0:
@@ -351,7 +403,7 @@ class QPController:
 
     # -- the per-step path (inputs already checked) ----------------------------------------
 
-    def _pack_fast(self) -> tuple[FloatArray, FloatArray, FloatArray, object] | None:
+    def _pack_fast(self) -> tuple[FloatArray, FloatArray, None, object] | None:
         """The compiled path's packed parameters, or None when a term is not a built-in one."""
         if self.tasks != [task for task in (self.posture, self.rest, self.guide) if task is not None]:
             return None  # a user's task
@@ -393,51 +445,52 @@ class QPController:
         if limits._dv_max is not None:
             vectors[fast_path.DV_MAX] = limits._dv_max
         scalars[fast_path.GUIDE_W] = -1.0
-        return scalars, vectors, np.empty((3, n)), self._backend
+        return scalars, vectors, None, self._backend
 
     def _step(
         self, q: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray, w: FloatArray, start: float
     ) -> Solution:
         packed = self._fast
         if packed is not None and packed[3] is self._backend:
-            scalars, vectors, out, _ = packed
-            guide = self.guide
-            if guide is not None and guide.q_guide is not None:
-                scalars[fast_path.GUIDE_W] = guide.weight
-                scalars[fast_path.GUIDE_K] = min(guide.gain, 0.5 / self.dt)
-                vectors[fast_path.GUIDE_Q] = guide.q_guide
-                if guide.velocity is None:
-                    vectors[fast_path.GUIDE_V] = 0.0
-                else:
-                    vectors[fast_path.GUIDE_V] = guide.velocity
-            else:
-                scalars[fast_path.GUIDE_W] = -1.0
-            scalars[fast_path.TRY_UNCONSTRAINED] = 1.0 if self.try_unconstrained else 0.0
-            sigma_min, damping, flags = fast_path.fast_step(J, T, xi, w, q, self._dq_prev, scalars, vectors, out)
+            self._pack_guide(packed[0], packed[1])
+            out, sigma_min, damping, flags = fast_path.fast_track(J, T, xi, w, q, self._dq_prev, packed[0], packed[1])
             if not flags & fast_path.NEEDS_FALLBACK:
-                threshold = self._threshold
-                self._near_singular = 1.0 - sigma_min / threshold if sigma_min < threshold else 0.0
-                dq = out[0].copy()
-                self._dq_prev = dq.copy()
-                outside, relaxed = bool(flags & fast_path.OUTSIDE), bool(flags & fast_path.RELAXED)
-                self.joint_limits.outside, self.joint_limits.relaxed = outside, relaxed
-                if outside or relaxed:
-                    status = "+".join(
-                        name for name, on in (("outside_limits", outside), ("acceleration_relaxed", relaxed)) if on
-                    )
-                else:
-                    status = "optimal"
-                return Solution(
-                    dq=dq,
-                    status=status,
-                    solve_time_s=time.perf_counter() - start,
-                    sigma_min=sigma_min,
-                    damping=damping,
-                    lb=out[1].copy(),
-                    ub=out[2].copy(),
-                    solver=fast_path.SOLVER if flags & fast_path.SOLVED else UNCONSTRAINED,
-                )
+                return self._fast_solution(out, sigma_min, damping, flags, start)
         return self._general_step(q, T, J, xi, w, start)
+
+    def _pack_guide(self, scalars: FloatArray, vectors: FloatArray) -> None:
+        """The guide's current state (and try_unconstrained) into the compiled path's parameters."""
+        guide = self.guide
+        if guide is not None and guide.q_guide is not None:
+            scalars[fast_path.GUIDE_W] = guide.weight
+            scalars[fast_path.GUIDE_K] = min(guide.gain, 0.5 / self.dt)
+            vectors[fast_path.GUIDE_Q] = guide.q_guide
+            vectors[fast_path.GUIDE_V] = 0.0 if guide.velocity is None else guide.velocity
+        else:
+            scalars[fast_path.GUIDE_W] = -1.0
+        scalars[fast_path.TRY_UNCONSTRAINED] = 1.0 if self.try_unconstrained else 0.0
+
+    def _fast_solution(self, out: FloatArray, sigma_min: float, damping: float, flags: int, start: float) -> Solution:
+        """The compiled path's Solution (its dq_prev already updated)."""
+        threshold = self._threshold
+        self._near_singular = 1.0 - sigma_min / threshold if sigma_min < threshold else 0.0
+        status = "optimal"
+        if flags & (fast_path.OUTSIDE | fast_path.RELAXED):
+            outside, relaxed = bool(flags & fast_path.OUTSIDE), bool(flags & fast_path.RELAXED)
+            self.joint_limits.outside, self.joint_limits.relaxed = outside, relaxed
+            status = "+".join(
+                name for name, on in (("outside_limits", outside), ("acceleration_relaxed", relaxed)) if on
+            )
+        return Solution(
+            dq=out[0],
+            status=status,
+            solve_time_s=time.perf_counter() - start,
+            sigma_min=sigma_min,
+            damping=damping,
+            lb=out[1],
+            ub=out[2],
+            solver=fast_path.SOLVER if flags & fast_path.SOLVED else UNCONSTRAINED,
+        )
 
     def _general_step(
         self, q: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray, w: FloatArray, start: float
@@ -595,29 +648,6 @@ def _finite_sum(H: FloatArray, c: FloatArray) -> bool:
     return math.isfinite(float(H.sum()) + float(c.sum()))
 
 
-def _pose_defects(T: FloatArray) -> tuple[bool, float, float, float]:
-    """(all 16 entries finite, max |last row - [0 0 0 1]|, max |R^T R - I|, det R) of a (4, 4) matrix."""
-    total = 0.0
-    for i in range(4):
-        for j in range(4):
-            total += T[i, j]
-    bottom = max(abs(T[3, 0]), abs(T[3, 1]), abs(T[3, 2]), abs(T[3, 3] - 1.0))
-    worst = 0.0
-    for i in range(3):
-        for j in range(3):
-            dot = T[0, i] * T[0, j] + T[1, i] * T[1, j] + T[2, i] * T[2, j]
-            worst = max(worst, abs(dot - (1.0 if i == j else 0.0)))
-    det = (
-        T[0, 0] * (T[1, 1] * T[2, 2] - T[1, 2] * T[2, 1])
-        - T[0, 1] * (T[1, 0] * T[2, 2] - T[1, 2] * T[2, 0])
-        + T[0, 2] * (T[1, 0] * T[2, 1] - T[1, 1] * T[2, 0])
-    )
-    return math.isfinite(total), bottom, worst, det
-
-
-_pose_defects = njit(R2)(_pose_defects)
-
-
 def _as_pose(name: str, value: ArrayLike) -> FloatArray:
     """A (4, 4) homogeneous pose (finite, last row [0 0 0 1], a rotation), or InvalidInputError."""
     T = value if type(value) is np.ndarray and value.dtype == np.float64 else as_float_array(name, value)
@@ -647,44 +677,6 @@ def _as_finite_vector(name: str, value: ArrayLike, length: int) -> FloatArray:
         if total - total == 0.0:
             return value
     return as_vector(name, value, length)
-
-
-def _axis_error(T: FloatArray, target: FloatArray, w: FloatArray) -> float:
-    """The largest error on an axis of weight > 0 from pose T (4, 4) to target (4, 4): [m] on
-    the position axes, [rad] x ANGLE_LENGTH on the angular ones."""
-    error = _pose_twist(T, target, 1.0)
-    worst = 0.0
-    for i in range(6):
-        if w[i] > 0.0:
-            worst = max(worst, abs(error[i]) * (1.0 if i < 3 else ANGLE_LENGTH))
-    return worst
-
-
-_axis_error = njit(R2, R2, R1)(_axis_error)
-
-
-def _remember(
-    target: FloatArray, w: FloatArray, held_target: FloatArray, held_weights: FloatArray, tolerance: float
-) -> bool:
-    """Whether target (4, 4) is within `tolerance` [m] of the held one (rotation entries within
-    tolerance / ANGLE_LENGTH) and w (6,) equals the held weights; if not, both are copied in."""
-    same = True
-    for i in range(3):  # "not <=": a NaN held target (after a reset) is never the same
-        if not abs(target[i, 3] - held_target[i, 3]) <= tolerance:
-            same = False
-        for j in range(3):
-            if not abs(target[i, j] - held_target[i, j]) <= tolerance / ANGLE_LENGTH:
-                same = False
-    for i in range(6):
-        if w[i] != held_weights[i]:
-            same = False
-    if not same:
-        held_target[:, :] = target
-        held_weights[:] = w
-    return same
-
-
-_remember = njit(R2, R1, W2, W1, f8)(_remember)
 
 
 def _refine(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, x: FloatArray) -> bool:

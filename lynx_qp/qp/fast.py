@@ -16,8 +16,10 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import R1, R2, W2, njit
+from .._jit import R1, R2, W1, W2, f8, njit
+from ..kinematics import frame_pose_jacobian_into
 from .boxqp import OPTIMAL, box_qp
+from .tasks import _pose_twist
 
 FloatArray = NDArray[np.float64]
 
@@ -30,19 +32,22 @@ Q_MIN, Q_MAX, DQ_MAX, BRAKE, DV_MAX, POSTURE_Q, REST_Q, GUIDE_Q, GUIDE_V = range
 VECTORS = 9
 ZERO_EIGENVALUE = 1e-13
 """As QPController's: an eigenvalue below this fraction of the largest is 0."""
+ANGLE_LENGTH = 0.1
+"""[m/rad]: the guide weighs an angular error as this lever arm times the angle (1 mrad = 0.1 mm)."""
 TOUCH = 1e-9
 """Gap [rad/s] between the acceleration and position bounds taken as rounding (JointLimits')."""
 SOLVER = "box_qp"
 """Solution.solver when the compiled path's box QP produced dq."""
 # bits of the returned flags
-OUTSIDE, RELAXED, SOLVED, NEEDS_FALLBACK = 1, 2, 4, 8
+OUTSIDE, RELAXED, SOLVED, NEEDS_FALLBACK, INFINITE = 1, 2, 4, 8, 16
 
 
-def fast_step(
+def _core(
     J: FloatArray, T: FloatArray, xi: FloatArray, w: FloatArray, q: FloatArray, dq_prev: FloatArray,
     scalars: FloatArray, vectors: FloatArray, out: FloatArray,
 ) -> tuple[float, float, int]:  # fmt: skip
-    """One step: writes dq, lb, ub into out (3, n); returns (sigma_min, damping, flags).
+    """One step: writes dq, lb, ub into out (3, n) and, unless it needs the fallback, dq into
+    dq_prev (the acceleration reference); returns (sigma_min, damping, flags).
 
     J (6, n) base-frame Jacobian, T (4, 4) pose, xi (6,) command (finite; in the tool frame
     when scalars[TOOL]), w (6,) weights (0 on the unconstrained axes), q, dq_prev (n,);
@@ -195,11 +200,168 @@ def fast_step(
     else:
         for i in range(n):
             dq[i] = 0.0
-    if within and scalars[TRY_UNCONSTRAINED] != 0.0:
-        return sigma_min, damping, flags
-    if box_qp(H, c, lb, ub, dq) != OPTIMAL:
-        return sigma_min, damping, flags | NEEDS_FALLBACK
-    return sigma_min, damping, flags | SOLVED
+    if not (within and scalars[TRY_UNCONSTRAINED] != 0.0):
+        if box_qp(H, c, lb, ub, dq) != OPTIMAL:
+            return sigma_min, damping, flags | NEEDS_FALLBACK
+        flags |= SOLVED
+    dq_prev[:] = dq
+    return sigma_min, damping, flags
 
 
-fast_step = njit(R2, R2, R1, R1, R1, R1, R1, R2, W2)(fast_step)
+_core = njit(R2, R2, R1, R1, R1, W1, R1, R2, W2)(_core)
+
+
+def fast_track(
+    J: FloatArray, T: FloatArray, xi: FloatArray, w: FloatArray, q: FloatArray, dq_prev: FloatArray,
+    scalars: FloatArray, vectors: FloatArray,
+) -> tuple[FloatArray, float, float, int]:  # fmt: skip
+    """`track`'s step from its pose T (4, 4), Jacobian J (6, n) and command xi (6,): (out (3, n)
+    = dq, lb, ub, sigma_min, damping, flags); see _core."""
+    out = np.empty((3, q.shape[0]))
+    sigma_min, damping, flags = _core(J, T, xi, w, q, dq_prev, scalars, vectors, out)
+    return out, sigma_min, damping, flags
+
+
+fast_track = njit(R2, R2, R1, R1, R1, W1, R1, R2)(fast_track)
+
+
+def fast_solve(
+    table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, dq_prev: FloatArray,
+    scalars: FloatArray, vectors: FloatArray,
+) -> tuple[FloatArray, float, float, int]:  # fmt: skip
+    """`solve`'s step: FK and Jacobian of q, the command xi = [v, omega] with NaN axes given
+    weight 0 (omega all NaN: orientation free), then _core. An inf in v or omega returns the
+    INFINITE flag and does nothing else (the caller raises)."""
+    n = q.shape[0]
+    out = np.empty((3, n))
+    xi = np.empty(6)
+    w_step = np.empty(6)
+    for i in range(3):
+        xi[i] = v[i]
+        xi[3 + i] = omega[i]
+    for i in range(6):
+        if math.isinf(xi[i]):
+            return out, math.nan, math.nan, INFINITE
+        if math.isnan(xi[i]):
+            xi[i] = 0.0
+            w_step[i] = 0.0
+        else:
+            w_step[i] = w[i]
+    T = np.empty((4, 4))
+    J = np.empty((6, n))
+    work = np.empty((8, 3))
+    frame_pose_jacobian_into(table, q, n, np.zeros(3), T, J, work)
+    sigma_min, damping, flags = _core(J, T, xi, w_step, q, dq_prev, scalars, vectors, out)
+    return out, sigma_min, damping, flags
+
+
+fast_solve = njit(R2, R1, R1, R1, R1, W1, R1, R2)(fast_solve)
+
+
+def _pose_defects(T: FloatArray) -> tuple[bool, float, float, float]:
+    """(all 16 entries finite, max |last row - [0 0 0 1]|, max |R^T R - I|, det R) of a (4, 4) matrix."""
+    total = 0.0
+    for i in range(4):
+        for j in range(4):
+            total += T[i, j]
+    bottom = max(abs(T[3, 0]), abs(T[3, 1]), abs(T[3, 2]), abs(T[3, 3] - 1.0))
+    worst = 0.0
+    for i in range(3):
+        for j in range(3):
+            dot = T[0, i] * T[0, j] + T[1, i] * T[1, j] + T[2, i] * T[2, j]
+            worst = max(worst, abs(dot - (1.0 if i == j else 0.0)))
+    det = (
+        T[0, 0] * (T[1, 1] * T[2, 2] - T[1, 2] * T[2, 1])
+        - T[0, 1] * (T[1, 0] * T[2, 2] - T[1, 2] * T[2, 0])
+        + T[0, 2] * (T[1, 0] * T[2, 1] - T[1, 1] * T[2, 0])
+    )
+    return math.isfinite(total), bottom, worst, det
+
+
+_pose_defects = njit(R2)(_pose_defects)
+
+
+def _axis_error(T: FloatArray, target: FloatArray, w: FloatArray) -> float:
+    """The largest error on an axis of weight > 0 from pose T (4, 4) to target (4, 4): [m] on
+    the position axes, [rad] x ANGLE_LENGTH on the angular ones."""
+    error = _pose_twist(T, target, 1.0)
+    worst = 0.0
+    for i in range(6):
+        if w[i] > 0.0:
+            worst = max(worst, abs(error[i]) * (1.0 if i < 3 else ANGLE_LENGTH))
+    return worst
+
+
+_axis_error = njit(R2, R2, R1)(_axis_error)
+
+
+def _remember(
+    target: FloatArray, w: FloatArray, held_target: FloatArray, held_weights: FloatArray, tolerance: float
+) -> bool:
+    """Whether target (4, 4) is within `tolerance` [m] of the held one (rotation entries within
+    tolerance / ANGLE_LENGTH) and w (6,) equals the held weights; if not, both are copied in."""
+    same = True
+    for i in range(3):  # "not <=": a NaN held target (after a reset) is never the same
+        if not abs(target[i, 3] - held_target[i, 3]) <= tolerance:
+            same = False
+        for j in range(3):
+            if not abs(target[i, j] - held_target[i, j]) <= tolerance / ANGLE_LENGTH:
+                same = False
+    for i in range(6):
+        if w[i] != held_weights[i]:
+            same = False
+    if not same:
+        held_target[:, :] = target
+        held_weights[:] = w
+    return same
+
+
+_remember = njit(R2, R1, W2, W1, f8)(_remember)
+
+
+def track_prepare(
+    table: FloatArray, q: FloatArray, target: FloatArray, w: FloatArray, held_target: FloatArray,
+    held_weights: FloatArray, tolerance: float, max_position: float,
+) -> tuple[FloatArray, FloatArray, float, bool, bool]:  # fmt: skip
+    """`track`'s first half: (T (4, 4), J (6, n), the guide's axis error [m], whether the target
+    is the held one (it is remembered if not), whether the target is a bad pose (then nothing
+    else was done: the caller raises))."""
+    n = q.shape[0]
+    T = np.empty((4, 4))
+    J = np.empty((6, n))
+    finite, bottom, orthonormality, determinant = _pose_defects(target)
+    too_far = max(abs(target[0, 3]), abs(target[1, 3]), abs(target[2, 3])) > max_position
+    if not finite or bottom > 1e-9 or orthonormality > 1e-6 or determinant < 0.0 or too_far:
+        return T, J, 0.0, False, True
+    work = np.empty((8, 3))
+    frame_pose_jacobian_into(table, q, n, np.zeros(3), T, J, work)
+    error = _axis_error(T, target, w)
+    same = _remember(target, w, held_target, held_weights, tolerance)
+    return T, J, error, same, False
+
+
+track_prepare = njit(R2, R1, R2, R1, W2, W1, f8, f8)(track_prepare)
+
+
+def track_finish(
+    J: FloatArray, T: FloatArray, target: FloatArray, ff: FloatArray, gain: float, w: FloatArray, q: FloatArray,
+    dq_prev: FloatArray, scalars: FloatArray, vectors: FloatArray,
+) -> tuple[FloatArray, float, float, int]:  # fmt: skip
+    """`track`'s second half: xi = ff + gain [p* - p; log(R* R^T)] (rotated into the tool frame
+    when scalars[TOOL]), then _core: (out (3, n) = dq, lb, ub, sigma_min, damping, flags)."""
+    n = q.shape[0]
+    xi = _pose_twist(T, target, gain)
+    for i in range(6):
+        xi[i] += ff[i]
+    if scalars[TOOL] != 0.0:
+        rotated = np.empty(6)
+        for r in range(3):
+            rotated[r] = T[0, r] * xi[0] + T[1, r] * xi[1] + T[2, r] * xi[2]
+            rotated[3 + r] = T[0, r] * xi[3] + T[1, r] * xi[4] + T[2, r] * xi[5]
+        xi = rotated
+    out = np.empty((3, n))
+    sigma_min, damping, flags = _core(J, T, xi, w, q, dq_prev, scalars, vectors, out)
+    return out, sigma_min, damping, flags
+
+
+track_finish = njit(R2, R2, R2, R1, f8, R1, R1, W1, R1, R2)(track_finish)
