@@ -272,7 +272,9 @@ class SerialArm:
         inside = np.all((batch >= self.q_min - tol) & (batch <= self.q_max + tol), axis=1)
         return bool(inside[0]) if single else inside
 
-    def random_configurations(self, count: int, rng: np.random.Generator, margin: float = 0.0) -> FloatArray:
+    def random_configurations(
+        self, count: int, rng: np.random.Generator | None = None, margin: float = 0.0
+    ) -> FloatArray:
         """(count, n) configurations drawn uniformly inside the limits shrunk by `margin` [rad or
         m] (at most 45 % of a joint's range; unlimited joints: within +-pi)."""
         if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 0:

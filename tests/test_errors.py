@@ -145,3 +145,18 @@ def test_arm_files_read_yaml_12_floats(tmp_path: Path) -> None:
     path = tmp_path / "arm.yaml"
     path.write_text("joints:\n  - {a: 1e-1, alpha: 0, d: 0, q_min: -3, q_max: 3}\n")
     assert lq.load_arm(path).dh[0, 0] == 0.1
+
+
+def test_the_library_refuses_what_task_files_refuse() -> None:
+    """One set of checks: all-zero weights, a dt over 1 s, complex numbers, no generator."""
+    robot = lq.lynx()
+    controller = lq.QPController(robot, 1.0)  # the longest period task files take
+    q = np.zeros(5)
+    with pytest.raises(lq.InvalidInputError, match=r"^weights: at least one axis must have a weight > 0"):
+        controller.solve(q, [0.01, 0.0, 0.0], weights=[0] * 6)
+    with pytest.raises(lq.InvalidInputError, match=r"^weights: at least one axis must have a weight > 0"):
+        lq.QPController(robot, weights=[0] * 6)
+    with pytest.raises(lq.InvalidInputError, match=r"^q must be real numbers; got complex values"):
+        robot.fk(np.zeros(5) + 1j)
+    with pytest.raises(lq.InvalidInputError, match=r"^rng must be a numpy.random.Generator"):
+        robot.random_configurations(3)

@@ -759,7 +759,7 @@ def test_controller_refuses_a_robot_that_is_not_an_arm() -> None:
         QPController("lynx")  # type: ignore[arg-type]
 
 
-@pytest.mark.parametrize("dt", [math.inf, math.nan, True, "0.01", 0.0, -0.01])
+@pytest.mark.parametrize("dt", [math.inf, math.nan, True, "0.01", 0.0, -0.01, 1.0000001, 1e6])
 def test_controller_refuses_a_bad_dt(robot: lq.LynxArm, dt: object) -> None:
-    with pytest.raises(InvalidInputError, match=r"^dt must be a positive finite number \[s\]; got "):
+    with pytest.raises(InvalidInputError, match=r"^dt must be a number > 0 and at most 1 \[s\]; got "):
         QPController(robot, dt)  # type: ignore[arg-type]

@@ -250,7 +250,8 @@ def test_every_readme_python_block_runs() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"dt": 0.0}, "dt must be a positive finite number [s]; got 0.0"),
+        ({"dt": 0.0}, "dt must be a number > 0 and at most 1 [s]; got 0.0"),
+        ({"dt": 1e6}, "dt must be a number > 0 and at most 1 [s]; got 1000000.0"),
         ({"damping": -1.0}, "damping must be a finite number from 0 to 1000; got -1.0"),
         ({"position_gain": 2.0}, "position_gain must be a number in (0, 1]; got 2.0"),
         ({"frame": "world"}, "frame must be one of ['base', 'tool']; got 'world'"),

@@ -121,8 +121,12 @@ def _box_bounds(
 _box_bounds = njit(R1, R1, f8, R1, R1, R1, f8)(_box_bounds)
 
 
+MAX_DT = 1.0
+"""The longest control period accepted [s] (as in task files)."""
+
+
 def check_dt(dt: float) -> float:
-    """dt as a positive finite float [s], or InvalidInputError."""
-    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not math.isfinite(dt) or dt <= 0:
-        raise InvalidInputError(f"dt must be a positive finite number [s]; got {dt!r}")
+    """dt as a positive finite float [s], at most MAX_DT, or InvalidInputError."""
+    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not math.isfinite(dt) or not 0 < dt <= MAX_DT:
+        raise InvalidInputError(f"dt must be a number > 0 and at most {MAX_DT:g} [s]; got {dt!r}")
     return float(dt)

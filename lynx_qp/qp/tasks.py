@@ -27,6 +27,10 @@ def as_weights(value: ArrayLike) -> FloatArray:
         raise InvalidInputError(f"weights must be >= 0 (0 = unconstrained); got {weights}")
     if np.any(weights > MAX_WEIGHT):
         raise InvalidInputError(f"weights must be finite, from 0 (unconstrained) to {MAX_WEIGHT:g}; got {weights}")
+    if not np.any(weights > 0):
+        raise InvalidInputError(
+            f"weights: at least one axis must have a weight > 0 (all 0 asks for nothing); got {weights}"
+        )
     return weights
 
 
