@@ -259,3 +259,110 @@ def test_a_slowly_drifting_target_is_reached_and_followed(robot: lq.LynxArm) -> 
             target[0, 3] += 1e-6 * k
             q = q + controller.track(q, target).dq * 0.01
         assert np.linalg.norm(robot.fk(q)[:3, 3] - target[:3, 3]) < 1e-3
+
+
+# -- the guide's rules, one at a time ------------------------------------------------------------
+
+
+def test_axis_error_counts_an_angle_at_0_1_m_per_rad() -> None:
+    from lynx_qp.qp.fast import ANGLE_LENGTH, _axis_error
+
+    assert ANGLE_LENGTH == 0.1
+    T = np.eye(4)
+    target = np.eye(4)
+    target[:3, :3] = [[1.0, 0.0, 0.0], [0.0, np.cos(2e-3), -np.sin(2e-3)], [0.0, np.sin(2e-3), np.cos(2e-3)]]
+    target[1, 3] = 5e-5
+    weights = np.array([1.0, 1.0, 1.0, 1.0, 0.0, 0.0])
+    assert _axis_error(T, target, weights) == pytest.approx(2e-4, rel=1e-9)  # 2 mrad x 0.1 m beats 0.05 mm
+    assert _axis_error(T, target, POSITION_ARRAY) == pytest.approx(5e-5, rel=1e-12)  # angles unweighted
+
+
+POSITION_ARRAY = np.array(POSITION)
+
+
+def test_remember_is_tolerant_in_position_and_rotation_and_exact_in_weights() -> None:
+    from lynx_qp.qp.fast import _remember
+
+    held, held_w = np.full((4, 4), np.nan), np.zeros(6)
+    target = np.eye(4)
+    assert not _remember(target, POSITION_ARRAY, held, held_w, 1e-4)  # NaN held: new, copied in
+    moved = target.copy()
+    moved[0, 3] += 0.9e-4
+    assert _remember(moved, POSITION_ARRAY, held, held_w, 1e-4)  # within release: held, anchor kept
+    assert held[0, 3] == 0.0
+    moved[0, 3] += 0.2e-4  # 1.1e-4 from the anchor
+    assert not _remember(moved, POSITION_ARRAY, held, held_w, 1e-4)
+    turned = moved.copy()
+    turned[1, 2] += 0.9e-3  # a rotation entry: 1e-4 / 0.1 allowed
+    assert _remember(turned, POSITION_ARRAY, held, held_w, 1e-4)
+    turned[1, 2] += 0.2e-3
+    assert not _remember(turned, POSITION_ARRAY, held, held_w, 1e-4)
+    assert not _remember(turned, np.ones(6), held, held_w, 1e-4)  # other weights: a new target
+
+
+def test_the_guides_pull_is_capped_at_half_the_way_a_step() -> None:
+    task = lq.GuideTask(gain=40.0)
+    task.set_guide(np.ones(5), np.full(5, 0.1))
+    state = lq.StepState(np.zeros(5), np.eye(4), np.zeros((6, 5)), 0.05, np.zeros(5))
+    weight, c = task.compute_objective(state)
+    assert weight == 1.0
+    np.testing.assert_allclose(c, -(0.5 / 0.05 * 1.0 + 0.1))  # gain 40 > 0.5 / dt = 10: capped
+    state.dt = 0.01
+    np.testing.assert_allclose(task.compute_objective(state)[1], -(40.0 + 0.1))
+
+
+def test_travel_is_the_slowest_joints_time_at_its_speed_limit(robot: lq.LynxArm) -> None:
+    controller = lq.QPController(robot, 0.01)
+    q = np.zeros(5)
+    goal = np.array([0.2, -0.8, 0.1, 0.0, 0.5])
+    assert controller._travel(q, goal) == pytest.approx(0.8 / robot.dq_max[1])
+    assert controller._travel(q, goal) == pytest.approx(0.4)  # the Lynx: 2 rad/s everywhere
+
+
+def test_reset_forgets_the_held_target_the_search_and_the_wait(
+    robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    searches: list[int] = []
+    real = ik.IKSearch.__init__
+
+    def counted(self: ik.IKSearch, *args: object, **kwargs: object) -> None:
+        searches.append(1)
+        real(self, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(ik.IKSearch, "__init__", counted)
+    controller = lq.QPController(robot, 0.01, weights=POSITION)
+    q = np.zeros(5)
+    target = robot.fk(np.array([1.0, 0.5, -0.5, 0.5, 0.0]))
+    for _ in range(3):
+        controller.track(q, target)  # q never moves: the error stays large
+    assert searches == [1]
+    controller._follow_wait = 7
+    controller.reset()
+    assert controller._search is None and controller._follow_wait == 0 and np.isnan(controller._held_target).all()
+    for _ in range(3):
+        controller.track(q, target)
+    assert searches == [1, 1]  # the same target after a reset: searched again
+
+
+def test_a_failed_follow_waits_ten_calls_before_trying_again(
+    robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    runs: list[int] = []
+    real = ik.bounded_lm
+
+    def counted(*args: object) -> object:
+        runs.append(1)
+        return real(*args)
+
+    monkeypatch.setattr(ik, "bounded_lm", counted)
+    controller = lq.QPController(robot, 0.01, weights=POSITION)
+    q = np.array([0.0, 0.0, -np.pi / 2, 0.0, 0.0])  # singular: following is allowed
+    far = np.eye(4)
+    calls = []
+    for k in range(25):
+        controller._near_singular = 1.0  # stay "near a singularity" whatever the step did
+        far[:3, 3] = [2.0 + 0.01 * k, 0.0, 0.5]  # out of reach and moving: every follow run fails
+        before = len(runs)
+        controller.track(q, far)
+        calls.append(len(runs) - before)
+    assert calls[0] == 1 and calls[1:11] == [0] * 10 and calls[11] == 1
