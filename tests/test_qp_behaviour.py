@@ -127,7 +127,9 @@ def test_solver_output_is_clipped_into_the_bounds(robot: lq.LynxArm) -> None:
     np.testing.assert_array_equal(sol.dq, sol.ub)
 
 
-weights_strategy = st.lists(st.sampled_from([0.0, 0.5, 1.0, 3.0]), min_size=6, max_size=6).filter(any)  # all 0 is refused
+weights_strategy = st.lists(st.sampled_from([0.0, 0.5, 1.0, 3.0]), min_size=6, max_size=6).filter(
+    any
+)  # all 0 is refused
 nan_axes = st.lists(st.booleans(), min_size=6, max_size=6)
 
 
