@@ -141,3 +141,15 @@ def test_the_answer_does_not_depend_on_the_start(x0: list[float]) -> None:
     x = np.array(x0)
     assert box_qp(H, c, lb, ub, x) == OPTIMAL
     np.testing.assert_allclose(x, _enumerated(H, c, lb, ub), rtol=0, atol=1e-15)
+
+
+def test_a_singular_positive_semidefinite_h_is_refused_not_solved_by_rounding() -> None:
+    import lynx_qp as lq
+
+    robot = lq.lynx()  # the position rows of a Lynx Jacobian, undamped: rank 3 of 5
+    J = robot.jacobian(np.array([0.3834927245000721, -0.4985545442139372, -1.6565926662233186,
+                                 -1.8405005120972953, 0.8464458372009536]))[:3]  # fmt: skip
+    H = J.T @ J  # its last pivots are rounding noise, some of them positive
+    x = np.zeros(5)
+    status = box_qp(H, -J.T @ np.array([0.1, 0.0, 0.05]), -2.0 * np.ones(5), 2.0 * np.ones(5), x)
+    assert status == NOT_POSITIVE_DEFINITE

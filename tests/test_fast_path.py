@@ -37,21 +37,47 @@ def _options(rng: np.random.Generator, n: int) -> dict[str, object]:
     return options
 
 
+def _state(rng: np.random.Generator, robot: lq.SerialArm) -> np.ndarray:
+    """A configuration inside the limits, at one, or outside one (a little or far)."""
+    q = robot.random_configurations(1, rng)[0]
+    kind = rng.integers(0, 4)
+    j = rng.integers(0, robot.n)
+    if kind == 1:
+        q[j] = robot.q_max[j] + rng.choice([0.0, 1e-3, 0.5])
+    elif kind == 2:
+        q[j] = robot.q_min[j] - rng.choice([0.0, 1e-3, 0.5])
+    return q
+
+
+def _command(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """(v, omega or None, per-call weights or None), some entries NaN (unconstrained)."""
+    size = rng.choice([0.003, 0.3])  # small commands leave every bound inactive
+    v, omega = rng.normal(0, size, 3), rng.normal(0, size, 3)
+    if rng.random() < 0.3:
+        v[rng.integers(0, 3)] = np.nan
+    if rng.random() < 0.3:
+        omega[rng.integers(0, 3)] = np.nan
+    weights = None
+    if rng.random() < 0.3:
+        weights = rng.choice([0.0, 1.0, 2.0], size=6)
+        weights[rng.integers(0, 3)] = 1.0
+    return v, (None if rng.random() < 0.3 else omega), weights
+
+
 @pytest.mark.parametrize("seed", range(4))
 def test_the_compiled_path_equals_the_general_path_over_every_option(seed: int) -> None:
     robot = lq.lynx()
     rng = np.random.default_rng(seed)
-    solved_by = {"box_qp": 0, "unconstrained": 0}
-    checked, worst_daqp = 0, 0.0
+    solved_by = {"box_qp": 0, "unconstrained": 0, "daqp": 0}
+    seen = {"outside": 0, "relaxed": 0, "tool": 0, "track": 0, "handed_over": 0}
     for _ in range(150):
         options = _options(rng, robot.n)
+        if options["guide"] and rng.random() < 0.3:
+            options["guide"] = lq.GuideTask(gain=100.0)  # above 0.5 / dt: the cap binds
         fast = lq.QPController(robot, 0.01, **options)  # type: ignore[arg-type]
         general = lq.QPController(robot, 0.01, fast=False, **options)  # type: ignore[arg-type]
         assert fast._fast is not None and general._fast is None
-        q = robot.random_configurations(1, rng)[0]
-        if rng.random() < 0.2:  # at or past a limit
-            j = rng.integers(0, robot.n)
-            q[j] = robot.q_max[j] + rng.choice([0.0, 1e-3])
+        q = _state(rng, robot)
         if rng.random() < 0.5 and fast.guide is not None:  # a guide set, moving or not
             q_guide = robot.random_configurations(1, rng)[0]
             velocity = rng.normal(0, 0.5, robot.n) if rng.random() < 0.5 else None
@@ -59,44 +85,77 @@ def test_the_compiled_path_equals_the_general_path_over_every_option(seed: int) 
                 assert controller.guide is not None
                 controller.guide.set_guide(q_guide, velocity)
         for _ in range(3):  # a few steps: the acceleration reference moves
+            if rng.random() < 0.5:  # any previous dq: acceleration bounds relaxed or touching
+                fast._dq_prev = rng.uniform(-1.0, 1.0, robot.n) * robot.dq_max
             general._dq_prev = fast._dq_prev.copy()  # the same reference: each step compared alone
             if rng.random() < 0.5:
-                size = rng.choice([0.003, 0.3])  # small commands leave every bound inactive
-                v, omega = rng.normal(0, size, 3), rng.normal(0, size, 3)
-                a, b = fast.solve(q, v, omega), general.solve(q, v, omega)
+                v, omega, weights = _command(rng)
+                a, b = fast.solve(q, v, omega, weights), general.solve(q, v, omega, weights)
             else:
                 near = np.clip(q + rng.normal(0, 1e-3, robot.n), robot.q_min, robot.q_max)
                 target = robot.fk(near if rng.random() < 0.5 else robot.random_configurations(1, rng)[0])
                 ff = rng.normal(0, 0.05, 6) if rng.random() < 0.5 else None
                 a, b = fast.track(q, target, ff), general.track(q, target, ff)
-            # dq: the optimum of the same QP (the general path's H, c and bounds), never worse
-            H, c, lb, ub = general.last_qp
-            assert np.all(a.dq >= lb) and np.all(a.dq <= ub)
-            value_a, value_b = (0.5 * x @ H @ x + c @ x for x in (a.dq, b.dq))
-            assert value_a <= value_b + 1e-11 * (1.0 + abs(value_b))
-            if a.solver == "box_qp" and np.linalg.cond(H) < 1e5:  # the damping floor's: J^T J / 1e-6
-                # against an independent solver on the same QP: quadprog (Goldfarb-Idnani); the two
-                # paths' QPs differ by rounding, which moves the optimum by ~1e-16 cond(H)
-                eye = np.eye(len(c))
-                try:
-                    reference = quadprog.solve_qp(H, -c, np.hstack([eye, -eye]), np.concatenate([lb, -ub]))[0]
-                except ValueError:  # quadprog: "constraints are inconsistent" (lb = ub entries)
-                    continue
-                np.testing.assert_allclose(a.dq, reference, rtol=1e-9, atol=1e-9)
-                worst_daqp = max(worst_daqp, float(np.abs(b.dq - reference).max()))
-                checked += 1
+                seen["track"] += 1
+            np.testing.assert_array_equal(fast._dq_prev, a.dq)  # the acceleration reference is dq
             np.testing.assert_array_equal(a.lb, b.lb)
             np.testing.assert_array_equal(a.ub, b.ub)
             assert a.status == b.status
-            # the tool frame's rotated Jacobian is rounded in another order: the last bits may differ
-            np.testing.assert_allclose(a.sigma_min, b.sigma_min, rtol=1e-12, atol=1e-7)  # sqrt of a rounded 0
-            np.testing.assert_allclose(a.damping, b.damping, rtol=1e-12, atol=1e-12)
-            # ("daqp", "daqp"): a singular H (constant damping 0) is handed to the general path
-            assert (a.solver, b.solver) in (("box_qp", "daqp"), ("unconstrained", "unconstrained"), ("daqp", "daqp"))
-            solved_by[a.solver] = solved_by.get(a.solver, 0) + 1
+            seen["outside"] += "outside_limits" in a.status
+            seen["relaxed"] += "acceleration_relaxed" in a.status
+            seen["tool"] += options["frame"] == "tool"
+            # sigma_min: the square root of an eigenvalue rounded in another order (the tool frame's
+            # rotated Jacobian): near 0 its error is sqrt-amplified, up to ~1e-9 (an exact 0 is 0 on both)
+            np.testing.assert_allclose(a.sigma_min, b.sigma_min, rtol=1e-12, atol=1e-9)
+            assert (a.sigma_min == 0.0) == (b.sigma_min == 0.0)
+            np.testing.assert_allclose(a.damping, b.damping, rtol=1e-9, atol=1e-12)
+            H, c, lb, ub = general.last_qp  # the general path's QP: H damped, the same bounds
+            eigenvalues = np.linalg.eigvalsh(H)
+            if (a.solver, b.solver) == ("daqp", "daqp"):  # handed over: only an H singular to rounding
+                assert eigenvalues[0] <= 1e-10 * eigenvalues[-1]
+                seen["handed_over"] += 1
+            else:
+                assert (a.solver, b.solver) in (("box_qp", "daqp"), ("unconstrained", "unconstrained"))
+            solved_by[a.solver] += 1
+            assert np.all(a.dq >= lb) and np.all(a.dq <= ub)
+            value_a, value_b = (0.5 * x @ H @ x + c @ x for x in (a.dq, b.dq))
+            assert value_a <= value_b + 1e-11 * (1.0 + abs(value_b))  # never worse than daqp
+            cond = eigenvalues[-1] / max(eigenvalues[0], 1e-300)
+            scale = 1.0 + float(np.abs(b.dq).max())
+            if a.solver == "unconstrained":  # the same Cholesky solve, rounded alike
+                np.testing.assert_allclose(a.dq, b.dq, rtol=0, atol=1e-15 * cond * scale + 1e-15)
+            elif a.solver == "box_qp":  # against quadprog (Goldfarb-Idnani) on the same QP
+                eye = np.eye(len(c))
+                try:
+                    reference = quadprog.solve_qp(H, -c, np.hstack([eye, -eye]), np.concatenate([lb, -ub]))[0]
+                except ValueError:  # quadprog: "constraints are inconsistent" (some lb = ub)
+                    reference = None
+                if reference is not None:
+                    tolerance = 1e-9 if cond < 1e5 else 1e-13 * cond * scale
+                    np.testing.assert_allclose(a.dq, reference, rtol=0, atol=tolerance)
             q = q + a.dq * 0.01
-    assert solved_by["box_qp"] > 30 and solved_by["unconstrained"] > 20  # both kinds were compared
-    assert checked > 100  # daqp's own answers were off quadprog's by up to worst_daqp (~1e-7 seen)
+    assert solved_by["box_qp"] > 100 and solved_by["unconstrained"] > 30  # both kinds were compared
+    assert min(seen.values()) > 0 and seen["outside"] > 20 and seen["relaxed"] > 5, seen
+
+
+def test_inf_in_a_command_is_refused_on_both_paths_even_on_an_unweighted_axis() -> None:
+    robot = lq.lynx()
+    q = np.array([0.3, 0.2, -0.6, 0.4, 0.1])
+    for fast in (True, False):
+        controller = lq.QPController(robot, fast=fast, weights=[1, 1, 1, 0, 0, 0])
+        with pytest.raises(
+            lq.InvalidInputError, match=r"^omega must be finite or NaN \(unconstrained\); entry 1 is inf$"
+        ):
+            controller.solve(q, [0.01, 0.0, 0.0], [0.0, np.inf, 0.0])
+        with pytest.raises(lq.InvalidInputError, match=r"^v must be finite or NaN \(unconstrained\); entry 0 is -inf$"):
+            controller.solve(q, [-np.inf, 0.0, 0.0])
+
+
+def test_options_are_the_controllers_own() -> None:
+    rest = np.zeros(5)
+    posture = lq.PostureTask(rest)
+    rest[:] = 1.0  # the caller's array changed afterwards: the task kept its own
+    assert not posture.q_rest.any() and not posture.q_rest.flags.writeable
 
 
 def test_user_terms_or_another_solver_take_the_general_path() -> None:

@@ -34,7 +34,8 @@ def box_qp(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, x: Floa
     x on entry: a starting point (clipped into the box; e.g. the unconstrained minimiser or
     the previous step's answer). Status OPTIMAL (KKT met to 1e-12 relative), CAPPED (the guard
     hit; x is feasible and no worse than the start), NOT_POSITIVE_DEFINITE (a pivot of a free
-    block was not positive), INFEASIBLE (some lb > ub; x untouched).
+    block was not above 1e-12 of its diagonal entry: H singular to working precision),
+    INFEASIBLE (some lb > ub; x untouched).
     """
     n = c.shape[0]
     for i in range(n):
@@ -80,7 +81,7 @@ def box_qp(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, x: Floa
                 for k in range(b):
                     total -= L[a, k] * L[b, k]
                 if a == b:
-                    if not total > 0.0:
+                    if not total > 1e-12 * H[free[a], free[a]]:  # relative: rounding-level pivots are 0
                         return NOT_POSITIVE_DEFINITE
                     L[b, b] = math.sqrt(total)
                 else:

@@ -197,9 +197,8 @@ def _core(
         for i in range(n):
             if not (lb[i] <= dq[i] <= ub[i]):
                 within = False
-    else:
-        for i in range(n):
-            dq[i] = 0.0
+    else:  # H singular to working precision (no damping, few weighted axes): the general path decides
+        return sigma_min, damping, flags | NEEDS_FALLBACK
     if not (within and scalars[TRY_UNCONSTRAINED] != 0.0):
         if box_qp(H, c, lb, ub, dq) != OPTIMAL:
             return sigma_min, damping, flags | NEEDS_FALLBACK

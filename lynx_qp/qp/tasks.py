@@ -179,7 +179,8 @@ class PostureTask(Task):
         if rest.ndim != 1:
             raise InvalidInputError(f"q_rest must be a 1-D configuration; got shape {rest.shape}")
         check_finite("q_rest", rest)
-        self.q_rest = rest
+        self.q_rest = rest.copy()  # its own copy, read-only: a controller packs it once
+        self.q_rest.flags.writeable = False
         self.weight = as_bounded("posture weight", weight, MAX_WEIGHT)
         self.gain = as_bounded("posture gain", gain, MAX_GAIN, " [1/s]")
 
@@ -286,6 +287,7 @@ class RestPostureTask(Task):
             raise InvalidInputError(f"rest must be a 1-D configuration [rad]; got shape {rest.shape}")
         check_finite("rest", rest)
         self.q_rest = rest.copy()
+        self.q_rest.flags.writeable = False
         self.weight = as_bounded("rest weight", weight, MAX_WEIGHT)
         self.gain = as_bounded("rest gain", gain, MAX_GAIN, " [1/s]")
         self.speed = as_bounded("rest speed", speed, MAX_GAIN, " [m/s]")
