@@ -30,6 +30,7 @@ def _reach(arm: lq.SerialArm, guide: bool, count: int, seed: int = 5) -> tuple[f
         for step in range(300):
             dq = controller.track(q, target).dq
             q = q + dq * 0.01
+            assert np.isfinite(dq).all()  # no NaN, ever
             violations += bool(np.any(np.abs(dq) > arm.dq_max + 1e-9) or not arm.within_limits(q, tol=1e-9))
             under = np.linalg.norm(arm.fk(q)[:3, 3] - target[:3, 3]) < 1e-3
             first_under = (step + 1) * 0.01 if under and first_under is None else (first_under if under else None)
