@@ -35,7 +35,6 @@ UNCONSTRAINED = "unconstrained"
 """Solution.solver when the unconstrained minimiser already met every bound (no solver call)."""
 FALLBACK = "fallback"
 """Solution.solver when the solver failed and clipped DLS produced dq."""
-_FOLLOW_ITERATIONS = 50  # a followed guide starts from the last one: a few steps suffice
 _FOLLOW_TRAVEL = 1.0  # [s] at the speed limits: a followed guide farther off is another branch, not a way out
 _FOLLOW_WAIT = 10  # calls to wait after a follow run that did not reach the target
 MAX_POSITION = 1e3
