@@ -19,8 +19,7 @@ from numpy.typing import NDArray
 from .._jit import R1, R2, W1, W2, f8, njit
 from ..kinematics import frame_pose_jacobian_into
 from .boxqp import OPTIMAL, box_qp
-from .limits import _box_bounds
-from .tasks import _normal_equations, _pose_twist
+from .tasks import _pose_twist
 
 FloatArray = NDArray[np.float64]
 
@@ -65,7 +64,22 @@ def _core(
                 Jt[3 + r, j] = T[0, r] * J[3, j] + T[1, r] * J[4, j] + T[2, r] * J[5, j]
     else:
         Jt[:, :] = J
-    H, c, weighted = _normal_equations(Jt, xi, w)
+    H = np.zeros((n, n))
+    c = np.zeros(n)
+    weighted = 0
+    for r in range(6):
+        if w[r] == 0.0:
+            continue
+        weighted += 1
+        w2 = w[r] * w[r]
+        for i in range(n):
+            a = w2 * Jt[r, i]
+            c[i] -= a * xi[r]
+            for j in range(i, n):
+                H[i, j] += a * Jt[r, j]
+    for i in range(n):
+        for j in range(i):
+            H[i, j] = H[j, i]
     weighted = min(weighted, n)
     sigma_min = math.nan
     if weighted > 0:
@@ -108,12 +122,24 @@ def _core(
     # joint limits (JointLimits.compute_bounds)
     lb = out[1]
     ub = out[2]
-    dt = scalars[DT]
-    box_lb, box_ub, outside = _box_bounds(
-        vectors[Q_MIN], vectors[Q_MAX], scalars[K_OVER_DT], q, vectors[DQ_MAX], vectors[BRAKE], dt
-    )
-    lb[:] = box_lb
-    ub[:] = box_ub
+    outside = False
+    k_over_dt, dt = scalars[K_OVER_DT], scalars[DT]
+    for i in range(n):
+        room_up = vectors[Q_MAX, i] - q[i]
+        room_down = q[i] - vectors[Q_MIN, i]
+        outside = outside or room_up < 0.0 or room_down < 0.0
+        a = vectors[BRAKE, i]
+        if a > 0.0 and room_up >= 0.0:
+            high = math.sqrt(2.0 * a * room_up) - 0.5 * a * dt
+        else:
+            high = k_over_dt * room_up
+        if a > 0.0 and room_down >= 0.0:
+            low = 0.5 * a * dt - math.sqrt(2.0 * a * room_down)
+        else:
+            low = -k_over_dt * room_down
+        top = vectors[DQ_MAX, i]
+        lb[i] = min(max(low, -top), top)
+        ub[i] = min(max(high, -top), top)
     relaxed = False
     if scalars[HAS_ACCELERATION] != 0.0:
         for i in range(n):
