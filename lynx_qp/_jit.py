@@ -38,6 +38,8 @@ W1 = types.Array(f8, 1, "A")
 W2 = types.Array(f8, 2, "A")
 W3 = types.Array(f8, 3, "A")
 W4 = types.Array(f8, 4, "A")
+C1 = types.Array(f8, 1, "C")
+"""A writable contiguous float64 vector (a buffer the kernels take views of)."""
 
 compile_seconds = 0.0
 """Seconds spent compiling or loading kernels in this process (loading from the cache: ms)."""

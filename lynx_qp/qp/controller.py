@@ -11,14 +11,13 @@ import copy
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import ik  # at call time only: ik imports qp.tasks
 from .._checks import as_configuration, as_float_array, as_vector, check_finite
-from .._jit import R1, R2, W2, f8, i8, njit
+from .._jit import R1, W2, f8, njit
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
 from . import fast as fast_path
@@ -39,7 +38,7 @@ _FOLLOW_TRAVEL = 1.0  # [s] at the speed limits: a followed guide farther off is
 _FOLLOW_WAIT = 10  # calls to wait after a follow run that did not reach the target
 MAX_POSITION = 1e3
 """[m]: the largest target coordinate accepted (as for arm and task files)."""
-ZERO_EIGENVALUE = 1e-13
+ZERO_EIGENVALUE = fast_path.ZERO_EIGENVALUE
 """An eigenvalue of H below this fraction of the largest is taken as 0 (sigma_min = 0)."""
 _NO_OMEGA = np.full(3, np.nan)  # solve's omega=None: orientation free
 _NO_TWIST = np.zeros(6)  # track's twist_ff=None
@@ -49,8 +48,8 @@ _ROW_TOL = 1e-9
 
 
 def _vector3(name: str, value: ArrayLike) -> FloatArray:
-    """value as a (3,) float array (NaN and inf are judged by the caller)."""
-    if type(value) is np.ndarray and value.shape == (3,) and value.dtype.kind in "fiu":
+    """value as a (3,) float64 array (NaN and inf are judged by the caller)."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (3,):
         return value
     array = as_float_array(name, value)
     if array.shape != (3,):
@@ -58,7 +57,6 @@ def _vector3(name: str, value: ArrayLike) -> FloatArray:
     return array
 
 
-@dataclass(slots=True)
 class Solution:
     """One controller step.
 
@@ -70,20 +68,65 @@ class Solution:
     hold), "solver_inaccurate" (an iterative solver's answer could not be refined to the
     exact optimum; it is used as the solver gave it).
     solve_time_s: the whole step [s]. sigma_min: the smallest of the min(k, n) singular
-    values of W J that k weighted axes can have non-zero (NaN when no axis is weighted).
-    damping: lambda used. lb, ub: (n,) bounds [rad/s]. active_lower, active_upper: (n,) bools,
-    bounds met to 1e-9. solver: who produced dq: the backend's name, "unconstrained" (the
-    unconstrained minimiser met every bound, no solver call was needed) or "fallback".
+    values of W J that k weighted axes can have non-zero (NaN when no axis is weighted); where
+    the step did not need its value (at or above the adaptive damping's threshold, or constant
+    damping) it is computed when first read. damping: lambda used. lb, ub: (n,) bounds
+    [rad/s]. active_lower, active_upper: (n,) bools, bounds met to 1e-9. solver: who produced
+    dq: the backend's name, "unconstrained" (the unconstrained minimiser met every bound, no
+    solver call was needed) or "fallback".
     """
 
-    dq: FloatArray
-    status: str
-    solve_time_s: float
-    sigma_min: float
-    damping: float
-    lb: FloatArray
-    ub: FloatArray
-    solver: str
+    __slots__ = ("_lb", "_out", "_sigma_min", "_ub", "_weighted", "damping", "dq", "solve_time_s", "solver", "status")
+
+    def __init__(
+        self,
+        dq: FloatArray,
+        status: str,
+        solve_time_s: float,
+        sigma_min: float,
+        damping: float,
+        lb: FloatArray | None,
+        ub: FloatArray | None,
+        solver: str,
+        out: FloatArray | None = None,
+        weighted: int = 0,
+    ) -> None:
+        """lb, ub None: rows 1 and 2 of `out` (3 + n, n), the compiled path's, whose rows 3: hold
+        the twist task's H for a LAZY sigma_min (with `weighted`: min(k, n))."""
+        self.dq = dq
+        self.status = status
+        self.solve_time_s = solve_time_s
+        self._sigma_min = sigma_min
+        self.damping = damping
+        self._lb = lb
+        self._ub = ub
+        self.solver = solver
+        self._out = out
+        self._weighted = weighted
+
+    @property
+    def sigma_min(self) -> float:
+        """The smallest weighted singular value of the step's twist task (see the class)."""
+        if self._sigma_min == fast_path.LAZY and self._out is not None:
+            self._sigma_min = fast_path.kth_singular_value(self._out[3:], self._weighted)
+        return self._sigma_min
+
+    @property
+    def lb(self) -> FloatArray:
+        """(n,) lower bounds of dq [rad/s]."""
+        return self._out[1] if self._lb is None and self._out is not None else self._lb  # type: ignore[return-value]
+
+    @property
+    def ub(self) -> FloatArray:
+        """(n,) upper bounds of dq [rad/s]."""
+        return self._out[2] if self._ub is None and self._out is not None else self._ub  # type: ignore[return-value]
+
+    def __repr__(self) -> str:
+        return (
+            f"Solution(dq={self.dq!r}, status={self.status!r}, solve_time_s={self.solve_time_s!r}, "
+            f"sigma_min={self.sigma_min!r}, damping={self.damping!r}, lb={self.lb!r}, ub={self.ub!r}, "
+            f"solver={self.solver!r})"
+        )
 
     @property
     def active_lower(self) -> NDArray[np.bool_]:
@@ -174,8 +217,11 @@ class QPController:
         self.rest = None if rest is None else RestPostureTask(rest)
         if self.rest is not None and self.rest.q_rest.shape != (robot.n,):
             raise InvalidInputError(f"rest must have shape ({robot.n},) [rad]; got {self.rest.q_rest.shape}")
+        self._state = fast_path.State(robot._table)  # dq_prev, the held target, the compiled path's parameters
+        self._q_shape = (robot.n,)
         if isinstance(guide, GuideTask):
             self.guide: GuideTask | None = copy.copy(guide)  # its state is this controller's
+            self.guide._on_change = None
             self.guide.set_guide(None)
         elif isinstance(guide, bool):
             self.guide = GuideTask() if guide else None
@@ -183,12 +229,11 @@ class QPController:
             raise InvalidInputError(f"guide must be True, False or a GuideTask; got {guide!r}")
         if self.guide is not None:  # solve_ik's starts made now, not in the first guided step
             ik._unit_samples(robot.n, ik.STARTS)
-        self._held_target = np.full((4, 4), np.nan)  # the last target track saw, and its weights
-        self._held_weights = np.zeros(6)
+        self._held_target = self._state.held_target  # the last target track saw (NaN: none), and its weights
+        self._held_weights = self._state.held_weights
         self._search: ik.IKSearch | None = None
         self._searched = False  # a search has run for the held target
         self._follow_wait = 0
-        self._near_singular = 0.0
         builtin = [task for task in (posture, self.rest, self.guide) if task is not None]
         self.tasks: list[Task] = [*builtin, *tasks]
         self.limits: list[Limit] = [self.joint_limits, *limits]
@@ -198,11 +243,41 @@ class QPController:
         self._backend = make_backend(solver, robot.n)
         self.solver = self._backend.name
         self._n = robot.n
-        self._dq_prev = np.zeros(robot.n)
         self.try_unconstrained = bool(try_unconstrained)
         if not isinstance(fast, bool):
             raise InvalidInputError(f"fast must be True or False; got {fast!r}")
         self._fast = self._pack_fast() if fast else None
+        """The backend while the compiled path serves this controller (None: the general path)."""
+        if self.guide is not None:
+            self.guide._on_change = self._pack_guide
+        self._pack_guide()
+
+    @property
+    def try_unconstrained(self) -> bool:
+        """Whether a step first tries the unconstrained minimiser (the same optimum either way)."""
+        return self._state.scalars[fast_path.TRY_UNCONSTRAINED] != 0.0
+
+    @try_unconstrained.setter
+    def try_unconstrained(self, value: bool) -> None:
+        self._state.scalars[fast_path.TRY_UNCONSTRAINED] = 1.0 if value else 0.0
+
+    @property
+    def _dq_prev(self) -> FloatArray:
+        """(n,) the previous step's dq [rad/s], the acceleration limit's reference (a view)."""
+        return self._state.dq_prev
+
+    @_dq_prev.setter
+    def _dq_prev(self, value: FloatArray) -> None:
+        self._state.dq_prev[:] = value
+
+    @property
+    def _near_singular(self) -> float:
+        """The last step's singular proximity (StepState.singular_proximity): the guide follows above 0."""
+        return float(self._state.scalars[fast_path.NEAR])
+
+    @_near_singular.setter
+    def _near_singular(self, value: float) -> None:
+        self._state.scalars[fast_path.NEAR] = value
 
     def reset(self) -> None:
         """Forget the previous dq (the acceleration limit's reference: the arm is at rest) and
@@ -215,6 +290,7 @@ class QPController:
         self._near_singular = 0.0
         if self.guide is not None:
             self.guide.set_guide(None)
+        self._pack_guide()
 
     # -- boundary -----------------------------------------------------------------------------
 
@@ -251,21 +327,19 @@ class QPController:
         are unconstrained. weights: 6 per-axis weights overriding the controller's for this step.
         """
         start = time.perf_counter()
-        q_now = as_configuration("q", q, self._n, allow_batch=False)
-        packed = self._fast
-        if packed is not None and packed[3] is self._backend:
+        if self._fast is self._backend:
+            fast_q = type(q) is np.ndarray and q.dtype == np.float64 and q.shape == self._q_shape
+            q_now: FloatArray = q if fast_q else as_configuration("q", q, self._n, allow_batch=False)  # type: ignore[assignment]
             v_now = _vector3("v", v)
             omega_now = _NO_OMEGA if omega is None else _vector3("omega", omega)
             if weights is not None:
                 w_now = as_weights(weights) if omega is not None else as_weights(weights) * _POSITION_AXES
             else:
                 w_now = self.twist_task.weights if omega is not None else self._position_weights
-            self._pack_guide(packed[0], packed[1])
-            out, sigma_min, damping, flags = fast_path.fast_solve(
-                self.robot._table, q_now, v_now, omega_now, w_now, self._dq_prev, packed[0], packed[1]
-            )
-            if not flags & (fast_path.NEEDS_FALLBACK | fast_path.INFINITE):
+            out, sigma_min, damping, flags = fast_path.fast_solve(q_now, v_now, omega_now, w_now, self._state.buffer)
+            if not flags & (fast_path.NEEDS_FALLBACK | fast_path.INFINITE | fast_path.BAD_INPUT):
                 return self._fast_solution(out, sigma_min, damping, flags, start)
+        q_now = as_configuration("q", q, self._n, allow_batch=False)  # the checks' words
         xi, w = self._command(v, omega, weights)  # the checks' words; or the general path's fallback
         T, J = self.robot._fk_jacobian_unchecked(q_now)
         return self._general_step(q_now, T, J, xi, w, start)
@@ -285,33 +359,37 @@ class QPController:
         `solve_ik`'s answer (see the class docstring).
         """
         start = time.perf_counter()
-        q_now = as_configuration("q", q, self._n, allow_batch=False)
-        packed = self._fast
         if (
-            packed is not None
-            and packed[3] is self._backend
+            self._fast is self._backend
             and type(target) is np.ndarray
             and target.dtype == np.float64
             and target.shape == (4, 4)
         ):
-            ff = _NO_TWIST if twist_ff is None else _as_finite_vector("twist_ff", twist_ff, 6)
+            fast_q = type(q) is np.ndarray and q.dtype == np.float64 and q.shape == self._q_shape
+            q_now: FloatArray = q if fast_q else as_configuration("q", q, self._n, allow_batch=False)  # type: ignore[assignment]
+            if twist_ff is None:
+                ff = _NO_TWIST
+            elif type(twist_ff) is np.ndarray and twist_ff.dtype == np.float64 and twist_ff.shape == (6,):
+                ff = twist_ff  # its finiteness is checked in the compiled step
+            else:
+                ff = _as_finite_vector("twist_ff", twist_ff, 6)
             w = self.twist_task.weights if weights is None else as_weights(weights)
-            guide = self.guide
-            tolerance = -1.0 if guide is None else guide.release
-            T, J, error, same, bad = fast_path.track_prepare(
-                self.robot._table, q_now, target, w, self._held_target, self._held_weights, tolerance, MAX_POSITION
-            )
-            if bad:
-                _as_pose("target", target)  # raises, in the words of the checks
-            if guide is not None:
-                self._guide_decide(q_now, target, w, error, same)
-            self._pack_guide(packed[0], packed[1])
-            out, sigma_min, damping, flags = fast_path.track_finish(
-                J, T, target, ff, self.pose_task.gain, w, q_now, self._dq_prev, packed[0], packed[1]
-            )
-            if not flags & fast_path.NEEDS_FALLBACK:
+            buffer = self._state.buffer
+            out, sigma_min, damping, flags = fast_path.track_step(q_now, target, ff, w, buffer)
+            if flags & fast_path.BAD_INPUT:  # raise in the words of the checks
+                as_configuration("q", q, self._n, allow_batch=False)
+                _as_finite_vector("twist_ff", ff, 6)
+                _as_pose("target", target)
+            elif flags & fast_path.GUIDE_BUSY:
+                scalars = self._state.scalars
+                self._guide_decide(q_now, target, w, float(scalars[fast_path.ERROR]), scalars[fast_path.SAME] != 0.0)
+                out, sigma_min, damping, flags = fast_path.track_resume(q_now, target, ff, w, buffer)
+            if not flags & (fast_path.NEEDS_FALLBACK | fast_path.BAD_INPUT):
                 return self._fast_solution(out, sigma_min, damping, flags, start)
-            return self._general_step(q_now, T, J, self._track_twist(T, target, ff), w, start)
+            if flags & fast_path.NEEDS_FALLBACK:
+                T, J = self._state.T.copy(), self._state.J.copy()
+                return self._general_step(q_now, T, J, self._track_twist(T, target, ff), w, start)
+        q_now = as_configuration("q", q, self._n, allow_batch=False)
         T_target = _as_pose("target", target)
         feed = None if twist_ff is None else _as_finite_vector("twist_ff", twist_ff, 6)
         w = self.twist_task.weights if weights is None else as_weights(weights)
@@ -338,6 +416,10 @@ class QPController:
 
     def _guide_decide(self, q: FloatArray, target: FloatArray, w: FloatArray, error: float, same: bool) -> None:
         """The guide's rules, given the axis error [m] and whether the target is the held one."""
+        self._guide_rules(q, target, w, error, same)
+        self._pack_guide()
+
+    def _guide_rules(self, q: FloatArray, target: FloatArray, w: FloatArray, error: float, same: bool) -> None:
         guide = self.guide
         assert guide is not None
         if not same:  # a new target
@@ -402,8 +484,20 @@ class QPController:
 
     # -- the per-step path (inputs already checked) ----------------------------------------
 
-    def _pack_fast(self) -> tuple[FloatArray, FloatArray, None, object] | None:
-        """The compiled path's packed parameters, or None when a term is not a built-in one."""
+    def _pack_fast(self) -> object | None:
+        """Pack the built-in terms' parameters into the state; the backend when the compiled
+        path can serve this controller, None when a term is not a built-in one."""
+        state = self._state
+        scalars, vectors = state.scalars, state.vectors
+        scalars[fast_path.GAIN] = self.pose_task.gain
+        scalars[fast_path.MAX_POSITION] = MAX_POSITION
+        guide = self.guide
+        scalars[fast_path.GUIDE_ON] = 0.0 if guide is None else 1.0
+        scalars[fast_path.TOLERANCE] = -1.0 if guide is None else guide.release  # -1: never "held"
+        if guide is not None:
+            scalars[fast_path.FOLLOW] = 1.0 if guide.follow else 0.0
+            scalars[fast_path.ENGAGE] = guide.engage
+            scalars[fast_path.RELEASE] = guide.release
         if self.tasks != [task for task in (self.posture, self.rest, self.guide) if task is not None]:
             return None  # a user's task
         if len(self.limits) != 1 or self._backend.name != DEFAULT_SOLVER:
@@ -412,11 +506,8 @@ class QPController:
             return None
         if self.posture is not None and type(self.posture) is not PostureTask:
             return None
-        if self.guide is not None and type(self.guide) is not GuideTask:
+        if guide is not None and type(guide) is not GuideTask:
             return None
-        n = self._n
-        scalars = np.zeros(fast_path.SCALARS)
-        vectors = np.zeros((fast_path.VECTORS, n))
         scalars[fast_path.TOOL] = 1.0 if self.twist_task.frame == "tool" else 0.0
         if isinstance(self.damping, AdaptiveDamping):
             scalars[fast_path.THRESHOLD] = self.damping.threshold
@@ -443,22 +534,21 @@ class QPController:
         vectors[fast_path.BRAKE] = limits._brake
         if limits._dv_max is not None:
             vectors[fast_path.DV_MAX] = limits._dv_max
-        scalars[fast_path.GUIDE_W] = -1.0
-        return scalars, vectors, None, self._backend
+        return self._backend
 
     def _step(
         self, q: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray, w: FloatArray, start: float
     ) -> Solution:
-        packed = self._fast
-        if packed is not None and packed[3] is self._backend:
-            self._pack_guide(packed[0], packed[1])
-            out, sigma_min, damping, flags = fast_path.fast_track(J, T, xi, w, q, self._dq_prev, packed[0], packed[1])
+        if self._fast is self._backend:
+            out, sigma_min, damping, flags = fast_path.fast_track(J, T, xi, w, q, self._state.buffer)
             if not flags & fast_path.NEEDS_FALLBACK:
                 return self._fast_solution(out, sigma_min, damping, flags, start)
         return self._general_step(q, T, J, xi, w, start)
 
-    def _pack_guide(self, scalars: FloatArray, vectors: FloatArray) -> None:
-        """The guide's current state (and try_unconstrained) into the compiled path's parameters."""
+    def _pack_guide(self) -> None:
+        """The guide's current state into the compiled path's parameters: its pull, and whether
+        its rules can change anything this call (if not, a track step needs no Python)."""
+        scalars, vectors = self._state.scalars, self._state.vectors
         guide = self.guide
         if guide is not None and guide.q_guide is not None:
             scalars[fast_path.GUIDE_W] = guide.weight
@@ -467,12 +557,12 @@ class QPController:
             vectors[fast_path.GUIDE_V] = 0.0 if guide.velocity is None else guide.velocity
         else:
             scalars[fast_path.GUIDE_W] = -1.0
-        scalars[fast_path.TRY_UNCONSTRAINED] = 1.0 if self.try_unconstrained else 0.0
+        idle = guide is not None and guide.q_guide is None and self._search is None and self._follow_wait == 0
+        scalars[fast_path.GUIDE_IDLE] = 1.0 if idle else 0.0
+        scalars[fast_path.SEARCHED] = 1.0 if self._searched else 0.0
 
     def _fast_solution(self, out: FloatArray, sigma_min: float, damping: float, flags: int, start: float) -> Solution:
         """The compiled path's Solution (its dq_prev already updated)."""
-        threshold = self._threshold
-        self._near_singular = 1.0 - sigma_min / threshold if sigma_min < threshold else 0.0
         status = "optimal"
         if flags & (fast_path.OUTSIDE | fast_path.RELAXED):
             outside, relaxed = bool(flags & fast_path.OUTSIDE), bool(flags & fast_path.RELAXED)
@@ -486,9 +576,11 @@ class QPController:
             solve_time_s=time.perf_counter() - start,
             sigma_min=sigma_min,
             damping=damping,
-            lb=out[1],
-            ub=out[2],
+            lb=None,
+            ub=None,
             solver=fast_path.SOLVER if flags & fast_path.SOLVED else UNCONSTRAINED,
+            out=out,
+            weighted=flags >> fast_path.WEIGHTED_SHIFT,
         )
 
     def _general_step(
@@ -532,7 +624,7 @@ class QPController:
                     inaccurate = not _refine(H, c, lb, ub, dq)  # in place: the exact optimum when it succeeds
                 np.maximum(dq, lb, out=dq)  # solver tolerances: never report a bound violated
                 np.minimum(dq, ub, out=dq)
-        self._dq_prev = dq.copy()  # the caller owns dq
+        self._dq_prev = dq  # copied into the state: the caller owns dq
         outside, relaxed, fallback = self.joint_limits.outside, self.joint_limits.relaxed, producer == FALLBACK
         if outside or relaxed or fallback or inaccurate:
             flags = (
@@ -584,16 +676,7 @@ class QPController:
         return np.clip(np.nan_to_num(dq, nan=0.0, posinf=0.0, neginf=0.0), lb, ub)
 
 
-def _singular_value(H: FloatArray, k: int) -> float:
-    """sigma_k, the k-th largest singular value of W J, from H = (W J)^T W J (n, n), 1 <= k <= n."""
-    eigenvalues = np.linalg.eigvalsh(H)  # ascending: sigma_i^2
-    value = eigenvalues[H.shape[0] - k]
-    if value <= ZERO_EIGENVALUE * eigenvalues[H.shape[0] - 1]:
-        return 0.0  # rounding noise around an exact 0 (its square root would be ~1e-8, not 0)
-    return math.sqrt(value)
-
-
-_singular_value = njit(R2, i8)(_singular_value)
+_singular_value = fast_path.kth_singular_value  # both paths: the same sigma_min, to the last bit
 
 
 def _damp_and_minimise(

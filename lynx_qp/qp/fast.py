@@ -16,17 +16,20 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import R1, R2, W1, W2, f8, njit
+from .._jit import C1, R1, R2, W1, W2, boolean, f8, i8, njit
 from ..kinematics import frame_pose_jacobian_into
 from .boxqp import OPTIMAL, box_qp
 from .tasks import _pose_twist
 
 FloatArray = NDArray[np.float64]
 
-# indices of the packed scalar parameters
+# indices of the packed scalar parameters (and of the few values a step leaves for the next)
 TOOL, THRESHOLD, LAMBDA_MAX, FLOOR, POSTURE_W, POSTURE_K, REST_W, REST_K, REST_SPEED = range(9)
 K_OVER_DT, DT, HAS_ACCELERATION, GUIDE_W, GUIDE_K, TRY_UNCONSTRAINED = range(9, 15)
-SCALARS = 15
+N_JOINTS, GAIN, TOLERANCE, MAX_POSITION, GUIDE_ON, GUIDE_IDLE, SEARCHED, FOLLOW, ENGAGE = range(15, 24)
+RELEASE, NEAR, ERROR, SAME = range(24, 28)
+SCALARS = 28
+TABLE_COLUMNS = 16
 # rows of the packed per-joint parameters
 Q_MIN, Q_MAX, DQ_MAX, BRAKE, DV_MAX, POSTURE_Q, REST_Q, GUIDE_Q, GUIDE_V = range(9)
 VECTORS = 9
@@ -39,19 +42,188 @@ TOUCH = 1e-9
 SOLVER = "box_qp"
 """Solution.solver when the compiled path's box QP produced dq."""
 # bits of the returned flags
-OUTSIDE, RELAXED, SOLVED, NEEDS_FALLBACK, INFINITE = 1, 2, 4, 8, 16
+OUTSIDE, RELAXED, SOLVED, NEEDS_FALLBACK, INFINITE, BAD_INPUT, GUIDE_BUSY = 1, 2, 4, 8, 16, 32, 64
+WEIGHTED_SHIFT = 8  # flags >> WEIGHTED_SHIFT: min(k, n), k the weighted axes
+
+
+class State:
+    """One controller's buffer for the compiled path: parameters, the acceleration reference,
+    the guide's held target, scratch, and the chain's table, in one float64 array (one
+    argument per call; a numba call costs ~0.1 us per array argument).
+
+    Views (writes go to the buffer): scalars (SCALARS,), vectors (VECTORS, n), dq_prev (n,)
+    [rad/s], held_target (4, 4), held_weights (6,), T (4, 4) and J (6, n) the last track
+    step's pose and Jacobian, table (n + 1, TABLE_COLUMNS).
+    """
+
+    def __init__(self, table: FloatArray) -> None:
+        n = table.shape[0] - 1
+        if table.shape[1] != TABLE_COLUMNS:
+            raise ValueError(f"a chain table has {TABLE_COLUMNS} columns; got {table.shape}")
+        self.buffer = np.zeros(_size(n))
+        (
+            self.scalars, self.vectors, self.dq_prev, self.held_target, self.held_weights, self.T, self.J, self.table,
+        ) = _views(self.buffer, n)  # fmt: skip
+        self.scalars[N_JOINTS] = n
+        self.table[:] = table
+        self.held_target.fill(np.nan)
+
+
+def _size(n: int) -> int:
+    return SCALARS + VECTORS * n + n + 16 + 6 + 16 + 6 * n + (n + 1) * TABLE_COLUMNS
+
+
+def _views(state: FloatArray, n: int) -> tuple[FloatArray, ...]:
+    """The State views of a buffer (see State), for n joints."""
+    v0 = SCALARS
+    p0 = v0 + VECTORS * n
+    h0 = p0 + n
+    w0 = h0 + 16
+    t0 = w0 + 6
+    j0 = t0 + 16
+    b0 = j0 + 6 * n
+    return (
+        state[:v0],
+        state[v0:p0].reshape((VECTORS, n)),
+        state[p0:h0],
+        state[h0:w0].reshape((4, 4)),
+        state[w0:t0],
+        state[t0:j0].reshape((4, 4)),
+        state[j0:b0].reshape((6, n)),
+        state[b0:].reshape((n + 1, TABLE_COLUMNS)),
+    )
+
+
+_views = njit(C1, i8)(_views)
+
+
+def kth_singular_value(H: FloatArray, k: int) -> float:
+    """sigma_k, the k-th largest singular value of A from H = A^T A (n, n), 1 <= k <= n: the
+    k-th largest eigenvalue of H by cyclic Jacobi rotations (for the small H of an arm, 5-4x
+    faster than LAPACK's through numba, and accurate to rounding of the largest), its square
+    root; 0 when it is below ZERO_EIGENVALUE of the largest (rounding noise around an exact 0)."""
+    n = H.shape[0]
+    A = H.copy()
+    scale = 0.0
+    for i in range(n):
+        for j in range(n):
+            scale += A[i, j] * A[i, j]
+    for _sweep in range(100):
+        off = 0.0
+        for i in range(n):
+            for j in range(i + 1, n):
+                off += A[i, j] * A[i, j]
+        if not off > 1e-30 * scale:  # also ends on a NaN
+            break
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                apq = A[p, q]
+                if apq == 0.0:
+                    continue
+                theta = (A[q, q] - A[p, p]) / (2.0 * apq)
+                t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                if theta < 0.0:
+                    t = -t
+                c = 1.0 / math.sqrt(t * t + 1.0)
+                s = t * c
+                tau = s / (1.0 + c)
+                A[p, p] -= t * apq
+                A[q, q] += t * apq
+                A[p, q] = 0.0
+                A[q, p] = 0.0
+                for r in range(n):
+                    if r != p and r != q:
+                        g = A[r, p]
+                        h = A[r, q]
+                        A[r, p] = g - s * (h + g * tau)
+                        A[p, r] = A[r, p]
+                        A[r, q] = h + s * (g - h * tau)
+                        A[q, r] = A[r, q]
+    values = np.empty(n)
+    for i in range(n):
+        values[i] = A[i, i]
+    values.sort()
+    value = values[n - k]
+    if value <= ZERO_EIGENVALUE * values[n - 1]:
+        return 0.0
+    return math.sqrt(value)
+
+
+kth_singular_value = njit(R2, i8)(kth_singular_value)
+
+LAZY = -1.0
+"""twist_sigma_min's answer when sigma_min is at least the damping threshold (or the damping
+is constant): the step does not depend on its value, which Solution computes when read."""
+
+
+def twist_sigma_min(Jt: FloatArray, w: FloatArray, H: FloatArray, k: int, threshold: float) -> float:
+    """sigma_min of the twist task: the min(k, n)-th singular value of W Jt (Jt (6, n) in the
+    task frame, w (6,) weights, k of them > 0, H = Jt^T W^2 Jt (n, n)); NaN when k = 0.
+
+    The damping needs its value only below `threshold`: when threshold <= 0 (constant damping)
+    or when M - threshold^2 I has a Cholesky factor (M = W Jt (W Jt)^T over the k weighted rows
+    for k <= n, else H: every one of its eigenvalues, the sigma^2, above threshold^2), LAZY."""
+    if k == 0:
+        return math.nan
+    n = H.shape[0]
+    if threshold <= 0.0:
+        return LAZY
+    m = n if k > n else k
+    M = np.empty((m, m))
+    if k > n:
+        M[:, :] = H
+    else:
+        rows = np.empty(k, dtype=np.int64)
+        count = 0
+        for r in range(6):
+            if w[r] != 0.0:
+                rows[count] = r
+                count += 1
+        for a in range(k):
+            ra = rows[a]
+            for b in range(a + 1):
+                rb = rows[b]
+                total = 0.0
+                for j in range(n):
+                    total += Jt[ra, j] * Jt[rb, j]
+                M[a, b] = w[ra] * w[rb] * total
+                M[b, a] = M[a, b]
+    shift = threshold * threshold
+    L = np.zeros((m, m))
+    certain = True
+    for j in range(m):
+        pivot = M[j, j] - shift
+        for i in range(j):
+            pivot -= L[j, i] * L[j, i]
+        if not pivot > 0.0:
+            certain = False
+            break
+        L[j, j] = math.sqrt(pivot)
+        for i in range(j + 1, m):
+            value = M[i, j]
+            for r in range(j):
+                value -= L[i, r] * L[j, r]
+            L[i, j] = value / L[j, j]
+    if certain:
+        return LAZY
+    return kth_singular_value(H, m)
+
+
+twist_sigma_min = njit(R2, R1, R2, i8, f8)(twist_sigma_min)
 
 
 def _core(
     J: FloatArray, T: FloatArray, xi: FloatArray, w: FloatArray, q: FloatArray, dq_prev: FloatArray,
     scalars: FloatArray, vectors: FloatArray, out: FloatArray,
 ) -> tuple[float, float, int]:  # fmt: skip
-    """One step: writes dq, lb, ub into out (3, n) and, unless it needs the fallback, dq into
+    """One step: writes dq, lb, ub into out[:3] (out (3 + n, n)), the twist task's H into
+    out[3:], and, unless it needs the fallback, dq into
     dq_prev (the acceleration reference); returns (sigma_min, damping, flags).
 
     J (6, n) base-frame Jacobian, T (4, 4) pose, xi (6,) command (finite; in the tool frame
     when scalars[TOOL]), w (6,) weights (0 on the unconstrained axes), q, dq_prev (n,);
-    scalars (SCALARS,), vectors (VECTORS, n) packed by QPController. flags: OUTSIDE, RELAXED,
+    scalars (SCALARS,), vectors (VECTORS, n) packed by QPController; sigma_min may be LAZY (the
+    weighted axes' count is then flags >> WEIGHTED_SHIFT). flags: OUTSIDE, RELAXED,
     SOLVED (the box QP ran; else the unconstrained minimiser met every bound), NEEDS_FALLBACK
     (the QP was not finite or not positive definite: the caller falls back).
     """
@@ -80,21 +252,19 @@ def _core(
     for i in range(n):
         for j in range(i):
             H[i, j] = H[j, i]
-    weighted = min(weighted, n)
-    sigma_min = math.nan
-    if weighted > 0:
-        eigenvalues = np.linalg.eigvalsh(H)
-        value = eigenvalues[n - weighted]
-        sigma_min = 0.0 if value <= ZERO_EIGENVALUE * eigenvalues[n - 1] else math.sqrt(value)
+    for i in range(n):
+        for j in range(n):
+            out[3 + i, j] = H[i, j]  # for a LAZY sigma_min, computed when read
     threshold, floor = scalars[THRESHOLD], scalars[FLOOR]
-    if sigma_min < threshold:
+    sigma_min = twist_sigma_min(Jt, w, H, weighted, threshold)
+    if 0.0 <= sigma_min < threshold:
         ratio = sigma_min / threshold
         damping = math.sqrt(floor**2 + scalars[LAMBDA_MAX] ** 2 * (1.0 - ratio * ratio))
     else:
         damping = floor
     diagonal = damping * damping
     proximity = 0.0
-    if threshold > 0.0 and sigma_min < threshold:
+    if threshold > 0.0 and 0.0 <= sigma_min < threshold:
         proximity = 1.0 - sigma_min / threshold
     # the built-in tasks, in QPController's order: posture, rest, guide
     weight = scalars[POSTURE_W]
@@ -204,35 +374,50 @@ def _core(
             return sigma_min, damping, flags | NEEDS_FALLBACK
         flags |= SOLVED
     dq_prev[:] = dq
-    return sigma_min, damping, flags
+    return sigma_min, damping, flags | (min(weighted, n) << WEIGHTED_SHIFT)
 
 
 _core = njit(R2, R2, R1, R1, R1, W1, R1, R2, W2)(_core)
 
 
+def _near(sigma_min: float, scalars: FloatArray) -> None:
+    """The step's singular proximity (StepState's) into scalars[NEAR], for the next call's guide."""
+    threshold = scalars[THRESHOLD]
+    scalars[NEAR] = 1.0 - sigma_min / threshold if threshold > 0.0 and 0.0 <= sigma_min < threshold else 0.0
+
+
+_near = njit(f8, W1)(_near)
+
+
 def fast_track(
-    J: FloatArray, T: FloatArray, xi: FloatArray, w: FloatArray, q: FloatArray, dq_prev: FloatArray,
-    scalars: FloatArray, vectors: FloatArray,
-) -> tuple[FloatArray, float, float, int]:  # fmt: skip
-    """`track`'s step from its pose T (4, 4), Jacobian J (6, n) and command xi (6,): (out (3, n)
-    = dq, lb, ub, sigma_min, damping, flags); see _core."""
-    out = np.empty((3, q.shape[0]))
+    J: FloatArray, T: FloatArray, xi: FloatArray, w: FloatArray, q: FloatArray, state: FloatArray
+) -> tuple[FloatArray, float, float, int]:
+    """A step from pose T (4, 4), Jacobian J (6, n) and command xi (6,): (out (3, n) = dq, lb,
+    ub, sigma_min, damping, flags); see _core. state: a State's buffer."""
+    n = q.shape[0]
+    scalars, vectors, dq_prev, _, _, _, _, _ = _views(state, n)
+    out = np.empty((3 + n, n))
     sigma_min, damping, flags = _core(J, T, xi, w, q, dq_prev, scalars, vectors, out)
+    _near(sigma_min, scalars)
     return out, sigma_min, damping, flags
 
 
-fast_track = njit(R2, R2, R1, R1, R1, W1, R1, R2)(fast_track)
+fast_track = njit(R2, R2, R1, R1, R1, C1)(fast_track)
 
 
 def fast_solve(
-    table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, dq_prev: FloatArray,
-    scalars: FloatArray, vectors: FloatArray,
-) -> tuple[FloatArray, float, float, int]:  # fmt: skip
+    q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, state: FloatArray
+) -> tuple[FloatArray, float, float, int]:
     """`solve`'s step: FK and Jacobian of q, the command xi = [v, omega] with NaN axes given
-    weight 0 (omega all NaN: orientation free), then _core. An inf in v or omega returns the
-    INFINITE flag and does nothing else (the caller raises)."""
+    weight 0 (omega all NaN: orientation free), then _core. A q that is not finite returns
+    BAD_INPUT, an inf in v or omega INFINITE, and nothing else is done (the caller raises)."""
     n = q.shape[0]
-    out = np.empty((3, n))
+    out = np.empty((3 + n, n))
+    total = 0.0
+    for i in range(n):
+        total += q[i]
+    if not math.isfinite(total):
+        return out, math.nan, math.nan, BAD_INPUT
     xi = np.empty(6)
     w_step = np.empty(6)
     for i in range(3):
@@ -246,15 +431,14 @@ def fast_solve(
             w_step[i] = 0.0
         else:
             w_step[i] = w[i]
-    T = np.empty((4, 4))
-    J = np.empty((6, n))
-    work = np.empty((8, 3))
-    frame_pose_jacobian_into(table, q, n, np.zeros(3), T, J, work)
+    scalars, vectors, dq_prev, _, _, T, J, table = _views(state, n)
+    frame_pose_jacobian_into(table, q, n, np.zeros(3), T, J, np.empty((8, 3)))
     sigma_min, damping, flags = _core(J, T, xi, w_step, q, dq_prev, scalars, vectors, out)
+    _near(sigma_min, scalars)
     return out, sigma_min, damping, flags
 
 
-fast_solve = njit(R2, R1, R1, R1, R1, W1, R1, R2)(fast_solve)
+fast_solve = njit(R1, R1, R1, R1, C1)(fast_solve)
 
 
 def _pose_defects(T: FloatArray) -> tuple[bool, float, float, float]:
@@ -318,38 +502,33 @@ def _remember(
 _remember = njit(R2, R1, W2, W1, f8)(_remember)
 
 
-def track_prepare(
-    table: FloatArray, q: FloatArray, target: FloatArray, w: FloatArray, held_target: FloatArray,
-    held_weights: FloatArray, tolerance: float, max_position: float,
-) -> tuple[FloatArray, FloatArray, float, bool, bool]:  # fmt: skip
-    """`track`'s first half: (T (4, 4), J (6, n), the guide's axis error [m], whether the target
-    is the held one (it is remembered if not), whether the target is a bad pose (then nothing
-    else was done: the caller raises))."""
-    n = q.shape[0]
-    T = np.empty((4, 4))
-    J = np.empty((6, n))
-    finite, bottom, orthonormality, determinant = _pose_defects(target)
-    too_far = max(abs(target[0, 3]), abs(target[1, 3]), abs(target[2, 3])) > max_position
-    if not finite or bottom > 1e-9 or orthonormality > 1e-6 or determinant < 0.0 or too_far:
-        return T, J, 0.0, False, True
-    work = np.empty((8, 3))
-    frame_pose_jacobian_into(table, q, n, np.zeros(3), T, J, work)
-    error = _axis_error(T, target, w)
-    same = _remember(target, w, held_target, held_weights, tolerance)
-    return T, J, error, same, False
+def _guide_quiet(scalars: FloatArray, error: float, same: bool) -> bool:
+    """Whether QPController's guide rules would change nothing this call (no guide, no search,
+    no wait, and no rule firing), so the step needs no Python: the common case of a target
+    that moves and is tracked, or a held target that is met."""
+    if scalars[GUIDE_ON] == 0.0:
+        return True
+    if scalars[GUIDE_IDLE] == 0.0:
+        return False
+    searched = scalars[SEARCHED] != 0.0
+    if not same:
+        follow = error > scalars[ENGAGE] and scalars[FOLLOW] != 0.0 and scalars[NEAR] > 0.0
+        return not searched and not follow
+    if error <= scalars[RELEASE]:
+        return not searched
+    return searched or error <= scalars[ENGAGE]
 
 
-track_prepare = njit(R2, R1, R2, R1, W2, W1, f8, f8)(track_prepare)
+_guide_quiet = njit(R1, f8, boolean)(_guide_quiet)
 
 
-def track_finish(
-    J: FloatArray, T: FloatArray, target: FloatArray, ff: FloatArray, gain: float, w: FloatArray, q: FloatArray,
-    dq_prev: FloatArray, scalars: FloatArray, vectors: FloatArray,
+def _track_core(
+    q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, scalars: FloatArray, vectors: FloatArray,
+    dq_prev: FloatArray, T: FloatArray, J: FloatArray, out: FloatArray,
 ) -> tuple[FloatArray, float, float, int]:  # fmt: skip
-    """`track`'s second half: xi = ff + gain [p* - p; log(R* R^T)] (rotated into the tool frame
-    when scalars[TOOL]), then _core: (out (3, n) = dq, lb, ub, sigma_min, damping, flags)."""
-    n = q.shape[0]
-    xi = _pose_twist(T, target, gain)
+    """xi = ff + gain [p* - p; log(R* R^T)] (rotated into the tool frame when scalars[TOOL]),
+    then _core."""
+    xi = _pose_twist(T, target, scalars[GAIN])
     for i in range(6):
         xi[i] += ff[i]
     if scalars[TOOL] != 0.0:
@@ -358,9 +537,56 @@ def track_finish(
             rotated[r] = T[0, r] * xi[0] + T[1, r] * xi[1] + T[2, r] * xi[2]
             rotated[3 + r] = T[0, r] * xi[3] + T[1, r] * xi[4] + T[2, r] * xi[5]
         xi = rotated
-    out = np.empty((3, n))
     sigma_min, damping, flags = _core(J, T, xi, w, q, dq_prev, scalars, vectors, out)
+    _near(sigma_min, scalars)
     return out, sigma_min, damping, flags
 
 
-track_finish = njit(R2, R2, R2, R1, f8, R1, R1, W1, R1, R2)(track_finish)
+_track_core = njit(R1, R2, R1, R1, W1, W2, W1, R2, R2, W2)(_track_core)
+
+
+def track_step(
+    q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, state: FloatArray
+) -> tuple[FloatArray, float, float, int]:
+    """`track`'s whole step when the guide has nothing to do: FK and Jacobian (kept in the
+    state's T and J), the guide's axis error and held-target test (kept in scalars[ERROR] and
+    [SAME]; the target remembered if new), then the command and _core. Returns (out (3, n) =
+    dq, lb, ub, sigma_min, damping, flags); GUIDE_BUSY: the guide must decide first, nothing
+    after the held-target test was done (the caller decides, then calls track_resume).
+    BAD_INPUT: q or ff not finite, or the target not a pose within scalars[MAX_POSITION] [m]
+    (nothing done; the caller raises)."""
+    n = q.shape[0]
+    out = np.empty((3 + n, n))
+    total = 0.0
+    for i in range(n):
+        total += q[i]
+    for i in range(6):
+        total += ff[i]
+    scalars, vectors, dq_prev, held_target, held_weights, T, J, table = _views(state, n)
+    finite, bottom, orthonormality, determinant = _pose_defects(target)
+    too_far = max(abs(target[0, 3]), abs(target[1, 3]), abs(target[2, 3])) > scalars[MAX_POSITION]
+    if not math.isfinite(total) or not finite or bottom > 1e-9 or orthonormality > 1e-6 or determinant < 0.0 or too_far:
+        return out, math.nan, math.nan, BAD_INPUT
+    frame_pose_jacobian_into(table, q, n, np.zeros(3), T, J, np.empty((8, 3)))
+    error = _axis_error(T, target, w)
+    same = _remember(target, w, held_target, held_weights, scalars[TOLERANCE])
+    scalars[ERROR] = error
+    scalars[SAME] = 1.0 if same else 0.0
+    if not _guide_quiet(scalars, error, same):
+        return out, math.nan, math.nan, GUIDE_BUSY
+    return _track_core(q, target, ff, w, scalars, vectors, dq_prev, T, J, out)
+
+
+track_step = njit(R1, R2, R1, R1, C1)(track_step)
+
+
+def track_resume(
+    q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, state: FloatArray
+) -> tuple[FloatArray, float, float, int]:
+    """The rest of a track_step that returned GUIDE_BUSY, once the guide has decided."""
+    n = q.shape[0]
+    scalars, vectors, dq_prev, _, _, T, J, _ = _views(state, n)
+    return _track_core(q, target, ff, w, scalars, vectors, dq_prev, T, J, np.empty((3 + n, n)))
+
+
+track_resume = njit(R1, R2, R1, R1, C1)(track_resume)

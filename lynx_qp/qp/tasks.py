@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -239,6 +240,7 @@ class GuideTask(Task):
         self.q_guide: FloatArray | None = None
         self.velocity: FloatArray | None = None
         self._no_pull = np.zeros(0)
+        self._on_change: Callable[[], None] | None = None  # the owning controller's repacking
 
     weight = property(lambda self: self._weight, doc="Weight of the pull (> 0).")
     gain = property(lambda self: self._gain, doc="Gain of the pull [1/s] (> 0).")
@@ -251,6 +253,8 @@ class GuideTask(Task):
         [rad/s]: how fast that configuration moves (a feed-forward), None for a still one."""
         self.q_guide = q_guide
         self.velocity = velocity
+        if self._on_change is not None:
+            self._on_change()
 
     def compute_objective(self, state: StepState) -> tuple[float, FloatArray]:
         """(diagonal weight added to H, term added to c (n,)); (0, 0) while no guide is set."""
