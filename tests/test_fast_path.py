@@ -170,3 +170,37 @@ def test_user_terms_or_another_solver_take_the_general_path() -> None:
     assert lq.QPController(robot, solver="osqp")._fast is None
     with pytest.raises(lq.InvalidInputError, match=r"^fast must be True or False; got 1$"):
         lq.QPController(robot, fast=1)  # type: ignore[arg-type]
+
+
+def test_sigma_min_is_left_lazy_only_where_it_is_at_least_the_threshold() -> None:
+    """twist_sigma_min returns LAZY (computed when read) only where the damping cannot depend on
+    it; elsewhere, and when read, it is the min(k, n)-th singular value of W Jt (numpy's SVD)."""
+    from lynx_qp.qp.fast import LAZY, kth_singular_value, twist_sigma_min
+
+    rng = np.random.default_rng(7)
+    lazy = eager = 0
+    for trial in range(3000):
+        n = int(rng.integers(2, 8))
+        Jt = rng.normal(size=(6, n)) * rng.uniform(0.01, 1.0)
+        if trial % 3 == 0:  # rank-deficient: a sigma of 0 among the weighted ones
+            Jt[:, -1] = Jt[:, 0]
+            Jt[rng.integers(6)] = 0.0
+        w = rng.uniform(0.1, 2.0, 6) * (rng.random(6) < 0.7)
+        k = int(np.count_nonzero(w))
+        WJ = w[:, None] * Jt
+        H = WJ.T @ WJ
+        exact = np.linalg.svd(WJ, compute_uv=False)[min(k, n) - 1] if k else np.nan
+        threshold = float(exact * rng.uniform(0.9, 1.1)) if k and exact > 1e-10 else 0.02
+        value = twist_sigma_min(Jt, w, H, k, threshold)
+        if k == 0:
+            assert np.isnan(value)
+            continue
+        if value == LAZY:
+            lazy += 1
+            assert exact >= threshold * (1 - 1e-9)
+            value = kth_singular_value(H, min(k, n))
+        else:
+            eager += 1
+        assert abs(value - exact) <= 1e-9 * np.linalg.norm(H) ** 0.5 + 1e-12, (value, exact)
+    assert lazy > 500 and eager > 500  # both branches ran
+    assert twist_sigma_min(np.ones((6, 3)), np.ones(6), np.ones((3, 3)) * 6, 6, 0.0) == LAZY  # constant damping
