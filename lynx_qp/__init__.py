@@ -14,14 +14,17 @@ from .lynx import LynxArm, lynx
 from .qp import (
     AdaptiveDamping,
     ConstantDamping,
+    Constraints,
     GuideTask,
     Limit,
     PostureTask,
     QPController,
     Solution,
+    StackedQP,
     StepState,
     Task,
     available_solvers,
+    stack,
 )
 from .robots import arm_from_dict, load_arm
 from .singularity import condition_number, manipulability, numerical_rank, select_rows, singular_values
@@ -36,6 +39,7 @@ __all__ = [
     "ArmSource",
     "Chain",
     "ConstantDamping",
+    "Constraints",
     "GuideTask",
     "IKResult",
     "InvalidInputError",
@@ -47,6 +51,7 @@ __all__ = [
     "SerialArm",
     "Solution",
     "SolverNotFoundError",
+    "StackedQP",
     "StepState",
     "Task",
     "TaskFileError",
@@ -63,4 +68,5 @@ __all__ = [
     "select_rows",
     "singular_values",
     "solve_ik",
+    "stack",
 ]

@@ -175,7 +175,8 @@ def test_user_terms_or_another_solver_take_the_general_path() -> None:
 def test_sigma_min_is_left_lazy_only_where_it_is_at_least_the_threshold() -> None:
     """twist_sigma_min returns LAZY (computed when read) only where the damping cannot depend on
     it; elsewhere, and when read, it is the min(k, n)-th singular value of W Jt (numpy's SVD)."""
-    from lynx_qp.qp.fast import LAZY, kth_singular_value, twist_sigma_min
+    from lynx_qp.qp.fast import LAZY, twist_sigma_min
+    from lynx_qp.qp.linalg import kth_singular_value
 
     rng = np.random.default_rng(7)
     lazy = eager = 0

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 import lynx_qp as lq
 
@@ -71,9 +72,65 @@ def test_manipulability_task_raises_manipulability_in_the_null_space(robot: lq.L
 
 
 def test_an_object_without_the_methods_is_refused(robot: lq.LynxArm) -> None:
-    import pytest
 
     with pytest.raises(lq.InvalidInputError, match=r"tasks\[0\] must have a compute_objective\(state\) method"):
         lq.QPController(robot, tasks=[object()])  # type: ignore[list-item]
     with pytest.raises(lq.InvalidInputError, match=r"limits\[0\] must have compute_bounds or compute_inequalities"):
         lq.QPController(robot, limits=[42])  # type: ignore[list-item]
+
+
+class SlowZoneLimit(lq.Limit):
+    """Below z_slow [m], every joint at most `speed` [rad/s], and the status says "slow_zone"."""
+
+    def __init__(self, z_slow: float, speed: float) -> None:
+        self.z_slow = z_slow
+        self.speed = speed
+
+    def compute_constraints(self, state: lq.StepState) -> lq.Constraints:
+        if state.T[2, 3] >= self.z_slow:
+            return lq.Constraints()
+        cap = np.full(state.q.shape[0], self.speed)
+        return lq.Constraints(lb=-cap, ub=cap, flags=("slow_zone",))
+
+
+def test_the_controllers_own_terms_are_tasks_and_limits_like_a_users(robot: lq.LynxArm) -> None:
+    controller = lq.QPController(robot, 0.01, posture=lq.PostureTask(np.zeros(5)), rest=np.zeros(5))
+    for term in (controller.twist_task, controller.pose_task, controller.damping, controller.posture, controller.rest):
+        assert isinstance(term, lq.Task), term
+    assert isinstance(controller.joint_limits, lq.Limit)
+    assert isinstance(lq.QPController(robot, damping=0.05).damping, lq.Task)
+    state = lq.StepState(np.zeros(5), robot.fk(np.zeros(5)), robot.jacobian(np.zeros(5)), 0.01, np.zeros(5))
+    state.xi, state.weights, state.sigma_min = np.full(6, 0.01), np.ones(6), 0.01
+    H, c = controller.twist_task.compute_objective(state)
+    J = state.J
+    np.testing.assert_allclose(H, J.T @ J, atol=1e-15)
+    np.testing.assert_allclose(c, -J.T @ state.xi, atol=1e-15)
+    damping_H, _ = controller.damping.compute_objective(state)
+    assert damping_H == pytest.approx(controller.damping.compute(0.01) ** 2)
+    constraints = controller.joint_limits.compute_constraints(state)
+    assert constraints.flags == () and constraints.lb is not None and constraints.G is None
+
+
+def test_a_limit_with_its_own_status_flag_runs_without_touching_the_controller(robot: lq.LynxArm) -> None:
+    controller = lq.QPController(robot, 0.01, limits=[SlowZoneLimit(z_slow=0.25, speed=0.1)])
+    q = np.zeros(5)
+    flagged = 0
+    for _ in range(150):  # down at 0.1 m/s from z ~ 0.37 m: into the slow zone
+        sol = controller.solve(q, [0.0, 0.0, -0.1])
+        z = robot.fk(q)[2, 3]
+        if z < 0.25:
+            assert "slow_zone" in sol.status
+            assert np.all(np.abs(sol.dq) <= 0.1 + 1e-12)
+            flagged += 1
+        else:
+            assert "slow_zone" not in sol.status
+        q = q + sol.dq * 0.01
+    assert flagged > 20
+    stacked = lq.stack([controller.twist_task], [SlowZoneLimit(1.0, 0.1)], _state_at(robot, q))
+    assert stacked.flags == ("slow_zone",) and np.all(stacked.ub == 0.1)
+
+
+def _state_at(robot: lq.LynxArm, q: np.ndarray) -> lq.StepState:
+    state = lq.StepState(q, robot.fk(q), robot.jacobian(q), 0.01, np.zeros(5))
+    state.xi, state.weights = np.zeros(6), np.ones(6)
+    return state

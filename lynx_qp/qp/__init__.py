@@ -1,6 +1,6 @@
 """The QP controller: tasks emit objective terms, limits emit bounds, solvers see only matrices."""
 
-from .base import Limit, StepState, Task
+from .base import Constraints, Limit, StackedQP, StepState, Task, stack
 from .controller import QPController, Solution
 from .damping import AdaptiveDamping, ConstantDamping
 from .limits import JointLimits
@@ -10,6 +10,7 @@ from .tasks import GuideTask, PoseTask, PostureTask, RestPostureTask, TwistTask,
 __all__ = [
     "AdaptiveDamping",
     "ConstantDamping",
+    "Constraints",
     "GuideTask",
     "JointLimits",
     "Limit",
@@ -18,9 +19,11 @@ __all__ = [
     "QPController",
     "RestPostureTask",
     "Solution",
+    "StackedQP",
     "StepState",
     "Task",
     "TwistTask",
     "available_solvers",
     "orientation_error",
+    "stack",
 ]

@@ -1,13 +1,18 @@
-"""The task and limit interface: what one QP step shows them, and what they give back.
+"""The task and limit interface: what one QP step shows them, what they give back, and the
+one function that stacks it all.
 
 A task adds 1/2 dq^T H dq + c^T dq to the objective; a limit adds box bounds lb <= dq <= ub
-and/or rows G dq <= h. `QPController(tasks=[...], limits=[...])` stacks every contribution
-and solves; a user's own task or limit is a small class with one method, written anywhere.
+and/or rows G dq <= h, with any status flags it raises. The controller's own terms (the twist
+or pose task, the damping, posture, rest and guide; the joint limits) are Tasks and Limits
+like a user's: `QPController(tasks=[...], limits=[...])` appends a user's to them, and
+`stack` turns the lot into one QP. A user's own task or limit is a small class with one
+method, written anywhere.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,6 +45,12 @@ class StepState:
     damping: float = 0.0
     singular_proximity: float = 0.0
     xi: FloatArray | None = None
+    weights: FloatArray | None = None
+    """(6,) the twist task's weights this step (0 on unconstrained axes)."""
+    target: FloatArray | None = None
+    """(4, 4) track's target pose (None in solve)."""
+    twist_ff: FloatArray | None = None
+    """(6,) track's feed-forward twist [m/s, rad/s] (None: none)."""
 
 
 class Task:
@@ -53,12 +64,26 @@ class Task:
         raise NotImplementedError
 
 
-class Limit:
-    """A constraint on dq [rad/s]: box bounds and/or inequality rows.
+@dataclass(slots=True)
+class Constraints:
+    """What a limit gives for one step: box bounds lb <= dq <= ub (each (n,) [rad/s], +-inf
+    where unbounded, or None), rows G dq <= h (G (m, n), h (m,), or None), and the status
+    flags it raises (names joined into Solution.status, e.g. "outside_limits")."""
 
-    Subclasses implement one or both: `compute_bounds(state) -> (lb, ub)`, each (n,) [rad/s]
-    (+-inf where unbounded); `compute_inequalities(state) -> (G, h)`, G (m, n), h (m,):
-    G dq <= h. The default of each is "nothing" (None).
+    lb: FloatArray | None = None
+    ub: FloatArray | None = None
+    G: FloatArray | None = None
+    h: FloatArray | None = None
+    flags: tuple[str, ...] = ()
+
+
+class Limit:
+    """A constraint on dq [rad/s]: box bounds and/or inequality rows, and status flags.
+
+    Subclasses implement `compute_constraints(state) -> Constraints`, or one or both of the
+    shorter forms: `compute_bounds(state) -> (lb, ub)`, each (n,) [rad/s] (+-inf where
+    unbounded); `compute_inequalities(state) -> (G, h)`, G (m, n), h (m,): G dq <= h. The
+    default of each is "nothing" (None).
     """
 
     def compute_bounds(self, state: StepState) -> tuple[FloatArray, FloatArray] | None:
@@ -66,3 +91,68 @@ class Limit:
 
     def compute_inequalities(self, state: StepState) -> tuple[FloatArray, FloatArray] | None:
         return None
+
+    def compute_constraints(self, state: StepState) -> Constraints:
+        """The step's Constraints (by default from compute_bounds and compute_inequalities)."""
+        return _constraints_of(self, state)
+
+
+def _constraints_of(limit: object, state: StepState) -> Constraints:
+    """Constraints from a limit's compute_bounds / compute_inequalities (either may be absent)."""
+    bounds = getattr(limit, "compute_bounds", None)
+    rows = getattr(limit, "compute_inequalities", None)
+    box = bounds(state) if bounds is not None else None
+    row = rows(state) if rows is not None else None
+    lb, ub = (None, None) if box is None else box
+    G, h = (None, None) if row is None else (np.atleast_2d(row[0]), np.atleast_1d(row[1]))
+    return Constraints(lb, ub, G, h)
+
+
+@dataclass(slots=True)
+class StackedQP:
+    """min 1/2 dq^T H dq + c^T dq, lb <= dq <= ub, G dq <= h (G, h None without rows): H (n, n)
+    with every task's diagonal added, c (n,), lb, ub (n,) [rad/s]; flags: the limits' flags."""
+
+    H: FloatArray
+    c: FloatArray
+    lb: FloatArray
+    ub: FloatArray
+    G: FloatArray | None
+    h: FloatArray | None
+    flags: tuple[str, ...]
+
+
+def stack(tasks: Sequence[Task], limits: Sequence[Limit], state: StepState) -> StackedQP:
+    """Every task's (H, c) summed (a float H: that much on the diagonal, added last), every
+    limit's box intersected and rows stacked, their flags in order."""
+    n = state.q.shape[0]
+    H = np.zeros((n, n))
+    c = np.zeros(n)
+    diagonal = 0.0
+    for task in tasks:
+        H_task, c_task = task.compute_objective(state)
+        if isinstance(H_task, float):
+            diagonal += H_task
+        else:
+            H += H_task
+        c += c_task
+    for i in range(n):
+        H[i, i] += diagonal
+    lb = np.full(n, -np.inf)
+    ub = np.full(n, np.inf)
+    rows: list[FloatArray] = []
+    rhs: list[FloatArray] = []
+    flags: list[str] = []
+    for limit in limits:
+        constraints = limit.compute_constraints(state) if isinstance(limit, Limit) else _constraints_of(limit, state)
+        if constraints.lb is not None:
+            lb = np.maximum(lb, constraints.lb)
+        if constraints.ub is not None:
+            ub = np.minimum(ub, constraints.ub)
+        if constraints.G is not None and constraints.h is not None:
+            rows.append(constraints.G)
+            rhs.append(constraints.h)
+        flags.extend(constraints.flags)
+    if not rows:
+        return StackedQP(H, c, lb, ub, None, None, tuple(flags))
+    return StackedQP(H, c, lb, ub, np.vstack(rows), np.concatenate(rhs), tuple(flags))

@@ -21,7 +21,8 @@ from .._jit import R1, W2, f8, njit
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
 from . import fast as fast_path
-from .base import Limit, StepState, Task
+from . import linalg
+from .base import Limit, StepState, Task, stack
 from .boxqp import OPTIMAL, box_qp
 from .damping import AdaptiveDamping, ConstantDamping
 from .fast import _axis_error, _pose_defects, _remember
@@ -38,10 +39,12 @@ _FOLLOW_TRAVEL = 1.0  # [s] at the speed limits: a followed guide farther off is
 _FOLLOW_WAIT = 10  # calls to wait after a follow run that did not reach the target
 MAX_POSITION = 1e3
 """[m]: the largest target coordinate accepted (as for arm and task files)."""
-ZERO_EIGENVALUE = fast_path.ZERO_EIGENVALUE
+ZERO_EIGENVALUE = linalg.ZERO_EIGENVALUE
 """An eigenvalue of H below this fraction of the largest is taken as 0 (sigma_min = 0)."""
 _NO_OMEGA = np.full(3, np.nan)  # solve's omega=None: orientation free
 _NO_TWIST = np.zeros(6)  # track's twist_ff=None
+_NO_Q = np.zeros(0)  # a StepState for the pose task's command alone
+_NO_J = np.zeros((6, 0))
 _POSITION_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
 _BOUND_TOL = 1e-9
 _ROW_TOL = 1e-9
@@ -108,7 +111,7 @@ class Solution:
     def sigma_min(self) -> float:
         """The smallest weighted singular value of the step's twist task (see the class)."""
         if self._sigma_min == fast_path.LAZY and self._out is not None:
-            self._sigma_min = fast_path.kth_singular_value(self._out[3:], self._weighted)
+            self._sigma_min = linalg.kth_singular_value(self._out[3:], self._weighted)
         return self._sigma_min
 
     @property
@@ -237,9 +240,7 @@ class QPController:
         builtin = [task for task in (posture, self.rest, self.guide) if task is not None]
         self.tasks: list[Task] = [*builtin, *tasks]
         self.limits: list[Limit] = [self.joint_limits, *limits]
-        self._bounds = [getattr(x, "compute_bounds", None) for x in limits]
-        self._rows = [getattr(x, "compute_inequalities", None) for x in limits]
-        self.pose_task = PoseTask(tracking_gain, argument="tracking_gain")
+        self.pose_task = PoseTask(tracking_gain, frame=frame, argument="tracking_gain")
         self._backend = make_backend(solver, robot.n)
         self.solver = self._backend.name
         self._n = robot.n
@@ -388,7 +389,7 @@ class QPController:
                 return self._fast_solution(out, sigma_min, damping, flags, start)
             if flags & fast_path.NEEDS_FALLBACK:
                 T, J = self._state.T.copy(), self._state.J.copy()
-                return self._general_step(q_now, T, J, self._track_twist(T, target, ff), w, start)
+                return self._general_step(q_now, T, J, self._track_twist(T, target, ff), w, start, target, ff)
         q_now = as_configuration("q", q, self._n, allow_batch=False)
         T_target = _as_pose("target", target)
         feed = None if twist_ff is None else _as_finite_vector("twist_ff", twist_ff, 6)
@@ -396,15 +397,11 @@ class QPController:
         T, J = self.robot._fk_jacobian_unchecked(q_now)
         if self.guide is not None:
             self._update_guide(q_now, T, T_target, w)
-        return self._step(q_now, T, J, self._track_twist(T, T_target, feed), w, start)
+        return self._step(q_now, T, J, self._track_twist(T, T_target, feed), w, start, T_target, feed)
 
     def _track_twist(self, T: FloatArray, target: FloatArray, ff: FloatArray | None) -> FloatArray:
         """track's command xi* (6,), in the tool frame if the controller's frame is "tool"."""
-        xi = self.pose_task.compute_twist(T, target, ff)
-        if self.twist_task.frame == "tool":
-            R = T[:3, :3]
-            xi = np.concatenate([R.T @ xi[:3], R.T @ xi[3:]])
-        return xi
+        return self.pose_task.command(StepState(_NO_Q, T, _NO_J, self.dt, _NO_Q, target=target, twist_ff=ff))
 
     def _update_guide(self, q: FloatArray, T: FloatArray, target: FloatArray, w: FloatArray) -> None:
         """Set, move or drop the guide for this call's target (see GuideTask for the rules)."""
@@ -537,13 +534,21 @@ class QPController:
         return self._backend
 
     def _step(
-        self, q: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray, w: FloatArray, start: float
+        self,
+        q: FloatArray,
+        T: FloatArray,
+        J: FloatArray,
+        xi: FloatArray,
+        w: FloatArray,
+        start: float,
+        target: FloatArray | None = None,
+        ff: FloatArray | None = None,
     ) -> Solution:
         if self._fast is self._backend:
             out, sigma_min, damping, flags = fast_path.fast_track(J, T, xi, w, q, self._state.buffer)
             if not flags & fast_path.NEEDS_FALLBACK:
                 return self._fast_solution(out, sigma_min, damping, flags, start)
-        return self._general_step(q, T, J, xi, w, start)
+        return self._general_step(q, T, J, xi, w, start, target, ff)
 
     def _pack_guide(self) -> None:
         """The guide's current state into the compiled path's parameters: its pull, and whether
@@ -584,30 +589,29 @@ class QPController:
         )
 
     def _general_step(
-        self, q: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray, w: FloatArray, start: float
+        self,
+        q: FloatArray,
+        T: FloatArray,
+        J: FloatArray,
+        xi: FloatArray,
+        w: FloatArray,
+        start: float,
+        target: FloatArray | None = None,
+        ff: FloatArray | None = None,
     ) -> Solution:
-        H, c, weighted = self.twist_task.compute_objective(J, T, xi, w)
-        weighted = min(weighted, self._n)
-        sigma_min = _singular_value(H, weighted) if weighted else math.nan
-        damping = self.damping.compute(sigma_min)
-        diagonal = damping * damping
-        proximity = 0.0
-        if self._threshold > 0.0 and sigma_min < self._threshold:  # False for NaN
-            proximity = 1.0 - sigma_min / self._threshold
-        state = StepState(q, T, J, self.dt, self._dq_prev, sigma_min, damping, proximity, xi)
-        self._near_singular = proximity
-        for task in self.tasks:
-            H_task, c_task = task.compute_objective(state)
-            if isinstance(H_task, float):
-                diagonal += H_task
-            else:
-                H += H_task
-            c += c_task
-        lb, ub = self.joint_limits.compute_bounds(state)
-        G = h = None
-        if self._bounds:
-            lb, ub, G, h = self._stack_limits(state, lb, ub)
-        minimiser, within = _damp_and_minimise(H, c, diagonal, lb, ub)
+        """Build the step's state, stack every task and limit, try the unconstrained minimiser,
+        solve, fall back, report. xi: (6,) the command in the task frame (track: the pose
+        task's toward `target` with feed-forward ff)."""
+        state = StepState(q, T, J, self.dt, self._dq_prev, xi=xi, weights=w, target=target, twist_ff=ff)
+        state.sigma_min = self.twist_task.singular_value(state)
+        state.damping = self.damping.compute(state.sigma_min)
+        if self._threshold > 0.0 and state.sigma_min < self._threshold:  # False for NaN
+            state.singular_proximity = 1.0 - state.sigma_min / self._threshold
+        self._near_singular = state.singular_proximity
+        primary: Task = self.twist_task if target is None else self.pose_task
+        qp = stack([primary, self.damping, *self.tasks], self.limits, state)
+        H, c, lb, ub, G, h = qp.H, qp.c, qp.lb, qp.ub, qp.G, qp.h
+        minimiser, within = _damp_and_minimise(H, c, 0.0, lb, ub)
         self.last_qp = (H, c, lb, ub)  # the step's QP (H damped), for checks and inspection
         if within and G is not None and h is not None:
             within = bool(np.all(G @ minimiser <= h + _ROW_TOL))
@@ -625,45 +629,17 @@ class QPController:
                 np.maximum(dq, lb, out=dq)  # solver tolerances: never report a bound violated
                 np.minimum(dq, ub, out=dq)
         self._dq_prev = dq  # copied into the state: the caller owns dq
-        outside, relaxed, fallback = self.joint_limits.outside, self.joint_limits.relaxed, producer == FALLBACK
-        if outside or relaxed or fallback or inaccurate:
-            flags = (
-                ("outside_limits", outside),
-                ("acceleration_relaxed", relaxed),
-                ("solver_fallback", fallback),
-                ("solver_inaccurate", inaccurate),
-            )
-            status = "+".join(name for name, on in flags if on)
-        else:
-            status = "optimal"
+        flags = qp.flags + ("solver_fallback",) * (producer == FALLBACK) + ("solver_inaccurate",) * inaccurate
         return Solution(
             dq=dq,
-            status=status,
+            status="+".join(flags) if flags else "optimal",
             solve_time_s=time.perf_counter() - start,
-            sigma_min=sigma_min,
-            damping=damping,
+            sigma_min=state.sigma_min,
+            damping=state.damping,
             lb=lb,
             ub=ub,
             solver=producer,
         )
-
-    def _stack_limits(
-        self, state: StepState, lb: FloatArray, ub: FloatArray
-    ) -> tuple[FloatArray, FloatArray, FloatArray | None, FloatArray | None]:
-        """The joint limits' box intersected with the further limits' boxes; their rows stacked."""
-        rows, rhs = [], []
-        for bounds, inequalities in zip(self._bounds, self._rows, strict=True):
-            box = bounds(state) if bounds is not None else None
-            if box is not None:
-                lb = np.maximum(lb, box[0])
-                ub = np.minimum(ub, box[1])
-            row = inequalities(state) if inequalities is not None else None
-            if row is not None:
-                rows.append(np.atleast_2d(row[0]))
-                rhs.append(np.atleast_1d(row[1]))
-        if not rows:
-            return lb, ub, None, None
-        return lb, ub, np.vstack(rows), np.concatenate(rhs)
 
     @staticmethod
     def _fallback(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -> FloatArray:
@@ -674,9 +650,6 @@ class QPController:
             return np.clip(np.zeros(len(c)), lb, ub)
         dq = np.linalg.lstsq(H, -c, rcond=1e-10)[0]
         return np.clip(np.nan_to_num(dq, nan=0.0, posinf=0.0, neginf=0.0), lb, ub)
-
-
-_singular_value = fast_path.kth_singular_value  # both paths: the same sigma_min, to the last bit
 
 
 def _damp_and_minimise(

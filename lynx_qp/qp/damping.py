@@ -1,16 +1,37 @@
-"""Damping of the QP's Hessian: constant, or adaptive on the task's smallest singular value."""
+"""Damping of the QP's Hessian: constant, or adaptive on the task's smallest singular value.
+
+Each is a Task: lambda^2 / 2 ||dq||^2, lambda from the step's sigma_min (StepState.damping,
+which the controller sets from `compute`)."""
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
+from numpy.typing import NDArray
+
 from .._checks import as_bounded
+from .base import StepState, Task
 
 MAX_DAMPING = 1e3
 """Largest damping lambda (and threshold) accepted [units of J]."""
 
 
-class ConstantDamping:
+class _Damping(Task):
+    _no_c = np.zeros(0)
+
+    def compute(self, sigma_min: float) -> float:
+        raise NotImplementedError
+
+    def compute_objective(self, state: StepState) -> tuple[float, NDArray[np.float64]]:
+        """(lambda^2 on the diagonal, no linear term), lambda = compute(state.sigma_min)."""
+        if self._no_c.shape != state.q.shape:
+            self._no_c = np.zeros(state.q.shape[0])
+        damping = self.compute(state.sigma_min)
+        return damping * damping, self._no_c
+
+
+class ConstantDamping(_Damping):
     """lambda(sigma) = lambda_0 for every configuration; the QP adds lambda_0^2 ||dq||^2 / 2."""
 
     def __init__(self, value: float) -> None:
@@ -24,7 +45,7 @@ class ConstantDamping:
         return f"ConstantDamping({self.value})"
 
 
-class AdaptiveDamping:
+class AdaptiveDamping(_Damping):
     """lambda^2 = floor^2 + lambda_max^2 (1 - (sigma / threshold)^2) inside the threshold, else floor^2.
 
     sigma is the smallest singular value of the weighted task Jacobian W J (of its min(k, n)

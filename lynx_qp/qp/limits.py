@@ -11,7 +11,7 @@ from .._checks import as_float_array
 from .._jit import R1, f8, njit
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
-from .base import Limit, StepState
+from .base import Constraints, Limit, StepState
 
 FloatArray = NDArray[np.float64]
 _TOUCH = 1e-9
@@ -33,7 +33,9 @@ class JointLimits(Limit):
     braking bound of the next step is never below dq - a dt), so the acceleration limit holds
     exactly; only after a start outside the limits can they conflict, and then the
     acceleration limit is relaxed for that joint and `relaxed` says so.
-    After each `compute_bounds`, `outside` and `relaxed` tell what happened at that step.
+    `compute_constraints` returns the bounds with the flags "outside_limits" and
+    "acceleration_relaxed" when they apply; after each step `outside` and `relaxed` also
+    tell what happened.
     """
 
     def __init__(self, robot: SerialArm, dt: float, gain: float = 0.5, ddq_max: ArrayLike | None = None) -> None:
@@ -62,6 +64,12 @@ class JointLimits(Limit):
             self._dv_max = values * dt
         self.outside = False
         self.relaxed = False
+
+    def compute_constraints(self, state: StepState) -> Constraints:
+        """The box (n,) [rad/s] at state.q, and its flags."""
+        lb, ub = self.compute_bounds(state)
+        flags = ("outside_limits",) * self.outside + ("acceleration_relaxed",) * self.relaxed
+        return Constraints(lb, ub, flags=flags)
 
     def compute_bounds(self, state: StepState) -> tuple[FloatArray, FloatArray]:
         """(lb, ub) (n,) [rad/s] at state.q, with state.dq_prev the acceleration reference."""

@@ -1,4 +1,5 @@
-"""Tasks: the twist task (per-axis weighted), the pose task (closed-loop twist), the posture task."""
+"""Tasks: the twist task (per-axis weighted), the pose task (closed-loop twist), posture, rest
+and the reachability guide; each a Task returning (H, c) from the step's StepState."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from .._checks import as_bounded, as_float_array, as_vector, check_finite
 from .._jit import R1, R2, f8, njit
 from ..exceptions import InvalidInputError
 from .base import StepState, Task
+from .linalg import kth_singular_value
 
 FloatArray = NDArray[np.float64]
 FRAMES = ("base", "tool")
@@ -35,12 +37,14 @@ def as_weights(value: ArrayLike) -> FloatArray:
     return weights
 
 
-class TwistTask:
+class TwistTask(Task):
     """Track a commanded twist: minimise 1/2 ||W (J dq - xi*)||^2 (the course's IK, weighted).
 
     weights: 6 per-axis weights (vx vy vz wx wy wz) >= 0, default all 1; weight 0 deletes the
     row exactly as the course's NaN does. frame: "base" (xi* and the axes in the base frame) or
     "tool" (xi* and the axes in the end-effector frame). A NaN in xi* gives that axis weight 0.
+    The step's command and weights come from the StepState (state.xi, state.weights: the
+    controller has set the NaN axes' weight to 0 and their command to 0).
     """
 
     def __init__(self, weights: ArrayLike | None = None, frame: str = "base") -> None:
@@ -50,18 +54,28 @@ class TwistTask:
         self.weights.flags.writeable = False  # the controller derives state from it once
         self.frame = frame
 
-    def compute_objective(
-        self, J: FloatArray, T: FloatArray, xi: FloatArray, weights: FloatArray
-    ) -> tuple[FloatArray, FloatArray, int]:
-        """H = J'^T W^2 J' (n, n), c = -J'^T W^2 xi* (n,) and the count of weighted axes.
+    def compute_objective(self, state: StepState) -> tuple[FloatArray, FloatArray]:
+        """H = J'^T W^2 J' (n, n), c = -J'^T W^2 xi* (n,): J' the Jacobian in the task frame,
+        xi* = state.xi (6,) in that frame, W = diag(state.weights)."""
+        assert state.xi is not None and state.weights is not None
+        H, c, _ = _twist_objective(state.J, state.T, state.xi, state.weights, self.frame)
+        return H, c
 
-        J: (6, n) base-frame Jacobian; T: (4, 4) tool pose; J' = J in the task frame;
-        xi: (6,) finite commanded twist (the controller has already given NaN axes weight 0).
-        """
-        if self.frame == "tool":
-            Rt = T[:3, :3].T
-            J = np.vstack([Rt @ J[:3], Rt @ J[3:]])
-        return _normal_equations(J, xi, weights)
+    def singular_value(self, state: StepState) -> float:
+        """sigma_min: the min(k, n)-th singular value of W J' (k weighted axes); NaN if k = 0."""
+        assert state.weights is not None
+        H, _, weighted = _twist_objective(state.J, state.T, np.zeros(6), state.weights, self.frame)
+        return kth_singular_value(H, min(weighted, H.shape[0])) if weighted else math.nan
+
+
+def _twist_objective(
+    J: FloatArray, T: FloatArray, xi: FloatArray, weights: FloatArray, frame: str
+) -> tuple[FloatArray, FloatArray, int]:
+    """(H, c, weighted axes) of 1/2 ||W (J' dq - xi)||^2, J' = J (6, n) in `frame`'s axes."""
+    if frame == "tool":
+        Rt = T[:3, :3].T
+        J = np.vstack([Rt @ J[:3], Rt @ J[3:]])
+    return _normal_equations(J, xi, weights)
 
 
 def _normal_equations(J: FloatArray, xi: FloatArray, w: FloatArray) -> tuple[FloatArray, FloatArray, int]:
@@ -149,20 +163,40 @@ def _pose_twist(T: FloatArray, T_target: FloatArray, gain: float) -> FloatArray:
 _pose_twist = njit(R2, R2, f8)(_pose_twist)
 
 
-class PoseTask:
-    """Closed-loop pose tracking: xi* = xi_ff + K [p* - p; log(R* R^T)] for the twist task.
+class PoseTask(Task):
+    """Closed-loop pose tracking: the twist task of xi* = xi_ff + K [p* - p; log(R* R^T)].
 
     gain K [1/s] (default 10: about 63 % of an error removed in 0.1 s); the feed-forward
-    twist xi_ff [m/s, rad/s] is the reference trajectory's own twist, base frame.
+    twist xi_ff [m/s, rad/s] is the reference trajectory's own twist, base frame; frame:
+    "base" or "tool", the axes the weights (state.weights) apply to. The target and the
+    feed-forward come from the StepState (state.target, state.twist_ff).
     """
 
-    def __init__(self, gain: float = 10.0, *, argument: str = "gain") -> None:
+    def __init__(self, gain: float = 10.0, *, frame: str = "base", argument: str = "gain") -> None:
         self.gain = as_bounded(argument, gain, MAX_GAIN, " [1/s]")
+        if frame not in FRAMES:
+            raise InvalidInputError(f"frame must be one of {list(FRAMES)}; got {frame!r}")
+        self.frame = frame
 
     def compute_twist(self, T: FloatArray, T_target: FloatArray, twist_ff: FloatArray | None) -> FloatArray:
-        """Commanded twist (6,) [m/s, rad/s] from pose T (4, 4) toward T_target (4, 4)."""
+        """Commanded twist (6,) [m/s, rad/s] from pose T (4, 4) toward T_target (4, 4), base frame."""
         twist = _pose_twist(T, T_target, self.gain)
         return twist if twist_ff is None else twist + twist_ff
+
+    def command(self, state: StepState) -> FloatArray:
+        """xi* (6,) [m/s, rad/s] toward state.target, in the task's frame."""
+        assert state.target is not None
+        xi = self.compute_twist(state.T, state.target, state.twist_ff)
+        if self.frame == "tool":
+            R = state.T[:3, :3]
+            xi = np.concatenate([R.T @ xi[:3], R.T @ xi[3:]])
+        return xi
+
+    def compute_objective(self, state: StepState) -> tuple[FloatArray, FloatArray]:
+        """The twist task's (H, c) for the command toward state.target."""
+        assert state.weights is not None
+        H, c, _ = _twist_objective(state.J, state.T, self.command(state), state.weights, self.frame)
+        return H, c
 
 
 class PostureTask(Task):

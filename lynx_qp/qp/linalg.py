@@ -1,0 +1,69 @@
+"""Small dense linear algebra of a QP step, compiled: the k-th singular value of a task."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._jit import R2, i8, njit
+
+FloatArray = NDArray[np.float64]
+ZERO_EIGENVALUE = 1e-13
+"""An eigenvalue of H below this fraction of the largest is taken as 0 (sigma = 0)."""
+
+
+def kth_singular_value(H: FloatArray, k: int) -> float:
+    """sigma_k, the k-th largest singular value of A from H = A^T A (n, n), 1 <= k <= n: the
+    k-th largest eigenvalue of H by cyclic Jacobi rotations (for the small H of an arm, 5-4x
+    faster than LAPACK's through numba, and accurate to rounding of the largest), its square
+    root; 0 when it is below ZERO_EIGENVALUE of the largest (rounding noise around an exact 0)."""
+    n = H.shape[0]
+    A = H.copy()
+    scale = 0.0
+    for i in range(n):
+        for j in range(n):
+            scale += A[i, j] * A[i, j]
+    for _sweep in range(100):
+        off = 0.0
+        for i in range(n):
+            for j in range(i + 1, n):
+                off += A[i, j] * A[i, j]
+        if not off > 1e-30 * scale:  # also ends on a NaN
+            break
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                apq = A[p, q]
+                if apq == 0.0:
+                    continue
+                theta = (A[q, q] - A[p, p]) / (2.0 * apq)
+                t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                if theta < 0.0:
+                    t = -t
+                c = 1.0 / math.sqrt(t * t + 1.0)
+                s = t * c
+                tau = s / (1.0 + c)
+                A[p, p] -= t * apq
+                A[q, q] += t * apq
+                A[p, q] = 0.0
+                A[q, p] = 0.0
+                for r in range(n):
+                    if r != p and r != q:
+                        g = A[r, p]
+                        h = A[r, q]
+                        A[r, p] = g - s * (h + g * tau)
+                        A[p, r] = A[r, p]
+                        A[r, q] = h + s * (g - h * tau)
+                        A[q, r] = A[r, q]
+    values = np.empty(n)
+    for i in range(n):
+        values[i] = A[i, i]
+    values.sort()
+    value = values[n - k]
+    if value <= ZERO_EIGENVALUE * values[n - 1]:
+        return 0.0
+    return math.sqrt(value)
+
+
+kth_singular_value = njit(R2, i8)(kth_singular_value)
