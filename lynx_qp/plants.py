@@ -14,6 +14,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from ._jit import R1, W2, f8, i8, njit
 from .arm import SerialArm
 from .exceptions import InvalidInputError
 
@@ -39,6 +40,12 @@ class KinematicPlant:
     def step(self, q: FloatArray, dq: FloatArray) -> FloatArray:
         """Configuration (n,) [rad] one period after q (n,) under joint velocity dq (n,) [rad/s]."""
         return q + dq * self.dt
+
+    def advance(self, Q: FloatArray, DQ: FloatArray, row: int, dq: FloatArray) -> bool:
+        """A rollout's step into its record: DQ[row] = dq and Q[row] = Q[row - 1] + dq dt (Q
+        (N+1, n), DQ (N+1, n)), in one compiled call; a dq that is not finite is recorded and
+        the arm does not move. Whether dq was finite."""
+        return _advance(Q, DQ, row, dq, self.dt)
 
 
 class MujocoPlant:
@@ -79,6 +86,13 @@ class MujocoPlant:
         self._mujoco.mj_forward(self.model, self.data)
         return np.array(self.data.qpos[self._qpos])
 
+    def advance(self, Q: FloatArray, DQ: FloatArray, row: int, dq: FloatArray) -> bool:
+        """As KinematicPlant.advance, through `step` (a dq that is not finite: no command)."""
+        DQ[row] = dq
+        finite = math.isfinite(float(dq.sum()))
+        Q[row] = self.step(Q[row - 1], dq if finite else np.zeros(len(dq)))
+        return finite
+
     def step(self, q: FloatArray, dq: FloatArray) -> FloatArray:
         """Apply dq (n,) [rad/s] as the actuators' setpoint for one period; q read back (n,) [rad].
 
@@ -90,6 +104,21 @@ class MujocoPlant:
         self._mujoco.mj_step(self.model, self.data, nstep=self.substeps)
         self.unstable = sum(warnings[w].number for w in self._warnings) > before
         return np.array(self.data.qpos[self._qpos])
+
+
+def _advance(Q: FloatArray, DQ: FloatArray, row: int, dq: FloatArray, dt: float) -> bool:
+    n = dq.shape[0]
+    total = 0.0
+    for i in range(n):
+        DQ[row, i] = dq[i]
+        total += dq[i]
+    finite = math.isfinite(total)
+    for i in range(n):
+        Q[row, i] = Q[row - 1, i] + dq[i] * dt if finite else Q[row - 1, i]
+    return finite
+
+
+_advance = njit(W2, W2, i8, R1, f8)(_advance)
 
 
 def make_plant(kind: str, robot: SerialArm, dt: float) -> KinematicPlant | MujocoPlant:

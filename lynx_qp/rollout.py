@@ -8,7 +8,6 @@ the recorded q, batched, so the loop stays lean.
 
 from __future__ import annotations
 
-import io
 import math
 import time
 from collections import Counter
@@ -140,13 +139,12 @@ def rollout(scenario: Scenario, progress: bool = False) -> Record:
     label = f"{scenario.name} ({scenario.controller_name})"
     perf = time.perf_counter
     if isinstance(scenario.reference, JointVelocity):
-        dq = scenario.reference.dq
+        dq = np.asarray(scenario.reference.dq, dtype=np.float64)
+        advance = plant.advance
         for k in _progress(range(steps), progress, label):
-            q = plant.step(q, dq)
-            Q[k + 1] = q
-            DQ[k + 1] = dq
+            advance(Q, DQ, k + 1, dq)
             times[k + 1] = 0.0
-            status[k + 1] = "joint_velocity"
+            status[k + 1] = "joint_velocity" + "+plant_unstable" * plant.unstable
     else:
         spec = scenario.controller
         controller = make_controller(
@@ -169,18 +167,14 @@ def rollout(scenario: Scenario, progress: bool = False) -> Record:
         step = controller.step
         step(q, targets[0], feedforward[0])  # warm-up (first-call caches): step times are steady state
         controller.reset()
+        advance = plant.advance
         for k in _progress(range(steps), progress, label):
             start = perf()
             dq, state = step(q, targets[k], feedforward[k])
             times[k + 1] = perf() - start
-            if not np.isfinite(dq).all():  # recorded as a NaN step; the plant gets no motion
-                DQ[k + 1] = dq
-                dq = np.zeros(n)
-                state = "nan"
-            else:
-                DQ[k + 1] = dq
-            q = plant.step(q, dq)
-            Q[k + 1] = q
+            if not advance(Q, DQ, k + 1, dq):
+                state = "nan"  # recorded as a NaN step; the plant got no motion
+            q = Q[k + 1]
             status[k + 1] = state + "+plant_unstable" if plant.unstable else state
     return _record(scenario, t, Q, DQ, p_ref, R0, times, status)
 
@@ -306,43 +300,41 @@ def summarize(record: Record) -> dict[str, Any]:
     }
 
 
-def csv_text(record: Record) -> str:
-    """trajectory.csv: a header, then one row per step (row 0 the start), floats to 12 digits."""
+def csv_columns(record: Record) -> dict[str, Any]:
+    """trajectory.csv's columns in order: name -> (N+1,) values (the last, status, strings)."""
     n = record.q.shape[1]
-    header = [
-        "t",
-        *(f"q{i}" for i in range(n)),
-        *(f"dq{i}" for i in range(n)),
-        "x",
-        "y",
-        "z",
-        "x_ref",
-        "y_ref",
-        "z_ref",
-        "position_error",
-        "orientation_error",
-        "sigma_min",
-        "step_time_us",
-        "status",
-    ]
-    table = np.column_stack(
-        [
-            record.t,
-            record.q,
-            record.dq,
-            record.p,
-            record.p_ref,
-            record.position_error,
-            record.orientation_error,
-            record.sigma_min,
-            record.step_time_s * 1e6,
-        ]
-    )
-    buffer = io.StringIO()
-    np.savetxt(buffer, table, fmt="%.12g", delimiter=",")
-    rows = buffer.getvalue().splitlines()
-    lines = [",".join(header), *(f"{row},{state}" for row, state in zip(rows, record.status, strict=True))]
-    return "\n".join(lines) + "\n"
+    columns: dict[str, Any] = {"t": record.t}
+    columns.update({f"q{i}": record.q[:, i] for i in range(n)})
+    columns.update({f"dq{i}": record.dq[:, i] for i in range(n)})
+    for i, axis in enumerate("xyz"):
+        columns[axis] = record.p[:, i]
+    for i, axis in enumerate("xyz"):
+        columns[f"{axis}_ref"] = record.p_ref[:, i]
+    columns["position_error"] = record.position_error
+    columns["orientation_error"] = record.orientation_error
+    columns["sigma_min"] = record.sigma_min
+    columns["step_time_us"] = record.step_time_s * 1e6
+    columns["status"] = record.status
+    return columns
+
+
+def _csv_bytes(record: Record) -> bytes:
+    """trajectory.csv: a header, then one row per step (row 0 the start). Floats are written
+    by Arrow's CSV writer in their shortest form that reads back to the same double (exact;
+    NaN as "nan"), fast for long runs."""
+    import pyarrow as pa
+    import pyarrow.csv as pa_csv
+
+    columns = csv_columns(record)
+    table = pa.table({name: pa.array(values) for name, values in columns.items()})
+    buffer = pa.BufferOutputStream()
+    pa_csv.write_csv(table, buffer, pa_csv.WriteOptions(include_header=False, quoting_style="none"))
+    return (",".join(columns) + "\n").encode() + buffer.getvalue().to_pybytes()
+
+
+def csv_text(record: Record) -> str:
+    """trajectory.csv's text (see _csv_bytes)."""
+    return _csv_bytes(record).decode()
 
 
 def write_record(record: Record, summary: dict[str, Any], folder: Path) -> None:
@@ -350,4 +342,4 @@ def write_record(record: Record, summary: dict[str, Any], folder: Path) -> None:
     import json
 
     (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    (folder / "trajectory.csv").write_text(csv_text(record))
+    (folder / "trajectory.csv").write_bytes(_csv_bytes(record))

@@ -147,17 +147,21 @@ def test_summary_figures_are_those_of_the_record() -> None:
     assert record.orientation_error[-1] == pytest.approx(abs(Rotation.from_matrix(R0 @ R.T).as_rotvec()[1]), abs=1e-12)
 
 
-def test_csv_columns_are_the_records(tmp_path: Path) -> None:
-    from lynx_qp.rollout import csv_text
+def test_csv_columns_are_the_records_exactly(tmp_path: Path) -> None:
+    """Every float of trajectory.csv reads back to the record's own double (an exact writer),
+    NaN included; the status column is the record's."""
+    from lynx_qp.rollout import csv_columns, csv_text
 
     record = _circle_record(duration=0.2)
     rows = [line.split(",") for line in csv_text(record).splitlines()]
     header, body = rows[0], rows[1:]
-    column = {name: np.array([float(r[header.index(name)]) for r in body]) for name in header[:-1]}
-    np.testing.assert_allclose(column["orientation_error"], record.orientation_error, rtol=1e-11, atol=1e-300)
-    np.testing.assert_allclose(column["sigma_min"], record.sigma_min, rtol=1e-11)
-    np.testing.assert_allclose(column["step_time_us"][1:], record.step_time_s[1:] * 1e6, rtol=1e-11)
-    np.testing.assert_allclose(column["dq2"], record.dq[:, 2], rtol=1e-11, atol=1e-300)
+    expected = csv_columns(record)
+    assert header == list(expected) and len(body) == len(record.t)
+    for k, name in enumerate(header[:-1]):
+        values = np.array([float(r[k]) for r in body])
+        np.testing.assert_array_equal(values, np.asarray(expected[name], dtype=float), err_msg=name)
+    assert [r[-1] for r in body] == record.status
+    assert np.isnan(float(body[0][header.index("step_time_us")]))  # row 0 has no step
 
 
 def test_violation_counts_use_the_1e9_tolerance() -> None:
