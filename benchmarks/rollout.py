@@ -7,6 +7,10 @@ excluded; the controllers take turns round by round and each figure is the media
 rounds of steps / wall time. Part 2 times the whole command `lynx-qp run tasks/circle.yaml`
 (a 10 s task: new process, imports, rollout, summary.json, trajectory.csv, four plots and the
 animation) after one untimed run that fills the compiled-kernel cache; median of the runs.
+Part 3 runs `lynx-qp run tasks/circle.yaml --duration 1000 --no-plots` (100,000 steps) under qp
+and pinv, taking turns: the command's own figure (its last line: steps per second from reading
+the task file to the files written, summary and trajectory.csv included) and the whole
+process's wall time (the interpreter's start and the imports too); medians.
 Results go to benchmarks/results/rollout.json and .md.
 """
 
@@ -76,6 +80,33 @@ def command_times(runs: int, extra: list[str]) -> list[float]:
     return times
 
 
+def end_to_end(runs: int, duration: float) -> dict[str, dict[str, float]]:
+    """Per controller (qp, pinv): median steps/s of `lynx-qp run --no-plots` as the command
+    reports it, and of the whole process (wall time), over `runs` turns (after one untimed)."""
+    figures: dict[str, dict[str, list[float]]] = {name: {"command": [], "process": []} for name in ("qp", "pinv")}
+    steps = round(duration / 0.01)
+    with tempfile.TemporaryDirectory() as folder:
+        for k in range(runs + 1):
+            for name in figures:
+                command = [sys.executable, "-m", "lynx_qp.cli", "run", str(TASK), "--duration", f"{duration:g}"]
+                command += ["--no-plots", "--controller", name, "--out", str(Path(folder) / f"{name}{k}")]
+                start = time.perf_counter()
+                done = subprocess.run(command, check=True, capture_output=True, text=True)
+                wall = time.perf_counter() - start
+                last = done.stdout.strip().splitlines()[-1]  # "100,000 steps in 1.92 s (52,164 steps/s; ..."
+                rate = float(last.split("(")[1].split(" steps/s")[0].replace(",", ""))
+                if k:
+                    figures[name]["command"].append(rate)
+                    figures[name]["process"].append(steps / wall)
+    return {
+        name: {
+            "command_steps_per_s": float(np.median(v["command"])),
+            "process_steps_per_s": float(np.median(v["process"])),
+        }
+        for name, v in figures.items()
+    }
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true", help="a short smoke run")
@@ -88,11 +119,18 @@ def main() -> None:
     print("whole lynx-qp run (plots and animation):")
     whole = command_times(runs, [])
     no_plots = command_times(runs, ["--no-plots"])
+    long_duration = 20.0 if args.quick else 1000.0
+    print(f"lynx-qp run --duration {long_duration:g} --no-plots, qp and pinv:")
+    long_runs = end_to_end(1 if args.quick else 5, long_duration)
+    qp_long, pinv_long = long_runs["qp"], long_runs["pinv"]
     qp = next(row for row in rows if row["controller"] == "qp")
     summary = {
         "qp_steps_per_s": qp["steps_per_s_median"],
         "run_with_plots_s_median": float(np.median(whole)),
         "run_without_plots_s_median": float(np.median(no_plots)),
+        "long_run_duration_s": long_duration,
+        "long_run": long_runs,
+        "long_run_command_ratio_qp_over_pinv": qp_long["command_steps_per_s"] / pinv_long["command_steps_per_s"],
     }
     info = machine()
     lines = [
@@ -115,6 +153,20 @@ def main() -> None:
         f"Whole `lynx-qp run tasks/circle.yaml` (new process; 10 s task; median of {runs} after one untimed run): "
         f"{summary['run_with_plots_s_median']:.2f} s with the plots and the animation, "
         f"{summary['run_without_plots_s_median']:.2f} s with `--no-plots`.",
+        "",
+        f"`lynx-qp run tasks/circle.yaml --duration {long_duration:g} --no-plots` "
+        f"({round(long_duration / 0.01):,} steps; median of {1 if args.quick else 5} turns each):",
+        "",
+        "| controller | steps/s, the command's own figure (task file to files written) "
+        "| steps/s, whole process (interpreter start and imports too) |",
+        "|---|---|---|",
+        *(
+            f"| {name} | {row['command_steps_per_s']:,.0f} | {row['process_steps_per_s']:,.0f} |"
+            for name, row in long_runs.items()
+        ),
+        "",
+        f"qp / pinv, the command's figure: {summary['long_run_command_ratio_qp_over_pinv']:.2f}x; whole process: "
+        f"{qp_long['process_steps_per_s'] / pinv_long['process_steps_per_s']:.2f}x.",
     ]
     table = "\n".join(lines)
     name = "rollout" + ("_quick" if args.quick else "")

@@ -10,6 +10,7 @@ import os
 import shutil
 import sys
 import tempfile
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -241,6 +242,7 @@ def _run(args: argparse.Namespace) -> int:
     from .rollout import rollout, summarize, write_record
     from .taskfile import load_task
 
+    began = time.perf_counter()
     if args.duration is not None and not 0 < args.duration < float("inf"):
         raise LynxQPError(f"--duration: must be a finite number > 0 [s]; got {args.duration}")
     scenario, notes = load_task(args.taskfile, args.controller, args.duration)
@@ -266,6 +268,11 @@ def _run(args: argparse.Namespace) -> int:
         else:
             print(f"{key:<{width}}  {_format(value)}")
     print(f"written to {out}/")
+    elapsed = time.perf_counter() - began
+    print(
+        f"{summary['steps']:,} steps in {elapsed:.2f} s ({summary['steps'] / elapsed:,.0f} steps/s; "
+        "task file, rollout, summary and files included, the interpreter's start and imports not)"
+    )
     return 0
 
 

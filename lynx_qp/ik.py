@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -151,14 +152,24 @@ def _starts(robot: SerialArm, q0: FloatArray | None, count: int) -> FloatArray:
 _UNIT_SAMPLES: dict[tuple[int, int], FloatArray] = {}
 
 
+_SHIPPED = Path(__file__).parent / "data" / "sobol_starts.npz"
+"""The STARTS-point sequences for n = 1..32, made by scipy's Sobol(d=n, scramble=True, seed=_SEED)
+once and shipped: importing scipy.stats costs ~1 s, which a controller made for a short run
+should not pay. Regenerate with the same call if _SEED or STARTS change."""
+
+
 def _unit_samples(n: int, count: int) -> FloatArray:
     """(count, n) points of a scrambled Sobol sequence of a fixed seed in [0, 1)^n (cached)."""
     key = (n, count)
     if key not in _UNIT_SAMPLES:
-        from scipy.stats import qmc  # imported here: scipy.stats costs ~0.4 s at import
+        if count == STARTS and 1 <= n <= 32:
+            with np.load(_SHIPPED) as shipped:
+                _UNIT_SAMPLES[key] = shipped[f"n{n}"]
+        else:
+            from scipy.stats import qmc  # imported here: scipy.stats costs ~1 s at import
 
-        power_of_two = 1 << max(0, count - 1).bit_length()  # Sobol's balance needs 2^m points
-        _UNIT_SAMPLES[key] = qmc.Sobol(d=n, scramble=True, seed=_SEED).random(power_of_two)[:count]
+            power_of_two = 1 << max(0, count - 1).bit_length()  # Sobol's balance needs 2^m points
+            _UNIT_SAMPLES[key] = qmc.Sobol(d=n, scramble=True, seed=_SEED).random(power_of_two)[:count]
     return _UNIT_SAMPLES[key]
 
 

@@ -78,3 +78,19 @@ def test_bad_arguments(robot: lq.LynxArm, kwargs: dict[str, object], message: st
     with pytest.raises(lq.InvalidInputError) as caught:
         lq.solve_ik(robot, **arguments)  # type: ignore[arg-type]
     assert str(caught.value).startswith(message)
+
+
+def test_the_shipped_starts_are_scipys_sobol_points() -> None:
+    """lynx_qp/data/sobol_starts.npz (shipped so that no controller imports scipy.stats) holds
+    exactly scipy's scrambled Sobol points of the seed, for every n it covers."""
+    from scipy.stats import qmc
+
+    from lynx_qp import ik
+
+    with np.load(ik._SHIPPED) as shipped:
+        assert sorted(shipped.files, key=lambda name: int(name[1:])) == [f"n{n}" for n in range(1, 33)]
+    for n in range(1, 33):
+        ik._UNIT_SAMPLES.pop((n, ik.STARTS), None)
+        expected = qmc.Sobol(d=n, scramble=True, seed=ik._SEED).random(ik.STARTS)
+        np.testing.assert_array_equal(ik._unit_samples(n, ik.STARTS), expected)
+    assert ik._unit_samples(3, 5).shape == (5, 3)  # other counts: made by scipy
