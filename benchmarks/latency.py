@@ -165,7 +165,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="few states and rounds (a smoke run)")
     parser.add_argument("--out", type=Path, default=None, help="folder for latency.json/.md (default: results/)")
     args = parser.parse_args()
-    per_class, rounds = (40, 3) if args.quick else (300, 30)
+    per_class, rounds = (40, 3) if args.quick else (300, 60)
     warnings.simplefilter("ignore")  # qpsolvers' dense-to-sparse conversion notes
 
     robot = lq.lynx()

@@ -47,6 +47,9 @@ _NO_Q = np.zeros(0)  # a StepState for the pose task's command alone
 _NO_J = np.zeros((6, 0))
 _POSITION_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
 _BOUND_TOL = 1e-9
+_LIMIT_FLAGS = fast_path.OUTSIDE | fast_path.RELAXED
+_SHIFT = fast_path.WEIGHTED_SHIFT
+_clock = time.perf_counter
 _ROW_TOL = 1e-9
 
 
@@ -327,7 +330,7 @@ class QPController:
         None (orientation unconstrained), base frame (tool frame if frame="tool"); NaN entries
         are unconstrained. weights: 6 per-axis weights overriding the controller's for this step.
         """
-        start = time.perf_counter()
+        start = _clock()
         if self._fast is self._backend:
             fast_q = type(q) is np.ndarray and q.dtype == np.float64 and q.shape == self._q_shape
             q_now: FloatArray = q if fast_q else as_configuration("q", q, self._n, allow_batch=False)  # type: ignore[assignment]
@@ -359,7 +362,7 @@ class QPController:
         (the default), a target held from one call to the next is also steered toward by
         `solve_ik`'s answer (see the class docstring).
         """
-        start = time.perf_counter()
+        start = _clock()
         if (
             self._fast is self._backend
             and type(target) is np.ndarray
@@ -568,25 +571,19 @@ class QPController:
 
     def _fast_solution(self, out: FloatArray, sigma_min: float, damping: float, flags: int, start: float) -> Solution:
         """The compiled path's Solution (its dq_prev already updated)."""
-        status = "optimal"
-        if flags & (fast_path.OUTSIDE | fast_path.RELAXED):
+        limits = self.joint_limits
+        if flags & _LIMIT_FLAGS:
             outside, relaxed = bool(flags & fast_path.OUTSIDE), bool(flags & fast_path.RELAXED)
-            self.joint_limits.outside, self.joint_limits.relaxed = outside, relaxed
+            limits.outside, limits.relaxed = outside, relaxed
             status = "+".join(
                 name for name, on in (("outside_limits", outside), ("acceleration_relaxed", relaxed)) if on
             )
-        return Solution(
-            dq=out[0],
-            status=status,
-            solve_time_s=time.perf_counter() - start,
-            sigma_min=sigma_min,
-            damping=damping,
-            lb=None,
-            ub=None,
-            solver=fast_path.SOLVER if flags & fast_path.SOLVED else UNCONSTRAINED,
-            out=out,
-            weighted=flags >> fast_path.WEIGHTED_SHIFT,
-        )
+        else:
+            status = "optimal"
+            limits.outside = limits.relaxed = False
+        solver = fast_path.SOLVER if flags & fast_path.SOLVED else UNCONSTRAINED
+        elapsed = _clock() - start
+        return Solution(out[0], status, elapsed, sigma_min, damping, None, None, solver, out, flags >> _SHIFT)
 
     def _general_step(
         self,
