@@ -10,8 +10,6 @@ states and the same rows, the position rows vx vy vz (orientation free):
   default (the compiled whole-step path: the unconstrained minimiser first, else the exact
   box QP), through the general path (fast=False: tasks and limits as objects, daqp), the
   general path with daqp on every step, and with OSQP;
-- the QP's `track(q, target)` toward target = pose + v / 10 (the command v at the gain
-  10 /s; the guide on, its default);
 - pinv: `np.linalg.pinv(J_p) @ v` with the Jacobian computed in the call, and the course's
   `ik_velocity` (its checks, its Jacobian, NaN rows deleted);
 - DLS: plain numpy `J_p^T (J_p J_p^T + lambda^2 I)^-1 v` (lambda 0.05, Jacobian in the call),
@@ -24,6 +22,12 @@ States are split by what the default QP met there: "easy" (no bound active: the 
 minimiser was the answer) and "bound-active" (a velocity or position bound is active). The
 methods take turns round by round; each call is timed alone; medians and p99 per class.
 No pass/fail targets: the figures are reported as measured.
+
+`track(q, target)` is timed apart, replayed along each trajectory in order (target = pose +
+v / 10: the command v at the gain 10 /s; the guide on, its default), each call followed by
+numpy DLS on the same state: the guide's rules look at consecutive calls (is the target the
+one held, was the last step near a singularity), so shuffled states would time a guide that
+jumps between unrelated targets, following each near a singularity, which no loop does.
 
 Then the guide's cost: `track` (the reachability guide on, its default) against `solve` of the
 same closed-loop command on the same states, along closed loops toward 100 held random
@@ -55,11 +59,14 @@ DT = 0.01
 NAN3 = np.full(3, np.nan)
 
 
-def trajectory_states(per_class: int, rng: np.random.Generator) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Up to `per_class` states (Q (N, 5), V (N, 3)) per class, taken from QP rollouts of the
-    Lynx's task files in tasks/ (files of other arms are left out: the rows are the Lynx's)."""
+def trajectory_sequences() -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Per Lynx task file of tasks/ with a controller (kinematic plant; files of other arms are
+    left out: the rows are the Lynx's), its default QP rollout in order: (Q (N, 5) the states,
+    V (N, 3) the position twist commanded there [m/s], easy (N,) whether no bound was active
+    there: the unconstrained minimiser was the default QP step's answer)."""
     robot = lq.lynx()
-    Q_all, V_all = [], []
+    controller = lq.QPController(robot, DT)
+    sequences = []
     for path in sorted(TASKS.glob("*.yaml")):
         scenario, _ = load_task(path, controller="qp")
         if isinstance(scenario.reference, JointVelocity) or scenario.plant != "kinematic":
@@ -69,17 +76,61 @@ def trajectory_states(per_class: int, rng: np.random.Generator) -> dict[str, tup
         record = rollout(scenario)
         p_ref, p = record.p_ref[:-1], record.p[:-1]
         feedforward = np.diff(record.p_ref, axis=0) / scenario.dt
-        V_all.append(feedforward + scenario.controller.gain * (p_ref - p))
-        Q_all.append(record.q[:-1])
-    Q, V = np.vstack(Q_all), np.vstack(V_all)
-    controller = lq.QPController(robot, DT)
-    easy = np.array([controller.solve(q, v).solver == "unconstrained" for q, v in zip(Q, V, strict=True)])
+        V = feedforward + scenario.controller.gain * (p_ref - p)
+        Q = record.q[:-1]
+        controller.reset()
+        easy = np.array([controller.solve(q, v).solver == "unconstrained" for q, v in zip(Q, V, strict=True)])
+        sequences.append((Q, V, easy))
+    return sequences
+
+
+def trajectory_states(
+    sequences: list[tuple[np.ndarray, np.ndarray, np.ndarray]], per_class: int, rng: np.random.Generator
+) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Up to `per_class` states (Q (N, 5), V (N, 3)) per class, drawn from the sequences."""
+    Q = np.vstack([sequence[0] for sequence in sequences])
+    V = np.vstack([sequence[1] for sequence in sequences])
+    easy = np.concatenate([sequence[2] for sequence in sequences])
     classes = {}
     for name, mask in (("easy", easy), ("bound-active", ~easy)):
         index = np.flatnonzero(mask)
         chosen = np.sort(rng.choice(index, size=min(per_class, len(index)), replace=False))
         classes[name] = (Q[chosen], V[chosen])
     return classes
+
+
+def track_along(
+    robot: lq.LynxArm, sequences: list[tuple[np.ndarray, np.ndarray, np.ndarray]], rounds: int
+) -> dict[str, dict[str, np.ndarray]]:
+    """`track` replayed along each trajectory in order (the controller reset at each one's
+    start, so the guide sees what it sees in a closed loop), each call followed by numpy DLS
+    on the same state; per class, every call's time [us] of each."""
+    tracker = lq.QPController(robot, DT, weights=[1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+    damping2 = np.eye(3) * 0.05**2
+    times: dict[str, dict[str, list[float]]] = {c: {"track": [], "dls": []} for c in ("easy", "bound-active")}
+    perf = time.perf_counter
+    prepared = []
+    for Q, V, easy in sequences:
+        targets = robot.fk(Q)
+        targets[:, :3, 3] += V / 10.0  # the pose a gain of 10 /s turns into the command v
+        prepared.append((Q, V, easy, targets))
+    for r in range(rounds + 1):  # round 0 warms up
+        for Q, V, easy, targets in prepared:
+            tracker.reset()
+            for k in range(len(Q)):
+                q, target, v = Q[k], targets[k], V[k]
+                start = perf()
+                tracker.track(q, target)
+                t_track = perf() - start
+                start = perf()
+                J = robot.fk_jacobian(q)[1][:3]
+                J.T @ np.linalg.solve(J @ J.T + damping2, v)
+                t_dls = perf() - start
+                if r:
+                    bucket = times["easy" if easy[k] else "bound-active"]
+                    bucket["track"].append(t_track)
+                    bucket["dls"].append(t_dls)
+    return {c: {m: np.array(v) * 1e6 for m, v in bucket.items()} for c, bucket in times.items()}
 
 
 def mink_step_factory(robot: lq.LynxArm, Q: np.ndarray, V: np.ndarray) -> Callable[[int], object]:
@@ -119,19 +170,10 @@ def methods_for(robot: lq.LynxArm, Q: np.ndarray, V: np.ndarray) -> dict[str, Ca
         J = robot.fk_jacobian(Q[k])[1][:3]
         return J.T @ np.linalg.solve(J @ J.T + damping2, V[k])
 
-    position = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
-    tracker = lq.QPController(robot, DT, weights=position)
-    targets = []
-    for q, v in zip(Q, V, strict=True):  # the pose a gain of 10 /s turns into the command v
-        target = robot.fk(q)
-        target[:3, 3] += v / 10.0
-        targets.append(target)
-
     return {
         "QP step, default (solve: compiled path, box_qp; unconstrained minimiser first)": lambda k: default.solve(
             Q[k], V[k]
         ),
-        "QP track, default (target = pose + v / gain; guide on)": lambda k: tracker.track(Q[k], targets[k]),
         "QP step, general path (fast=False: tasks and limits as objects, daqp)": lambda k: general.solve(Q[k], V[k]),
         "QP step, general path, daqp on every step": lambda k: every.solve(Q[k], V[k]),
         "QP step, OSQP (persistent, refined)": lambda k: osqp.solve(Q[k], V[k]),
@@ -170,7 +212,8 @@ def main() -> None:
 
     robot = lq.lynx()
     print("collecting states from the task files' trajectories...", flush=True)
-    classes = trajectory_states(per_class, np.random.default_rng(0))
+    sequences = trajectory_sequences()
+    classes = trajectory_states(sequences, per_class, np.random.default_rng(0))
     rows = []
     for label, (Q, V) in classes.items():
         print(f"timing {len(Q)} {label} states x {rounds} rounds...", flush=True)
@@ -193,12 +236,15 @@ def main() -> None:
         label: {
             "qp_default_over_pinv": median(label, "QP step, default") / median(label, "pinv(J_p)"),
             "qp_default_over_numpy_dls": median(label, "QP step, default") / median(label, "DLS, plain"),
-            "qp_track_over_numpy_dls": median(label, "QP track, default") / median(label, "DLS, plain"),
             "qp_general_over_numpy_dls": median(label, "QP step, general path") / median(label, "DLS, plain"),
             "mink_over_qp_default": median(label, "mink step") / median(label, "QP step, default"),
         }
         for label in classes
     }
+    print("timing track along the trajectories...", flush=True)
+    along = track_along(robot, sequences, 2 if args.quick else 20)
+    for label, values in along.items():
+        ratios[label]["qp_track_over_numpy_dls"] = float(np.median(values["track"]) / np.median(values["dls"]))
     print("timing guided track against solve on closed loops to held targets...", flush=True)
     guide = guided_track_cost(robot, reach_targets(robot, 20 if args.quick else 100), 300, DT)
     info = machine()
@@ -224,11 +270,25 @@ def main() -> None:
         lines.append(
             f"- {label} ({len(classes[label][0])} states): default QP step / pinv "
             f"{values['qp_default_over_pinv']:.2f}, / numpy DLS {values['qp_default_over_numpy_dls']:.2f}; "
-            f"track / numpy DLS {values['qp_track_over_numpy_dls']:.2f}; general path / numpy DLS "
+            "general path / numpy DLS "
             f"{values['qp_general_over_numpy_dls']:.2f}; "
             f"mink step / default QP step {values['mink_over_qp_default']:.1f}."
         )
+    steps = sum(len(sequence[0]) for sequence in sequences)
     lines += [
+        "",
+        f"`track` along the trajectories ({steps:,} steps of {len(sequences)} task files replayed in order, "
+        f"{2 if args.quick else 20} rounds; the target = pose + v / 10, position weights, the guide on; each call "
+        "followed by numpy DLS on the same state):",
+        "",
+        "| class | steps | track median [us] | track p99 [us] | numpy DLS median [us] | track / numpy DLS |",
+        "|---|---|---|---|---|---|",
+        *(
+            f"| {label} | {len(values['track'])} | {np.median(values['track']):.1f} | "
+            f"{np.percentile(values['track'], 99):.1f} | {np.median(values['dls']):.1f} | "
+            f"{ratios[label]['qp_track_over_numpy_dls']:.2f} |"
+            for label, values in along.items()
+        ),
         "",
         f"Guided track (closed loops to {20 if args.quick else 100} held random reachable targets, "
         f"{int(guide['calls'])} calls, alternating with solve of the same command on the same states): "
