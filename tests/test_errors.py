@@ -160,3 +160,26 @@ def test_the_library_refuses_what_task_files_refuse() -> None:
         robot.fk(np.zeros(5) + 1j)
     with pytest.raises(lq.InvalidInputError, match=r"^rng must be a numpy.random.Generator"):
         robot.random_configurations(3)
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_the_compiled_checks_say_what_the_checks_say(robot: lq.LynxArm, bad: float) -> None:
+    """float64 arrays take the compiled path, whose checks (q, twist_ff, the target) end in the
+    same one-line messages as the Python checks'; nothing of the step is kept."""
+    controller = lq.QPController(robot)
+    q = np.zeros(5)
+    q[1] = bad
+    target = robot.fk(np.zeros(5))
+    for call in (lambda: controller.solve(q, np.zeros(3)), lambda: controller.track(q, target)):
+        with pytest.raises(lq.InvalidInputError, match=re.escape(f"q must be finite; entry 1 is {bad}")):
+            call()
+    ff = np.zeros(6)
+    ff[4] = bad
+    with pytest.raises(lq.InvalidInputError, match=re.escape(f"twist_ff must be finite; entry 4 is {bad}")):
+        controller.track(np.zeros(5), target, ff)
+    far = target.copy()
+    far[2, 3] = 2e3
+    with pytest.raises(lq.InvalidInputError, match=re.escape("target's position must be within 1000 m")):
+        controller.track(np.zeros(5), far)
+    assert np.isnan(controller._held_target).all()  # no bad target was remembered
+    assert np.array_equal(controller._dq_prev, np.zeros(5))

@@ -367,3 +367,40 @@ def test_a_failed_follow_waits_ten_calls_before_trying_again(
         controller.track(q, far)
         calls.append(len(runs) - before)
     assert calls[0] == 1 and calls[1:11] == [0] * 10 and calls[11] == 1
+
+
+def test_the_compiled_quiet_test_never_skips_a_rule_that_would_act(robot: lq.LynxArm) -> None:
+    """track skips the Python guide rules when the compiled _guide_quiet says they would change
+    nothing: over random guide states and calls, whenever it says so, running the rules indeed
+    changes nothing (guide, velocity, search, searched flag, wait)."""
+    from lynx_qp.qp import fast
+
+    rng = np.random.default_rng(5)
+    q = np.array([0.1, 0.2, -0.3, 0.2, 0.0])
+    target = robot.fk(np.array([0.4, -0.1, 0.2, -0.3, 0.5]))
+    w = np.ones(6)
+    quiet_count = 0
+    for _ in range(400):
+        controller = lq.QPController(robot, 0.01)
+        guide = controller.guide
+        assert guide is not None
+        if rng.random() < 0.3:
+            guide.set_guide(rng.uniform(robot.q_min, robot.q_max))
+        if rng.random() < 0.2:
+            controller._search = ik.IKSearch(robot, target, w, q, 1e-9, ik.STARTS, first=False)
+        controller._searched = bool(rng.random() < 0.3)
+        controller._follow_wait = int(rng.choice([0, 0, 3]))
+        controller._near_singular = float(rng.choice([0.0, 0.5]))
+        controller._held_target[:] = target  # as track's held-target test leaves it
+        controller._held_weights[:] = w
+        controller._pack_guide()
+        error = float(rng.choice([0.0, 5e-5, 5e-4, 0.01]))
+        same = bool(rng.random() < 0.5)
+        quiet = fast._guide_quiet(controller._state.scalars, error, same)
+        before = (guide.q_guide, guide.velocity, controller._search, controller._searched, controller._follow_wait)
+        controller._guide_rules(q, target, w, error, same)
+        after = (guide.q_guide, guide.velocity, controller._search, controller._searched, controller._follow_wait)
+        if quiet:
+            quiet_count += 1
+            assert all(a is b or a == b for a, b in zip(before, after, strict=True)), (error, same, before, after)
+    assert quiet_count > 40  # the quiet case is common, so the test saw it
