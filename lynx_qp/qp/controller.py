@@ -662,18 +662,8 @@ def _damp_and_minimise(
         H[i, i] += diagonal
     L = np.zeros((n, n))
     x = np.zeros(n)
-    for j in range(n):
-        pivot = H[j, j]
-        for k in range(j):
-            pivot -= L[j, k] * L[j, k]
-        if not pivot > 1e-12 * H[j, j]:
-            return x, False
-        L[j, j] = math.sqrt(pivot)
-        for i in range(j + 1, n):
-            s = H[i, j]
-            for k in range(j):
-                s -= L[i, k] * L[j, k]
-            L[i, j] = s / L[j, j]
+    if not linalg.cholesky(H, 0.0, 1e-12, L):
+        return x, False
     y = np.empty(n)
     for i in range(n):  # L y = -c
         s = -c[i]

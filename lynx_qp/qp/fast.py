@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from .._jit import C1, R1, R2, W1, W2, boolean, f8, i8, njit
 from ..kinematics import frame_pose_jacobian_into
 from .boxqp import OPTIMAL, box_qp
-from .linalg import kth_singular_value
+from .linalg import cholesky, kth_singular_value
 from .tasks import _pose_twist
 
 FloatArray = NDArray[np.float64]
@@ -133,23 +133,7 @@ def twist_sigma_min(Jt: FloatArray, w: FloatArray, H: FloatArray, k: int, thresh
                     total += Jt[ra, j] * Jt[rb, j]
                 M[a, b] = w[ra] * w[rb] * total
                 M[b, a] = M[a, b]
-    shift = threshold * threshold
-    L = np.zeros((m, m))
-    certain = True
-    for j in range(m):
-        pivot = M[j, j] - shift
-        for i in range(j):
-            pivot -= L[j, i] * L[j, i]
-        if not pivot > 0.0:
-            certain = False
-            break
-        L[j, j] = math.sqrt(pivot)
-        for i in range(j + 1, m):
-            value = M[i, j]
-            for r in range(j):
-                value -= L[i, r] * L[j, r]
-            L[i, j] = value / L[j, j]
-    if certain:
+    if cholesky(M, threshold * threshold, 0.0, np.zeros((m, m))):
         return LAZY
     return kth_singular_value(H, m)
 

@@ -1,4 +1,4 @@
-"""Small dense linear algebra of a QP step, compiled: the k-th singular value of a task."""
+"""Small dense linear algebra of a QP step, compiled: a Cholesky factor, the k-th singular value."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import R2, i8, njit
+from .._jit import R2, W2, f8, i8, njit
 
 FloatArray = NDArray[np.float64]
 ZERO_EIGENVALUE = 1e-13
@@ -67,3 +67,26 @@ def kth_singular_value(H: FloatArray, k: int) -> float:
 
 
 kth_singular_value = njit(R2, i8)(kth_singular_value)
+
+
+def cholesky(M: FloatArray, shift: float, relative: float, L: FloatArray) -> bool:
+    """L (m, m) lower triangular with L L^T = M - shift I, written into L (its upper part
+    untouched); False (L partly written) at the first pivot not above `relative` times its
+    diagonal entry of M - shift I (relative 0: not positive)."""
+    m = M.shape[0]
+    for j in range(m):
+        pivot = M[j, j] - shift
+        for i in range(j):
+            pivot -= L[j, i] * L[j, i]
+        if not pivot > relative * (M[j, j] - shift):
+            return False
+        L[j, j] = math.sqrt(pivot)
+        for i in range(j + 1, m):
+            value = M[i, j]
+            for r in range(j):
+                value -= L[i, r] * L[j, r]
+            L[i, j] = value / L[j, j]
+    return True
+
+
+cholesky = njit(R2, f8, f8, W2)(cholesky)
