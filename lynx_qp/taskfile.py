@@ -30,7 +30,7 @@ from .arm import SerialArm
 from .controllers import CONTROLLERS
 from .exceptions import ArmFileError, LynxQPError, TaskFileError
 from .lynx import lynx
-from .qp import AdaptiveDamping
+from .qp import AdaptiveDamping, GuideTask, PostureTask
 from .qp.damping import MAX_DAMPING
 from .qp.solvers import available_solvers
 from .qp.tasks import MAX_GAIN, MAX_WEIGHT
@@ -46,7 +46,7 @@ MAX_STEPS = 10_000_000
 OPTIONS = {
     "pinv": (),
     "dls": ("damping",),
-    "qp": ("damping", "solver", "position_gain", "rest", "guide"),
+    "qp": ("damping", "solver", "position_gain", "rest", "guide", "frame", "posture"),
     "mink": ("damping", "solver"),
 }
 """Controller keys beyond type, closed_loop, gain and feedforward, per controller type."""
@@ -154,11 +154,31 @@ REFERENCE_MODELS: dict[str, type[_Model]] = {
 
 
 class AdaptiveDampingModel(_Model):
-    """lambda rising from `floor` to `lambda_max` as sigma_min falls below `threshold`."""
+    """lambda rising from `floor` to `lambda_max` as sigma_min falls below `threshold`; a key
+    left out takes AdaptiveDamping's own default (the one definition)."""
 
-    threshold: Annotated[float, Field(ge=0, le=MAX_DAMPING)] = 0.04
-    lambda_max: Annotated[float, Field(ge=0, le=MAX_DAMPING)] = 0.05
-    floor: Annotated[float, Field(ge=0, le=MAX_DAMPING)] = 1e-3
+    threshold: Annotated[float, Field(ge=0, le=MAX_DAMPING)] | None = None
+    lambda_max: Annotated[float, Field(ge=0, le=MAX_DAMPING)] | None = None
+    floor: Annotated[float, Field(ge=0, le=MAX_DAMPING)] | None = None
+
+
+class PostureModel(_Model):
+    """A PostureTask: pull toward `q` [rad] with `weight` and `gain` [1/s] (left out: its defaults)."""
+
+    q: list[Angle]
+    weight: Annotated[float, Field(ge=0, le=MAX_WEIGHT)] | None = None
+    gain: Annotated[float, Field(ge=0, le=MAX_GAIN)] | None = None
+
+
+class GuideModel(_Model):
+    """A GuideTask's parameters (left out: its defaults): weight, gain [1/s] > 0, release <=
+    engage [m], follow."""
+
+    weight: Annotated[float, Field(gt=0, le=MAX_WEIGHT)] | None = None
+    gain: Annotated[float, Field(gt=0, le=MAX_GAIN)] | None = None
+    release: Annotated[float, Field(ge=0, le=1.0)] | None = None
+    engage: Annotated[float, Field(ge=0, le=1.0)] | None = None
+    follow: bool | None = None
 
 
 class ControllerModel(_Model):
@@ -172,14 +192,25 @@ class ControllerModel(_Model):
     solver: str | None = None
     position_gain: Annotated[float, Field(gt=0, le=1)] | None = None
     rest: list[Angle] | Literal[False] | None = None
-    guide: bool | None = None  # None: the library's default (on)
+    guide: bool | GuideModel | None = None  # None: the library's default (on)
+    frame: Literal["base", "tool"] | None = None
+    posture: PostureModel | None = None
 
     @field_validator("guide", mode="before")
     @classmethod
     def _guide_given(cls, value: Any) -> Any:
-        """Absent means the library's default; written, it must be true or false (not null)."""
+        """Absent means the library's default; written, it must be true, false or a mapping of
+        GuideModel's keys (not null)."""
+        if isinstance(value, dict):
+            accepted = list(GuideModel.model_fields)
+            for key in value:
+                if key not in accepted:
+                    raise ValueError(f"unknown key {key!r}; accepted keys: {accepted}")
+            return GuideModel(**value)
         if not isinstance(value, bool):
-            raise ValueError(f"must be true or false; got {_show(value)}")
+            raise ValueError(
+                f"must be true, false or a mapping with keys {list(GuideModel.model_fields)}; got {_show(value)}"
+            )
         return value
 
     @field_validator("solver")
@@ -220,11 +251,28 @@ class ControllerModel(_Model):
 
 
 class LimitsModel(_Model):
-    """Overrides of the robot's limits: dq_max [rad/s] (one or per joint), q_min, q_max [rad]."""
+    """Overrides of the robot's limits: dq_max [rad/s] (one or per joint), q_min, q_max [rad];
+    and the QP's acceleration limit ddq_max [rad/s^2] (one or per joint)."""
 
     dq_max: Any = None
     q_min: list[Angle] | None = None
     q_max: list[Angle] | None = None
+    ddq_max: Any = None
+
+    @field_validator("ddq_max", mode="before")
+    @classmethod
+    def _accelerations(cls, value: Any) -> Any:
+        """One number or a list of numbers, each in (0, 1e6] [rad/s^2]."""
+        if value is None:
+            return None
+        entries = value if isinstance(value, list) else [value]
+        for i, entry in enumerate(entries):
+            where = f"entry {i} " if isinstance(value, list) else ""
+            if isinstance(entry, bool) or not isinstance(entry, (int, float)) or not 0 < entry <= 1e6:
+                raise ValueError(
+                    f"{where}must be a number > 0 and <= 1e6 [rad/s^2] (one, or one per joint); got {entry!r}"
+                )
+        return [float(x) for x in value] if isinstance(value, list) else float(value)
 
     @field_validator("dq_max", mode="before")
     @classmethod
@@ -380,7 +428,9 @@ def _accepted_keys(loc: tuple[Any, ...], data: dict[str, Any]) -> list[str]:
         return _keys(TaskFileModel)
     head = loc[0]
     if head == "controller":
-        return _keys(ControllerModel) if len(loc) == 1 else _keys(AdaptiveDampingModel)
+        if len(loc) == 1:
+            return _keys(ControllerModel)
+        return _keys(PostureModel) if loc[1] == "posture" else _keys(AdaptiveDampingModel)
     if head == "limits":
         return _keys(LimitsModel)
     if head == "benchmark":
@@ -459,6 +509,8 @@ def _required(loc: tuple[Any, ...], data: dict[str, Any]) -> list[str]:
     model: type[BaseModel] | None = None
     if not loc:
         model = TaskFileModel
+    elif loc[:2] == ("controller", "posture"):
+        model = PostureModel
     elif loc[0] == "reference":
         reference = data.get("reference")
         kind = reference.get("type") if isinstance(reference, dict) else None
@@ -546,7 +598,7 @@ def _reference(model: TaskFileModel, robot: SerialArm, start: np.ndarray, source
     return JointVelocity(robot, start, dq)
 
 
-def _controller(model: ControllerModel, robot: SerialArm, source: str) -> ControllerSpec:
+def _controller(model: ControllerModel, robot: SerialArm, source: str, ddq_max: Any = None) -> ControllerSpec:
     options: dict[str, Any] = {}
     if model.type == "qp" and model.rest is not False:
         if model.rest is None:  # the zero configuration, clipped into the limits
@@ -554,7 +606,7 @@ def _controller(model: ControllerModel, robot: SerialArm, source: str) -> Contro
         else:
             options["rest"] = _length(source, "controller.rest", model.rest, (robot.n,), "[rad]")
     if isinstance(model.damping, AdaptiveDampingModel):
-        options["damping"] = AdaptiveDamping(**model.damping.model_dump())
+        options["damping"] = AdaptiveDamping(**model.damping.model_dump(exclude_none=True))
     elif isinstance(model.damping, (int, float)):
         options["damping"] = float(model.damping)
     elif model.damping is None and model.type == "dls":
@@ -563,9 +615,29 @@ def _controller(model: ControllerModel, robot: SerialArm, source: str) -> Contro
         options["solver"] = model.solver
     if model.position_gain is not None:
         options["position_gain"] = model.position_gain
-    if model.guide is not None:
+    if isinstance(model.guide, GuideModel):
+        try:
+            options["guide"] = GuideTask(**model.guide.model_dump(exclude_none=True))
+        except LynxQPError as error:
+            raise TaskFileError(f"{source}: controller.guide: {error}") from None
+    elif model.guide is not None:
         options["guide"] = model.guide
+    if model.frame is not None:
+        options["frame"] = model.frame
+    if model.posture is not None:
+        q_rest = _length(source, "controller.posture.q", model.posture.q, (robot.n,), "[rad]")
+        options["posture"] = PostureTask(q_rest, **model.posture.model_dump(exclude_none=True, exclude={"q"}))
+    if model.type == "qp" and ddq_max is not None:
+        options["ddq_max"] = ddq_max
     return ControllerSpec(model.type, model.closed_loop, model.gain, model.feedforward, options)
+
+
+def _ddq_max(model: TaskFileModel, robot: SerialArm, source: str) -> Any:
+    """limits.ddq_max as a float or an (n,) array [rad/s^2], or None."""
+    value = None if model.limits is None else model.limits.ddq_max
+    if isinstance(value, list):
+        return _length(source, "limits.ddq_max", value, (robot.n,), "[rad/s^2], one per joint")
+    return value
 
 
 def _check_start(source: str, robot: SerialArm, start: np.ndarray, given: bool) -> None:
@@ -615,6 +687,14 @@ def load_task(
         )
     weights = np.array([0.0 if w is None else w for w in model.weights])
     reference = _reference(model, robot, start, source)
+    kind = model.controller.type
+    if model.limits is not None and model.limits.ddq_max is not None and kind != "qp":
+        notes.append(f"note: limits.ddq_max: only the qp controller has an acceleration limit; {kind} runs without it")
+    if kind == "qp" and isinstance(model.controller.damping, float) and model.controller.rest is not False:
+        notes.append(
+            "note: controller.damping: with a constant damping the rest pull is off (it acts near singularities, "
+            "which only the adaptive damping measures); write damping: adaptive to keep it, or rest: false"
+        )
     if isinstance(reference, JointVelocity) and controller is not None:
         notes.append("note: --controller: a joint_velocity reference drives the joints itself; no controller is used")
     scenario = Scenario(
@@ -625,7 +705,7 @@ def load_task(
         duration=model.duration,
         reference=reference,
         weights=weights,
-        controller=_controller(model.controller, robot, source),
+        controller=_controller(model.controller, robot, source, _ddq_max(model, robot, source)),
         plant=model.plant,
         benchmark=None if model.benchmark is None else BenchmarkSpec(**model.benchmark.model_dump()),
     )

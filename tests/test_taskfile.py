@@ -32,12 +32,20 @@ MALFORMED = [
     (
         "controller_unknown.yaml",
         GOOD + "controller: {type: qp, lambda: 2}\n",
-        "controller.lambda: unknown key; accepted keys: ['type', 'closed_loop', 'gain', 'feedforward', 'damping', 'solver', 'position_gain', 'rest', 'guide']",
+        "controller.lambda: unknown key; accepted keys: ['type', 'closed_loop', 'gain', 'feedforward', 'damping', 'solver', 'position_gain', 'rest', 'guide', 'frame', 'posture']",
     ),
     ("wrong_type.yaml", "duration: one\nreference: {type: hold}\n", "duration: must be a number; got 'one'"),
     ("bool_type.yaml", GOOD + "controller: {closed_loop: 1}\n", "controller.closed_loop: must be true or false; got 1"),
-    ("guide_type.yaml", GOOD + "controller: {guide: 'off'}\n", "controller.guide: must be true or false; got 'off'"),
-    ("guide_null.yaml", GOOD + "controller: {guide: null}\n", "controller.guide: must be true or false; got None"),
+    (
+        "guide_type.yaml",
+        GOOD + "controller: {guide: 'off'}\n",
+        "controller.guide: must be true, false or a mapping with keys ['weight', 'gain', 'release', 'engage', 'follow']; got 'off'",
+    ),
+    (
+        "guide_null.yaml",
+        GOOD + "controller: {guide: null}\n",
+        "controller.guide: must be true, false or a mapping with keys ['weight', 'gain', 'release', 'engage', 'follow']; got None",
+    ),
     (
         "guide_of_dls.yaml",
         GOOD + "controller: {type: dls, guide: false}\n",
@@ -211,6 +219,43 @@ MALFORMED = [
         "limits.dq_max: entry 1 must be a number > 0 and <= 1000 [rad/s] (one, or one per joint); got -1",
     ),
     ("reference_list.yaml", "duration: 1\nreference: [hold]\n", "reference: must be a mapping; got ['hold']"),
+    (
+        "posture_short.yaml",
+        GOOD + "controller: {posture: {q: [0, 0, 0], weight: 0.001}}\n",
+        "controller.posture.q: must hold 5 entries ([rad]); got 3: [0.0, 0.0, 0.0]",
+    ),
+    (
+        "posture_unknown_key.yaml",
+        GOOD + "controller: {posture: {q: [0, 0, 0, 0, 0], wait: 1}}\n",
+        "controller.posture.wait: unknown key; accepted keys: ['q', 'weight', 'gain']",
+    ),
+    (
+        "posture_without_q.yaml",
+        GOOD + "controller: {posture: {weight: 1}}\n",
+        "controller.posture.q: missing required key; required keys here: ['q']",
+    ),
+    ("guide_gain_zero.yaml", GOOD + "controller: {guide: {gain: 0}}\n", "controller.guide.gain: must be > 0; got 0"),
+    (
+        "guide_release_over_engage.yaml",
+        GOOD + "controller: {guide: {release: 0.01}}\n",
+        "controller.guide: guide release must be <= engage (let go closer than it takes hold); got release 0.01, "
+        "engage 0.001 [m]",
+    ),
+    (
+        "ddq_negative.yaml",
+        GOOD + "limits: {ddq_max: -1}\n",
+        "limits.ddq_max: must be a number > 0 and <= 1e6 [rad/s^2] (one, or one per joint); got -1",
+    ),
+    (
+        "ddq_wrong_length.yaml",
+        GOOD + "limits: {ddq_max: [1, 2]}\n",
+        "limits.ddq_max: must hold 5 entries ([rad/s^2], one per joint); got 2: [1.0, 2.0]",
+    ),
+    (
+        "frame_world.yaml",
+        GOOD + "controller: {frame: world}\n",
+        "controller.frame: must be one of ['base', 'tool']; got 'world'",
+    ),
     ("binary.yaml", None, "not a text file (invalid UTF-8); a task file is YAML text"),
     ("does_not_exist.yaml", None, "cannot read task file (No such file or directory)"),
 ]
@@ -371,3 +416,89 @@ def test_controller_guide_key_reaches_the_qp(tmp_path: Path) -> None:
         spec = scenario.controller
         controller = make_controller(spec.type, scenario.robot, scenario.dt, scenario.weights, options=spec.options)
         assert (controller.qp.guide is not None) is expected  # type: ignore[attr-defined]
+
+
+def _qp_of(path: Path) -> tuple[lq.QPController, list[str]]:
+    from lynx_qp.controllers import make_controller
+
+    scenario, notes = load_task(path)
+    spec = scenario.controller
+    controller = make_controller(
+        spec.type,
+        scenario.robot,
+        scenario.dt,
+        scenario.weights,
+        closed_loop=spec.closed_loop,
+        gain=spec.gain,
+        options=spec.options,
+    )  # as the rollout makes it
+    return controller.qp, notes  # type: ignore[attr-defined]
+
+
+def test_every_qp_option_has_a_task_file_key_that_reaches_the_controller(tmp_path: Path) -> None:
+    path = tmp_path / "task.yaml"
+    path.write_text(
+        GOOD + "controller: {frame: tool, solver: osqp, position_gain: 0.3, gain: 7, rest: [0.1, 0, 0, 0, 0],\n"
+        "  posture: {q: [0.1, 0.2, 0.3, 0.4, 0.5], weight: 0.002, gain: 3},\n"
+        "  guide: {weight: 0.5, gain: 20, release: 0.0002, engage: 0.002, follow: false},\n"
+        "  damping: {threshold: 0.03}}\n"
+        "limits: {ddq_max: [10, 20, 30, 40, 50]}\n"
+    )
+    qp, notes = _qp_of(path)
+    assert notes == []
+    assert qp.twist_task.frame == "tool" and qp.pose_task.frame == "tool"
+    assert qp.solver == "osqp" and qp.joint_limits.gain == 0.3 and qp.pose_task.gain == 7.0
+    np.testing.assert_array_equal(qp.rest.q_rest, [0.1, 0, 0, 0, 0])  # type: ignore[union-attr]
+    assert qp.posture is not None and (qp.posture.weight, qp.posture.gain) == (0.002, 3.0)
+    np.testing.assert_array_equal(qp.posture.q_rest, [0.1, 0.2, 0.3, 0.4, 0.5])
+    guide = qp.guide
+    assert guide is not None
+    assert (guide.weight, guide.gain, guide.release, guide.engage, guide.follow) == (0.5, 20.0, 2e-4, 2e-3, False)
+    np.testing.assert_array_equal(qp.joint_limits.ddq_max, [10, 20, 30, 40, 50])
+    assert isinstance(qp.damping, lq.AdaptiveDamping) and qp.damping.threshold == 0.03
+
+
+def test_left_out_keys_take_the_librarys_one_default(tmp_path: Path) -> None:
+    """A partial damping, posture or guide mapping gets the library's defaults, not copies."""
+    import inspect
+
+    path = tmp_path / "task.yaml"
+    path.write_text(
+        GOOD + "controller: {damping: {floor: 0.002}, posture: {q: [0, 0, 0, 0, 0]}, guide: {gain: 30}}\n"
+        "limits: {ddq_max: 25}\n"
+    )
+    qp, _ = _qp_of(path)
+    default = lq.AdaptiveDamping()
+    assert isinstance(qp.damping, lq.AdaptiveDamping)
+    assert (qp.damping.threshold, qp.damping.lambda_max, qp.damping.floor) == (
+        default.threshold,
+        default.lambda_max,
+        0.002,
+    )
+    posture_defaults = inspect.signature(lq.PostureTask).parameters
+    assert qp.posture is not None and qp.posture.weight == posture_defaults["weight"].default
+    assert qp.posture.gain == posture_defaults["gain"].default
+    guide_default = lq.GuideTask()
+    assert qp.guide is not None and qp.guide.gain == 30.0
+    assert (qp.guide.weight, qp.guide.release, qp.guide.engage) == (
+        guide_default.weight, guide_default.release, guide_default.engage
+    )  # fmt: skip
+    np.testing.assert_array_equal(qp.joint_limits.ddq_max, np.full(5, 25.0))
+
+
+def test_notes_say_what_a_file_asks_for_that_will_not_happen(tmp_path: Path) -> None:
+    path = tmp_path / "task.yaml"
+    path.write_text(GOOD + "controller: {damping: 0.02}\n")
+    _, notes = _qp_of(path)
+    assert notes == [
+        "note: controller.damping: with a constant damping the rest pull is off (it acts near singularities, "
+        "which only the adaptive damping measures); write damping: adaptive to keep it, or rest: false"
+    ]
+    path.write_text(GOOD + "controller: {damping: 0.02, rest: false}\n")
+    assert _qp_of(path)[1] == []
+    path.write_text(GOOD + "controller: {type: dls}\nlimits: {ddq_max: 20}\n")
+    assert load_task(path)[1] == [
+        "note: limits.ddq_max: only the qp controller has an acceleration limit; dls runs without it"
+    ]
+    scenario, notes = load_task(path, controller="qp")
+    assert notes == [] and scenario.controller.options["ddq_max"] == 20.0
