@@ -12,6 +12,7 @@ checked: nothing is validated per step.
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Any
 
 import numpy as np
@@ -176,6 +177,9 @@ class MinkController(Controller):
         from .qp.solvers import available_solvers
 
         self._mink = mink
+        from qpsolvers.warnings import SparseConversionWarning
+
+        self._sparse_warning = SparseConversionWarning
         if solver not in available_solvers():
             raise InvalidInputError(f"mink solver must be one of {available_solvers()}; got {solver!r}")
         self.solver = solver
@@ -200,7 +204,9 @@ class MinkController(Controller):
         goal[:3, 3] = T[:3, 3] + xi[:3] * self.dt
         self._task.set_target(mink.SE3.from_matrix(goal))
         try:
-            dq = mink.solve_ik(configuration, [self._task], self.dt, self.solver, self.damping, limits=self._limits)
+            with warnings.catch_warnings():  # mink hands qpsolvers dense matrices; a sparse solver warns each step
+                warnings.simplefilter("ignore", self._sparse_warning)
+                dq = mink.solve_ik(configuration, [self._task], self.dt, self.solver, self.damping, limits=self._limits)
         except mink.exceptions.MinkError:
             return np.zeros(self.robot.n), "no_solution"
         return np.asarray(dq), "ok"

@@ -78,6 +78,12 @@ class MujocoPlant:
         self._warnings = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADCTRL,
                           mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS)]  # fmt: skip
         self.unstable = False
+        self.last_warning: str | None = None
+        """MuJoCo's last warning text (it goes here, not to a MUJOCO_LOG.TXT file); the rollout
+        flags the step "plant_unstable"."""
+
+    def _keep_warning(self, message: str) -> None:
+        self.last_warning = message
 
     def reset(self, q: FloatArray) -> FloatArray:
         """Start at rest at q (n,) [rad]; returns it."""
@@ -101,7 +107,13 @@ class MujocoPlant:
         warnings = self.data.warning
         before = sum(warnings[w].number for w in self._warnings)
         self.data.ctrl[self._ctrl] = dq
-        self._mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+        mujoco = self._mujoco
+        previous = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(self._keep_warning)  # not MUJOCO_LOG.TXT in the user's folder
+        try:
+            mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+        finally:
+            mujoco.set_mju_user_warning(previous)
         self.unstable = sum(warnings[w].number for w in self._warnings) > before
         return np.array(self.data.qpos[self._qpos])
 

@@ -148,7 +148,8 @@ def path_figure(records: Sequence[Record], path: Path | str) -> Path:
         ax3.plot(*p.T, **style)
         ax3.plot(*p[:1].T, "o", color=style["color"], ms=5)
     ax3.plot(*reference.T, "k--", lw=0.8)  # on top: a good controller's path hides it otherwise
-    _set_cube(ax3, *_cube(np.vstack([reference, *paths])))
+    center, half = _cube(np.vstack([reference, *paths]))
+    _set_cube(ax3, center, half)
     ax3.set_xlabel("x [m]")
     ax3.set_ylabel("y [m]")
     ax3.set_zlabel("z [m]")
@@ -161,8 +162,10 @@ def path_figure(records: Sequence[Record], path: Path | str) -> Path:
             ax.plot(p[:, i], p[:, j], **style, label=record.controller)
             ax.plot(p[:1, i], p[:1, j], "o", color=style["color"], ms=5, label=None if number else "start")
         ax.plot(reference[:, i], reference[:, j], "k--", lw=0.8, label="reference")
-        # datalim: a straight-line view (the circle seen edge-on) still gets equal scales
-        ax.set_aspect("equal", adjustable="datalim")
+        # the 3D view's cube: equal scales, and a path that is one point still gets a box
+        ax.set_xlim(center[i] - half, center[i] + half)
+        ax.set_ylim(center[j] - half, center[j] + half)
+        ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("xyz"[i] + " [m]")
         ax.set_ylabel("xyz"[j] + " [m]")
         ax.set_title(name)

@@ -146,3 +146,26 @@ def test_track_refuses_a_target_that_is_not_a_pose(robot: lq.LynxArm, rotation: 
     bottom[3, 0] = 1.0
     with pytest.raises(lq.InvalidInputError, match=r"target's last row must be \[0, 0, 0, 1\]"):
         lq.QPController(robot).track(Q, bottom)
+
+
+def test_solvers_and_mink_run_quietly(robot: lq.LynxArm, capfd: pytest.CaptureFixture[str]) -> None:
+    """No solver prints or warns (qpsolvers' dense-to-sparse note, OSQP's polisher): the
+    sparse-only solvers are handed sparse matrices, mink's call filters that one warning."""
+    import warnings
+
+    from lynx_qp.controllers import make_controller
+
+    q = np.array([0.1, 0.2, -0.3, 0.2, 0.0])
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for solver in lq.available_solvers():
+            controller = lq.QPController(robot, solver=solver, try_unconstrained=False)
+            for start in (q, np.zeros(5)):  # away from and at the stretch
+                controller.solve(start, np.array([0.05, 0.0, 0.0]))
+        for solver in ("daqp", "osqp"):
+            mink = make_controller("mink", robot, 0.01, np.ones(6), options={"solver": solver})
+            mink.step(q, robot.fk(q), np.full(6, 0.01))
+    shown = [w for w in caught if not issubclass(w.category, (DeprecationWarning, PendingDeprecationWarning))]
+    assert shown == [], [str(w.message) for w in shown]
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""

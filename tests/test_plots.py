@@ -203,3 +203,20 @@ def test_plots_leave_pyplot_and_its_backend_alone(qp: Record, tmp_path: Path) ->
     backend = matplotlib.get_backend()
     plots.write_plots(qp, lq.lynx(), tmp_path, animation=False)
     assert plt.get_fignums() == [] and matplotlib.get_backend() == backend
+
+
+def test_a_path_that_is_one_point_plots_without_a_warning(robot: lq.LynxArm, tmp_path: Path) -> None:
+    """A hold task's path is one point: the views get the 3D view's box (no matplotlib
+    'identical low and high limits' warning), the same box in x-y, x-z and y-z."""
+    import warnings
+
+    from lynx_qp.trajectories import Hold
+
+    q0 = np.zeros(5)  # held exactly: every recorded point the same
+    scenario = Scenario("hold", robot, q0, 0.01, 0.2, Hold(robot.fk(q0)[:3, 3]), WEIGHTS, ControllerSpec())
+    record = rollout(scenario)
+    assert np.ptp(record.p, axis=0).max() == 0.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        plots.path_figure([record], tmp_path / "path.png")
+    _check_png(tmp_path / "path.png")

@@ -221,13 +221,14 @@ class _Huge(Controller):
 
 
 def test_an_unstable_mujoco_step_is_flagged(robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
-    monkeypatch.chdir(tmp_path)  # MuJoCo writes MUJOCO_LOG.TXT where it runs
+    monkeypatch.chdir(tmp_path)  # MuJoCo would write MUJOCO_LOG.TXT where it runs
     monkeypatch.setattr(rollout_module, "make_controller", lambda *a, **k: _Huge(robot, 0.01, np.ones(6), True, 1.0))
     scenario = Scenario(
         "h", robot, np.zeros(5), 0.01, 0.03, Hold(robot.fk(np.zeros(5))[:3, 3]), np.ones(6), plant="mujoco"
     )
     record = rollout(scenario)
     assert all("plant_unstable" in status for status in record.status[1:])
+    assert list(tmp_path.iterdir()) == []  # its warning text kept by the plant, no MUJOCO_LOG.TXT
 
 
 def test_a_run_pressed_against_a_limit_says_so_and_names_the_joint(

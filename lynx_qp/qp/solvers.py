@@ -83,7 +83,8 @@ class DaqpBackend:
 
 
 class OsqpBackend:
-    """OSQP with a persistent, warm-started workspace (tolerances 1e-10, polishing on); its
+    """OSQP with a persistent, warm-started workspace (tolerances 1e-10; polishing off: box_qp makes
+    the answer exact, and OSQP's polisher prints to stdout whatever verbose says); its
     answer is refined by the controller (box-only QPs) or taken as OSQP gives it (with rows)."""
 
     name = "osqp"
@@ -111,7 +112,7 @@ class OsqpBackend:
         solver = self._osqp.OSQP()
         solver.setup(
             P, c, A, lower, upper,
-            eps_abs=self._eps, eps_rel=self._eps, max_iter=20000, polishing=True, verbose=False, warm_starting=True,
+            eps_abs=self._eps, eps_rel=self._eps, max_iter=20000, polishing=False, verbose=False, warm_starting=True,
         )  # fmt: skip
         self._solver = solver
 
@@ -158,12 +159,19 @@ class QpsolversBackend:
         self._solve_qp: Any = qpsolvers.solve_qp
         self._solver = solver
         self._settings = TIGHT_SETTINGS.get(solver, {})
+        # a sparse-only solver is given sparse matrices (else qpsolvers converts them, and warns)
+        self._sparse = solver in qpsolvers.sparse_solvers and solver not in qpsolvers.dense_solvers
         self.name = f"qpsolvers:{solver}"
         self.exact = solver in EXACT_SOLVERS
 
     def solve(
         self, H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, G: FloatArray | None, h: FloatArray | None
     ) -> FloatArray | None:
+        if self._sparse:
+            from scipy import sparse
+
+            H = sparse.csc_matrix(H)
+            G = None if G is None else sparse.csc_matrix(G)
         try:
             x = self._solve_qp(H, c, G=G, h=h, lb=lb, ub=ub, solver=self._solver, **self._settings)
         except Exception:  # a backend's own failure is a failed solve, not a crash of the loop
