@@ -8,7 +8,8 @@ weights, solve (a random twist command, some axes NaN) or track (a target held s
 target, or one out of reach, with or without feed-forward), and one episode in 20 on the
 general path (fast=False) with daqp or OSQP. Every step is checked: dq finite, |dq| <= dq_max,
 q within its limits, and with an acceleration limit |dq - dq_prev| <= ddq_max dt (all to 1e-9);
-the resident memory (VmRSS) is read every 50,000 steps. Results go to
+the resident memory (VmRSS) is read every 50,000 steps (a tenth of a shorter run) and
+compared from the 100,000th step (a fifth of a shorter run) to the end. Results go to
 benchmarks/results/soak.json and .md (soak_quick.* with --quick). Exits non-zero on a failed check.
 """
 
@@ -133,7 +134,9 @@ def main() -> None:
     done = 0
     index = 0
     start = time.perf_counter()
-    next_mark = 50_000
+    stride = min(50_000, max(EPISODE, steps // 10))  # memory read 10 times or every 50,000 steps
+    warm = min(100_000, max(EPISODE, steps // 5))  # memory compared from here on (caches filled)
+    next_mark = stride
     while done < steps:
         info = episode(robots[index % 2], rng, failures, statuses, index)
         modes[f"{info['mode']}{'' if info['fast'] else ' (general path)'}"] += 1
@@ -142,11 +145,11 @@ def main() -> None:
         if done >= next_mark or done >= steps:
             memory.append((done, resident_mb()))
             print(f"  {done:,} steps, {len(failures)} failures, RSS {memory[-1][1]:.1f} MB", flush=True)
-            next_mark += 50_000
+            next_mark += stride
         if len(failures) > 100:
             break
     elapsed = time.perf_counter() - start
-    after_warmup = [mb for count, mb in memory if count >= min(100_000, memory[-1][0])]
+    after_warmup = [mb for count, mb in memory if count >= warm]
     growth = after_warmup[-1] - after_warmup[0] if after_warmup else float("nan")
     info = machine()
     lines = [
@@ -158,7 +161,7 @@ def main() -> None:
         "",
         f"- Failed checks (dq finite, |dq| <= dq_max, q within limits, acceleration; to 1e-9): **{len(failures)}**",
         f"- Resident memory: {memory[0][1]:.1f} MB at the start, {memory[-1][1]:.1f} MB at the end; "
-        f"from {min(100_000, memory[-1][0]):,} steps on it changed by {growth:+.1f} MB.",
+        f"from {warm:,} steps on it changed by {growth:+.1f} MB.",
         "- Episodes: " + ", ".join(f"{name} {count}" for name, count in sorted(modes.items())),
         "- Statuses: " + ", ".join(f"{name} {count:,}" for name, count in statuses.most_common()),
     ]

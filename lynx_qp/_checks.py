@@ -30,6 +30,8 @@ def _is_arraylike(value: object) -> bool:
 
 def as_float_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
     """`value` as a float64 array, or InvalidInputError naming `name`."""
+    if value is None:
+        raise InvalidInputError(f"{name} must be an array of numbers; got None")
     if np.iscomplexobj(value):
         raise InvalidInputError(f"{name} must be real numbers; got complex values {_describe(value)}")
     try:

@@ -66,7 +66,11 @@ def njit(*argument_types: Any) -> Callable[[F], F]:
     def decorate(function: F) -> F:
         global compile_seconds, _noticed
         if not _noticed and _from_cli() and not _cached(function):
-            print("lynx-qp: compiling the numba kernels (about 10 s, once per install)...", file=sys.stderr, flush=True)
+            print(
+                "lynx-qp: compiling the numba kernels (up to half a minute, once per install)...",
+                file=sys.stderr,
+                flush=True,
+            )
             _noticed = True
         start = time.perf_counter()
         signature = tuple(argument_types)

@@ -183,3 +183,16 @@ def test_the_compiled_checks_say_what_the_checks_say(robot: lq.LynxArm, bad: flo
         controller.track(np.zeros(5), far)
     assert np.isnan(controller._held_target).all()  # no bad target was remembered
     assert np.array_equal(controller._dq_prev, np.zeros(5))
+
+
+def test_solve_refuses_a_command_beyond_what_task_files_accept(robot: lq.LynxArm) -> None:
+    """|v|, |omega| over 1000 m/s, rad/s (the task files' bound) is refused on both paths, in the
+    same words; 999 m/s is taken (and limited by the joint speeds)."""
+    q = np.full(5, 0.1)
+    for fast in (True, False):
+        controller = lq.QPController(robot, fast=fast)
+        with pytest.raises(lq.InvalidInputError, match=re.escape("v must be within 1000 m/s of 0 on each axis")):
+            controller.solve(q, np.array([1e300, 0.0, 0.0]))
+        with pytest.raises(lq.InvalidInputError, match=re.escape("omega must be within 1000 rad/s of 0 on each")):
+            controller.solve(q, np.zeros(3), np.array([0.0, 0.0, -5e3]))
+        assert np.all(np.abs(controller.solve(q, np.array([999.0, 0.0, 0.0])).dq) <= robot.dq_max)

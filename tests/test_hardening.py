@@ -37,10 +37,12 @@ def test_absurd_weights_are_refused_at_construction_and_per_call(robot: lq.LynxA
 def test_huge_but_finite_command_never_gives_nan(robot: lq.LynxArm) -> None:
     for solver in ("daqp", "osqp"):
         controller = lq.QPController(robot, solver=solver)
-        for v in ([1e300, 0, 0], [1e300, -1e300, 1e300], [1e-300, 0, 0]):
+        for v in ([999.0, 0, 0], [999.0, -999.0, 999.0], [1e-300, 0, 0]):  # the largest accepted, and a tiny one
             sol = controller.solve(Q, v)
             assert np.isfinite(sol.dq).all()
             assert np.all(sol.dq >= sol.lb - 1e-12) and np.all(sol.dq <= sol.ub + 1e-12)
+        with pytest.raises(lq.InvalidInputError, match="v must be within 1000 m/s"):
+            controller.solve(Q, [1e300, 0, 0])
 
 
 def test_unconstrained_shortcut_rejects_a_nan_minimiser(robot: lq.LynxArm) -> None:

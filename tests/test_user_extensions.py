@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -75,7 +77,7 @@ def test_an_object_without_the_methods_is_refused(robot: lq.LynxArm) -> None:
 
     with pytest.raises(lq.InvalidInputError, match=r"tasks\[0\] must have a compute_objective\(state\) method"):
         lq.QPController(robot, tasks=[object()])  # type: ignore[list-item]
-    with pytest.raises(lq.InvalidInputError, match=r"limits\[0\] must have compute_bounds or compute_inequalities"):
+    with pytest.raises(lq.InvalidInputError, match=r"limits\[0\] must have compute_constraints, compute_bounds or"):
         lq.QPController(robot, limits=[42])  # type: ignore[list-item]
 
 
@@ -134,3 +136,76 @@ def _state_at(robot: lq.LynxArm, q: np.ndarray) -> lq.StepState:
     state = lq.StepState(q, robot.fk(q), robot.jacobian(q), 0.01, np.zeros(5))
     state.xi, state.weights = np.zeros(6), np.ones(6)
     return state
+
+
+class _Bounds(lq.Limit):
+    def __init__(self, lb: object, ub: object) -> None:
+        self.lb, self.ub = lb, ub
+
+    def compute_bounds(self, state: lq.StepState) -> tuple[np.ndarray, np.ndarray]:
+        return self.lb, self.ub  # type: ignore[return-value]
+
+
+class _Rows(lq.Limit):
+    def __init__(self, G: object, h: object, flags: object = ()) -> None:
+        self.G, self.h, self.flags = G, h, flags
+
+    def compute_constraints(self, state: lq.StepState) -> lq.Constraints:
+        return lq.Constraints(G=self.G, h=self.h, flags=self.flags)  # type: ignore[arg-type]
+
+
+class _Objective(lq.Task):
+    def __init__(self, H: object, c: object) -> None:
+        self.H, self.c = H, c
+
+    def compute_objective(self, state: lq.StepState) -> tuple[float, np.ndarray]:
+        return self.H, self.c  # type: ignore[return-value]
+
+
+FIVE = np.zeros(5)
+
+
+@pytest.mark.parametrize(
+    ("term", "message"),
+    [
+        (_Bounds(np.full(5, np.nan), np.ones(5)), "limit _Bounds gave lb = [nan, nan, nan, nan, nan]; it must be (5,)"),
+        (_Bounds(np.ones(5), -np.ones(5)), "limit _Bounds leaves no dq: with it, joint 0's bounds are [1, -1]"),
+        (_Bounds(np.zeros(3), np.ones(3)), "limit _Bounds gave lb = [0.0, 0.0, 0.0]; it must be (5,)"),
+        (_Rows(np.zeros((1, 5)), np.array([np.nan])), "limit _Rows gave G of shape (1, 5) and h of shape (1,)"),
+        (_Rows(np.zeros((2, 3)), np.zeros(1)), "limit _Rows gave G of shape (2, 3) and h of shape (1,)"),
+        (_Rows(np.zeros((1, 5)), None), "limit _Rows gave G alone; rows G dq <= h need both"),
+        (_Rows(np.zeros((1, 5)), np.ones(1), flags="abc"), "limit _Rows gave flags 'abc'; flags must be a tuple"),
+        (_Objective(np.full((5, 5), np.nan), FIVE), "task _Objective gave H of shape (5, 5) with NaN or inf"),
+        (_Objective(np.eye(3), FIVE), "task _Objective gave H of shape (3, 3); H must be a float or a finite (5, 5)"),
+        (_Objective(-1.0, FIVE), "task _Objective gave H = -1.0; a float H (H I) must be finite and >= 0"),
+        (_Objective(1.0, np.full(5, np.nan)), "task _Objective gave c of shape (5,) with NaN or inf"),
+    ],
+)
+@pytest.mark.parametrize("call", ["solve", "track"])
+def test_a_users_term_that_gives_bad_output_is_named(robot: lq.LynxArm, term: object, message: str, call: str) -> None:
+    """Never a NaN dq reported optimal, a silent repair or a numpy traceback: one error naming the term."""
+    kind = {"tasks": [term]} if isinstance(term, lq.Task) else {"limits": [term]}
+    controller = lq.QPController(robot, 0.01, **kind)  # type: ignore[arg-type]
+    q = np.array([0.1, 0.2, -0.3, 0.2, 0.0])
+    with pytest.raises(lq.InvalidInputError, match=re.escape(message)):
+        if call == "solve":
+            controller.solve(q, [0.1, 0.0, 0.0])
+        else:
+            controller.track(q, robot.fk(np.zeros(5)))
+
+
+def test_terms_without_their_method_or_not_in_a_list_are_refused(robot: lq.LynxArm) -> None:
+    class NoMethod(lq.Limit):
+        pass
+
+    class NoObjective(lq.Task):
+        pass
+
+    with pytest.raises(lq.InvalidInputError, match=re.escape("limits[0] must have compute_constraints")):
+        lq.QPController(robot, limits=[NoMethod()])
+    with pytest.raises(lq.InvalidInputError, match=re.escape("tasks[0] must have a compute_objective(state) method")):
+        lq.QPController(robot, tasks=[NoObjective()])
+    with pytest.raises(lq.InvalidInputError, match=re.escape("tasks must be a list of objects; got")):
+        lq.QPController(robot, tasks=lq.GuideTask())  # type: ignore[arg-type]
+    with pytest.raises(lq.InvalidInputError, match=re.escape("posture must be a PostureTask")):
+        lq.QPController(robot, posture="x")  # type: ignore[arg-type]

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from ..exceptions import InvalidInputError
+
 FloatArray = NDArray[np.float64]
 
 
@@ -122,6 +124,62 @@ class StackedQP:
     flags: tuple[str, ...]
 
 
+def _trusted(term: object) -> bool:
+    """The package's own terms (checked where they are made); a user's are checked each step."""
+    return type(term).__module__.startswith("lynx_qp.")
+
+
+def _checked_objective(task: object, H: object, c: object, n: int) -> tuple[FloatArray | float, FloatArray]:
+    """A user task's (H, c) as floats of the right shapes, finite, a float H >= 0; or
+    InvalidInputError naming the task."""
+    name = type(task).__name__
+    if isinstance(H, (int, float)) and not isinstance(H, bool):
+        if not (math.isfinite(H) and H >= 0):
+            raise InvalidInputError(f"task {name} gave H = {H!r}; a float H (H I) must be finite and >= 0")
+        H_out: FloatArray | float = float(H)
+    else:
+        H_array = np.asarray(H, dtype=np.float64)
+        if H_array.shape != (n, n) or not np.all(np.isfinite(H_array)):
+            raise InvalidInputError(
+                f"task {name} gave H of shape {H_array.shape}{'' if H_array.shape != (n, n) else ' with NaN or inf'}; "
+                f"H must be a float or a finite ({n}, {n}) matrix"
+            )
+        H_out = H_array
+    c_array = np.asarray(c, dtype=np.float64)
+    if c_array.shape != (n,) or not np.all(np.isfinite(c_array)):
+        raise InvalidInputError(
+            f"task {name} gave c of shape {c_array.shape}{'' if c_array.shape != (n,) else ' with NaN or inf'}; "
+            f"c must be a finite ({n},) vector"
+        )
+    return H_out, c_array
+
+
+def _check_constraints(limit: object, constraints: Constraints, n: int) -> None:
+    """A user limit's Constraints: bounds (n,) without NaN, G (m, n) finite with h (m,) not NaN,
+    flags a tuple of strings; or InvalidInputError naming the limit."""
+    name = type(limit).__name__
+    for key in ("lb", "ub"):
+        value = getattr(constraints, key)
+        if value is not None and (np.shape(value) != (n,) or np.any(np.isnan(value))):
+            raise InvalidInputError(
+                f"limit {name} gave {key} = {np.asarray(value).tolist()!r}; it must be ({n},) [rad/s] without NaN "
+                "(+-inf: unbounded)"
+            )
+    G, h = constraints.G, constraints.h
+    if (G is None) != (h is None):
+        raise InvalidInputError(f"limit {name} gave {'G' if h is None else 'h'} alone; rows G dq <= h need both")
+    if G is not None and h is not None:
+        m = np.shape(h)[0] if np.ndim(h) == 1 else -1
+        if np.shape(G) != (m, n) or not np.all(np.isfinite(G)) or np.any(np.isnan(h)):
+            raise InvalidInputError(
+                f"limit {name} gave G of shape {np.shape(G)} and h of shape {np.shape(h)}; they must be (m, {n}) "
+                "and (m,), G finite, h without NaN"
+            )
+    flags = constraints.flags
+    if not isinstance(flags, tuple) or not all(isinstance(flag, str) and flag for flag in flags):
+        raise InvalidInputError(f"limit {name} gave flags {flags!r}; flags must be a tuple of names (strings)")
+
+
 def stack(tasks: Sequence[Task], limits: Sequence[Limit], state: StepState) -> StackedQP:
     """Every task's (H, c) summed (a float H: that much on the diagonal, added last), every
     limit's box intersected and rows stacked, their flags in order."""
@@ -131,6 +189,8 @@ def stack(tasks: Sequence[Task], limits: Sequence[Limit], state: StepState) -> S
     diagonal = 0.0
     for task in tasks:
         H_task, c_task = task.compute_objective(state)
+        if not _trusted(task):
+            H_task, c_task = _checked_objective(task, H_task, c_task, n)
         if isinstance(H_task, float):
             diagonal += H_task
         else:
@@ -145,10 +205,19 @@ def stack(tasks: Sequence[Task], limits: Sequence[Limit], state: StepState) -> S
     flags: list[str] = []
     for limit in limits:
         constraints = limit.compute_constraints(state) if isinstance(limit, Limit) else _constraints_of(limit, state)
+        checked = _trusted(limit)
+        if not checked:
+            _check_constraints(limit, constraints, n)
         if constraints.lb is not None:
             lb = np.maximum(lb, constraints.lb)
         if constraints.ub is not None:
             ub = np.minimum(ub, constraints.ub)
+        if not checked and np.any(lb > ub):
+            i = int(np.flatnonzero(lb > ub)[0])
+            raise InvalidInputError(
+                f"limit {type(limit).__name__} leaves no dq: with it, joint {i}'s bounds are "
+                f"[{lb[i]:g}, {ub[i]:g}] [rad/s] (lower above upper)"
+            )
         if constraints.G is not None and constraints.h is not None:
             rows.append(constraints.G)
             rhs.append(constraints.h)

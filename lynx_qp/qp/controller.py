@@ -208,18 +208,12 @@ class QPController:
         self.twist_task = TwistTask(weights, frame)
         self._position_weights = self.twist_task.weights * _POSITION_AXES
         self.joint_limits = JointLimits(robot, self.dt, position_gain, ddq_max)
+        if posture is not None and not isinstance(posture, PostureTask):
+            raise InvalidInputError(f"posture must be a PostureTask (lq.PostureTask(q_rest)) or None; got {posture!r}")
         if posture is not None and posture.q_rest.shape != (robot.n,):
             raise InvalidInputError(f"posture q_rest must have shape ({robot.n},); got {posture.q_rest.shape}")
         self.posture = posture
-        for k, task in enumerate(tasks):
-            if not callable(getattr(task, "compute_objective", None)):
-                raise InvalidInputError(f"tasks[{k}] must have a compute_objective(state) method; got {task!r}")
-        for k, limit in enumerate(limits):
-            if not (
-                callable(getattr(limit, "compute_bounds", None))
-                or callable(getattr(limit, "compute_inequalities", None))
-            ):
-                raise InvalidInputError(f"limits[{k}] must have compute_bounds or compute_inequalities; got {limit!r}")
+        _check_terms(tasks, limits)
         self.rest = None if rest is None else RestPostureTask(rest)
         if self.rest is not None and self.rest.q_rest.shape != (robot.n,):
             raise InvalidInputError(f"rest must have shape ({robot.n},) [rad]; got {self.rest.q_rest.shape}")
@@ -310,12 +304,18 @@ class QPController:
             w = self._position_weights if weights is None else w * _POSITION_AXES
         else:
             xi[3:] = _vector3("omega", omega)
-        total = sum(xi.tolist())
-        if total - total != 0.0:  # NaN or inf somewhere (rare: the fast test is plain floats)
-            if np.isinf(xi).any():
-                bad = int(np.flatnonzero(np.isinf(xi))[0])
-                name, entry = ("v", bad) if bad < 3 else ("omega", bad - 3)
+        if np.any(np.abs(xi) > fast_path.MAX_SPEED):
+            bad = int(np.flatnonzero(np.abs(xi) > fast_path.MAX_SPEED)[0])
+            name, entry = ("v", bad) if bad < 3 else ("omega", bad - 3)
+            if np.isinf(xi[bad]):
                 raise InvalidInputError(f"{name} must be finite or NaN (unconstrained); entry {entry} is {xi[bad]}")
+            unit = "m/s" if bad < 3 else "rad/s"
+            raise InvalidInputError(
+                f"{name} must be within {fast_path.MAX_SPEED:g} {unit} of 0 on each axis (as task files); "
+                f"entry {entry} is {xi[bad]:g}"
+            )
+        total = sum(xi.tolist())
+        if total - total != 0.0:  # NaN somewhere (rare: the fast test is plain floats)
             nan = np.isnan(xi)
             w = w * ~nan
             xi[nan] = 0.0
@@ -647,6 +647,27 @@ class QPController:
             return np.clip(np.zeros(len(c)), lb, ub)
         dq = np.linalg.lstsq(H, -c, rcond=1e-10)[0]
         return np.clip(np.nan_to_num(dq, nan=0.0, posinf=0.0, neginf=0.0), lb, ub)
+
+
+def _check_terms(tasks: Sequence[Task], limits: Sequence[Limit]) -> None:
+    """tasks and limits as sequences of objects with the interface's methods (a subclass of
+    Task or Limit must define one of its own), or InvalidInputError naming the entry."""
+    for name, terms in (("tasks", tasks), ("limits", limits)):
+        if isinstance(terms, (Task, Limit)) or not isinstance(terms, (list, tuple)):
+            raise InvalidInputError(f"{name} must be a list of objects; got {terms!r} (write {name}=[...])")
+    for k, task in enumerate(tasks):
+        method = getattr(type(task), "compute_objective", None)
+        if not callable(method) or method is Task.compute_objective:
+            raise InvalidInputError(f"tasks[{k}] must have a compute_objective(state) method; got {task!r}")
+    for k, limit in enumerate(limits):
+        own = [
+            getattr(type(limit), method, None) is not getattr(Limit, method) and callable(getattr(limit, method, None))
+            for method in ("compute_constraints", "compute_bounds", "compute_inequalities")
+        ]
+        if not any(own):
+            raise InvalidInputError(
+                f"limits[{k}] must have compute_constraints, compute_bounds or compute_inequalities; got {limit!r}"
+            )
 
 
 def _damp_and_minimise(

@@ -38,6 +38,8 @@ ANGLE_LENGTH = 0.1
 """[m/rad]: the guide weighs an angular error as this lever arm times the angle (1 mrad = 0.1 mm)."""
 TOUCH = 1e-9
 """Gap [rad/s] between the acceleration and position bounds taken as rounding (JointLimits')."""
+MAX_SPEED = 1e3
+"""[m/s] and [rad/s]: the largest commanded twist entry solve accepts (as task files)."""
 SOLVER = "box_qp"
 """Solution.solver when the compiled path's box QP produced dq."""
 # bits of the returned flags
@@ -339,7 +341,8 @@ def fast_solve(
 ) -> tuple[FloatArray, float, float, int]:
     """`solve`'s step: FK and Jacobian of q, the command xi = [v, omega] with NaN axes given
     weight 0 (omega all NaN: orientation free), then _core. A q that is not finite returns
-    BAD_INPUT, an inf in v or omega INFINITE, and nothing else is done (the caller raises)."""
+    BAD_INPUT, an entry of v or omega over MAX_SPEED (inf too) INFINITE, and nothing else is
+    done (the caller raises)."""
     n = q.shape[0]
     out = np.empty((3 + n, n))
     total = 0.0
@@ -353,7 +356,7 @@ def fast_solve(
         xi[i] = v[i]
         xi[3 + i] = omega[i]
     for i in range(6):
-        if math.isinf(xi[i]):
+        if abs(xi[i]) > MAX_SPEED:  # inf too (NaN is not: an unconstrained axis)
             return out, math.nan, math.nan, INFINITE
         if math.isnan(xi[i]):
             xi[i] = 0.0
