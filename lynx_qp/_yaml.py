@@ -53,3 +53,5 @@ def parse(text: str, source: str, error: type[Exception]) -> Any:
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
         problem = " ".join(str(getattr(failure, "problem", None) or failure).split())
         raise error(f"{source}: invalid YAML{where}: {problem}") from None
+    except RecursionError:
+        raise error(f"{source}: invalid YAML: nested too deeply (more levels than any task or arm file needs)") from None

@@ -298,6 +298,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return 0
+    except OSError as error:  # a name too long for the file system, a full disk or stdout, ...
+        where = f": {error.filename}" if error.filename else ""
+        detail = _one_line(error.strerror or error)
+        try:
+            print(f"error: {detail}{where}", file=sys.stderr)
+        except OSError:
+            pass
+        return 2
 
 
 def _bench(args: argparse.Namespace) -> int:

@@ -101,3 +101,34 @@ def test_pose_takes_the_angle_forms_of_task_files(capsys: pytest.CaptureFixture[
     np.testing.assert_allclose(report["point_position_m"], [0, 0, 0.477575], atol=1e-9)
     assert main(["pose", "0.25*pi", "0", "0", "0", "pi/4", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["q_rad"] == [np.pi / 4, 0.0, 0.0, 0.0, np.pi / 4]
+
+
+def _command(args: list[str], **options: object) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "lynx_qp.cli", *args], capture_output=True, text=True, timeout=300, **options
+    )  # type: ignore[call-overload]
+
+
+def test_odd_inputs_end_in_one_line_and_exit_2_never_a_traceback(tmp_path: Path) -> None:
+    """YAML nested 1000 deep, an --out part over the file system's name limit, and a full
+    stdout: one 'error:' line on stderr, exit 2, through the real command."""
+    deep = tmp_path / "deep.yaml"
+    deep.write_text("a: " + "[" * 1000 + "]" * 1000 + "\n")
+    result = _command(["run", str(deep), "--out", str(tmp_path / "o")])
+    assert result.returncode == 2
+    assert (
+        result.stderr
+        == f"error: {deep}: invalid YAML: nested too deeply (more levels than any task or arm file needs)\n"
+    )
+    task = Path(__file__).resolve().parents[1] / "tasks" / "line.yaml"
+    long_part = tmp_path / ("y" * 300)
+    result = _command(["run", str(task), "--no-plots", "--duration", "0.05", "--out", str(long_part)])
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert result.stderr.count("\n") == 1 and result.stderr.startswith("error: ")
+    assert "File name too long" in result.stderr
+    with open("/dev/full", "w") as full:
+        result = subprocess.run(
+            [sys.executable, "-m", "lynx_qp.cli", "pose", "0", "0", "0", "0", "0"],
+            stdout=full, stderr=subprocess.PIPE, text=True, timeout=120,
+        )  # fmt: skip
+    assert result.returncode == 2 and result.stderr == "error: No space left on device\n"
