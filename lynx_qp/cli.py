@@ -300,7 +300,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     except OSError as error:  # a name too long for the file system, a full disk or stdout, ...
         where = f": {error.filename}" if error.filename else ""
-        detail = _one_line(error.strerror or error)
+        detail = " ".join(str(error.strerror or error).split())
         try:
             print(f"error: {detail}{where}", file=sys.stderr)
         except OSError:
