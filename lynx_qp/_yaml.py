@@ -54,4 +54,5 @@ def parse(text: str, source: str, error: type[Exception]) -> Any:
         problem = " ".join(str(getattr(failure, "problem", None) or failure).split())
         raise error(f"{source}: invalid YAML{where}: {problem}") from None
     except RecursionError:
-        raise error(f"{source}: invalid YAML: nested too deeply (more levels than any task or arm file needs)") from None
+        deep = "nested too deeply (more levels than any task or arm file needs)"
+        raise error(f"{source}: invalid YAML: {deep}") from None
