@@ -398,12 +398,10 @@ def run_all(
     import shutil
     import tempfile
 
-    files = benchmark_files(tasks)
     out.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.bench-partial-", dir=out.parent))
     try:
-        count = targets if targets is not None else (REACH_QUICK if quick else REACH_FULL)
-        payload = _run_all_into(files, staging, quick, runs, seed, n_jobs, plots, progress, count)
+        payload = run_all_into(tasks, staging, quick, runs, seed, n_jobs, plots, progress, targets)
         out.mkdir(exist_ok=True)
         for name in ("results.json", "results.md"):
             (staging / name).replace(out / name)
@@ -464,6 +462,23 @@ def _run_all_into(
     )
     (folder / "results.md").write_text(text)
     return payload
+
+
+def run_all_into(
+    tasks: Path,
+    folder: Path,
+    quick: bool = False,
+    runs: int = 300,
+    seed: int = 0,
+    n_jobs: int = 2,
+    plots: bool = True,
+    progress: bool = False,
+    targets: int | None = None,
+) -> dict[str, Any]:
+    """run_all's work written straight into `folder` (which must exist): results.json,
+    results.md and (if `plots`) plots/. The command line stages and marks it (lynx_qp._outputs)."""
+    count = targets if targets is not None else (REACH_QUICK if quick else REACH_FULL)
+    return _run_all_into(benchmark_files(tasks), folder, quick, runs, seed, n_jobs, plots, progress, count)
 
 
 def sweep_markdown(statistics: list[dict[str, Any]], seed: int) -> str:

@@ -7,17 +7,16 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import shutil
 import sys
-import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
 import numpy as np
 
 from . import __version__
+from ._outputs import check_owned, replace_folder
 from .arm import SerialArm
 from .exceptions import LynxQPError
 from .lynx import lynx
@@ -164,72 +163,6 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-RUN_FILES = {
-    "summary.json",
-    "trajectory.csv",
-    "path.png",
-    "joint_speeds.png",
-    "errors.png",
-    "sigma.png",
-    "animation.gif",
-}
-"""The files `lynx-qp run` writes: a folder holding only these (or nothing) may be replaced."""
-
-
-def _check_out(out: Path) -> Path:
-    """`out` resolved, or LynxQPError if a run could not be written there (checked before the run)."""
-    out = out.resolve()
-    if out.exists():
-        if not out.is_dir():
-            raise LynxQPError(f"--out: {out} is a file, not a folder")
-        foreign = sorted(p.name for p in out.iterdir() if p.name not in RUN_FILES)
-        if foreign:
-            raise LynxQPError(
-                f"--out: {out} holds files lynx-qp did not write ({', '.join(foreign[:5])}); "
-                "choose another folder or move them"
-            )
-    ancestor = out.parent
-    while not ancestor.exists():
-        ancestor = ancestor.parent
-    if not ancestor.is_dir():
-        raise LynxQPError(f"--out: {ancestor} is a file, so {out} cannot be created")
-    if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise LynxQPError(f"--out: {ancestor} is not writable, so {out} cannot be created")
-    return out
-
-
-def _replace_folder(out: Path, write: Callable[[Path], None]) -> None:
-    """Write a folder's files elsewhere, then move the folder into place at `out` when complete.
-
-    An existing `out` is replaced only if it holds nothing but a run's files (`_check_out`),
-    so nothing else a user keeps there is lost.
-    """
-    out = _check_out(out)  # again: the run took a while, and the folder may have changed meanwhile
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
-    except OSError as error:
-        raise LynxQPError(f"--out: cannot create {out} ({error.strerror or error})") from None
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        staging.chmod(0o777 & ~umask)  # mkdtemp's folder is private (0700); a run's is not
-        write(staging)
-        if out.exists():
-            old = out.with_name(f".{out.name}.old-{os.getpid()}")
-            out.rename(old)
-            staging.rename(out)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            staging.rename(out)
-    except OSError as error:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise LynxQPError(f"--out: cannot write {out} ({error.strerror or error})") from None
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-
-
 def _format(value: Any) -> str:
     if isinstance(value, float):
         return f"{value:.4g}"
@@ -248,7 +181,7 @@ def _run(args: argparse.Namespace) -> int:
     scenario, notes = load_task(args.taskfile, args.controller, args.duration)
     for note in notes:
         print(note, file=sys.stderr)
-    out = _check_out(args.out if args.out is not None else Path("runs") / scenario.name)
+    out = check_owned(args.out if args.out is not None else Path("runs") / scenario.name, "run")
     record = rollout(scenario, progress=True)
     summary = summarize(record)
 
@@ -259,7 +192,7 @@ def _run(args: argparse.Namespace) -> int:
 
             write_plots(record, scenario.robot, folder, animation=not args.no_animation)
 
-    _replace_folder(out, write)
+    replace_folder(out, "run", write)
     width = max(len(key) for key in summary)
     for key, value in summary.items():
         if key == "joints_at_position_limit":  # how long each joint was pressed against a limit
@@ -309,7 +242,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from .bench import run_all
+    from .bench import run_all_into
 
     if not args.tasks.exists():
         raise LynxQPError(f"--tasks: {args.tasks} does not exist (default: tasks, relative to the current folder)")
@@ -324,13 +257,18 @@ def _bench(args: argparse.Namespace) -> int:
         raise LynxQPError(f"--seed: must be >= 0; got {args.seed}")
     if args.targets is not None and not 1 <= args.targets <= 100_000:
         raise LynxQPError(f"--targets: must be from 1 to 100000; got {args.targets}")
-    out = args.out.resolve()
-    if out.exists() and not out.is_dir():
-        raise LynxQPError(f"--out: {out} is a file, not a folder")
-    payload = run_all(
-        args.tasks, out, quick=args.quick, runs=args.runs, seed=args.seed, n_jobs=min(args.jobs, args.runs),
-        plots=not args.no_plots, progress=True, targets=args.targets,
-    )  # fmt: skip
+    out = check_owned(args.out, "bench")
+    payload: dict[str, Any] = {}
+
+    def write(folder: Path) -> None:
+        payload.update(
+            run_all_into(
+                args.tasks, folder, quick=args.quick, runs=args.runs, seed=args.seed,
+                n_jobs=min(args.jobs, args.runs), plots=not args.no_plots, progress=True, targets=args.targets,
+            )
+        )  # fmt: skip
+
+    replace_folder(out, "bench", write)
     for row in payload["sweep"]["statistics"]:
         print(
             f"sweep {row['controller']:5s}: violations {row['violation_fraction']:.1%}, NaN {row['nan_fraction']:.1%}, "
@@ -351,12 +289,12 @@ def _map(args: argparse.Namespace) -> int:
 
     if not 10 <= args.resolution <= 2000:
         raise LynxQPError(f"--resolution: must be from 10 to 2000 pixels; got {args.resolution}")
-    out = args.out.resolve()
-    if out.exists() and not out.is_dir():
-        raise LynxQPError(f"--out: {out} is a file, not a folder")
-    out.mkdir(parents=True, exist_ok=True)
-    for path in write_map(singularity_map(args.resolution), out):
-        print(f"written {path}")
+    out = check_owned(args.out, "map")
+    data = singularity_map(args.resolution)
+    names: list[str] = []
+    replace_folder(out, "map", lambda folder: names.extend(path.name for path in write_map(data, folder)))
+    for name in names:
+        print(f"written {out / name}")
     return 0
 
 

@@ -93,7 +93,7 @@ def test_bench_and_map_commands_write_their_files(tmp_path: Path) -> None:
     assert len(payload["sweep"]["runs"]) == 8 and "## up_and_back" in (out / "results.md").read_text()
     assert main(["map", "--out", str(tmp_path / "map"), "--resolution", "20"]) == 0
     assert sorted(p.name for p in (tmp_path / "map").iterdir()) == [
-        "singularity_map.csv", "singularity_map.npz", "singularity_map.png",
+        ".lynx-qp-output.json", "singularity_map.csv", "singularity_map.npz", "singularity_map.png",
     ]  # fmt: skip
 
 
@@ -143,7 +143,6 @@ def test_an_interrupted_bench_writes_nothing(
     (tasks / "line.yaml").write_text((TASKS / "line.yaml").read_text())
     out = tmp_path / "results"
     out.mkdir()
-    (out / "latency.md").write_text("mine")
 
     def interrupted(*args: object, **kwargs: object) -> None:
         raise KeyboardInterrupt
@@ -152,7 +151,36 @@ def test_an_interrupted_bench_writes_nothing(
     assert main(["bench", "--tasks", str(tasks), "--out", str(out), "--runs", "2"]) == 130
     assert capsys.readouterr().err == "error: interrupted; nothing was written\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results", "tasks"]
-    assert sorted(p.name for p in out.iterdir()) == ["latency.md"]
+    assert list(out.iterdir()) == []
+
+
+def test_out_folders_are_replaced_only_when_lynx_qp_wrote_them(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """By ownership, not by file names: a user's own results.md, summary.json or a folder
+    another command wrote keeps bench, run and map out; their own earlier output is replaced."""
+    tasks = tmp_path / "tasks"
+    tasks.mkdir()
+    (tasks / "line.yaml").write_text((TASKS / "line.yaml").read_text())
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "results.md").write_text("my notes")
+    args = ["--tasks", str(tasks), "--runs", "2", "--quick", "--no-plots", "--targets", "2"]
+    assert main(["bench", *args, "--out", str(mine)]) == 2
+    assert "holds files lynx-qp bench did not write (results.md)" in capsys.readouterr().err
+    assert (mine / "results.md").read_text() == "my notes"
+    (mine / "results.md").rename(mine / "summary.json")  # named like a run's file
+    assert main(["run", str(TASKS / "line.yaml"), "--out", str(mine), "--no-plots", "--duration", "0.05"]) == 2
+    assert "holds files lynx-qp run did not write (summary.json)" in capsys.readouterr().err
+    assert (mine / "summary.json").read_text() == "my notes"
+    ours = tmp_path / "ours"
+    assert main(["bench", *args, "--out", str(ours)]) == 0
+    assert main(["bench", *args, "--out", str(ours)]) == 0  # its own output: replaced
+    assert main(["map", "--out", str(ours), "--resolution", "10"]) == 2  # another command's folder
+    assert "holds files lynx-qp map did not write" in capsys.readouterr().err
+    (ours / "extra.txt").write_text("mine too")
+    assert main(["bench", *args, "--out", str(ours)]) == 2  # a user's file inside it now
+    assert (ours / "extra.txt").read_text() == "mine too" and (ours / "results.md").exists()
 
 
 def test_returns_at_past_the_duration_is_an_error(tmp_path: Path) -> None:

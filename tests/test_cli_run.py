@@ -15,7 +15,16 @@ import pytest
 from lynx_qp.cli import main
 
 TASKS = Path(__file__).resolve().parent.parent / "tasks"
-OUTPUTS = ["animation.gif", "errors.png", "joint_speeds.png", "path.png", "sigma.png", "summary.json", "trajectory.csv"]
+OUTPUTS = [
+    ".lynx-qp-output.json",
+    "animation.gif",
+    "errors.png",
+    "joint_speeds.png",
+    "path.png",
+    "sigma.png",
+    "summary.json",
+    "trajectory.csv",
+]
 
 
 @pytest.mark.parametrize("path", sorted(TASKS.glob("*.yaml")), ids=lambda p: p.stem)
@@ -28,7 +37,7 @@ def test_every_task_file_runs_and_writes_everything(
     summary = json.loads((out / "summary.json").read_text())
     assert summary["task"] == path.stem and summary["steps"] == 30
     assert f"written to {out}/" in capsys.readouterr().out
-    for name in OUTPUTS[:5]:  # the pictures (their content is tested in test_plots.py)
+    for name in OUTPUTS[1:6]:  # the pictures (their content is tested in test_plots.py)
         assert (out / name).stat().st_size > 5000
     mode = stat.S_IMODE(out.stat().st_mode)
     umask = os.umask(0)
@@ -46,7 +55,9 @@ def test_default_output_folder_is_runs_task_name(tmp_path: Path) -> None:
         check=False,
     )
     assert result.returncode == 0, result.stderr
-    assert sorted(p.name for p in (tmp_path / "runs" / "line").iterdir()) == ["summary.json", "trajectory.csv"]
+    assert sorted(p.name for p in (tmp_path / "runs" / "line").iterdir()) == [
+        ".lynx-qp-output.json", "summary.json", "trajectory.csv"
+    ]  # fmt: skip
     assert "max_position_error_m" in result.stdout
 
 

@@ -199,7 +199,7 @@ def test_cli_no_animation_notes_and_infinite_duration(tmp_path: Path, capsys: py
     out = tmp_path / "o"
     assert main(["run", str(TASKS / "circle.yaml"), "--out", str(out), "--duration", "0.2", "--no-animation"]) == 0
     assert sorted(p.name for p in out.iterdir()) == [
-        "errors.png", "joint_speeds.png", "path.png", "sigma.png", "summary.json", "trajectory.csv",
+        ".lynx-qp-output.json", "errors.png", "joint_speeds.png", "path.png", "sigma.png", "summary.json", "trajectory.csv",
     ]  # fmt: skip
     capsys.readouterr()
     task = tmp_path / "t.yaml"

@@ -292,7 +292,7 @@ def test_existing_folder_that_is_not_a_run_is_not_touched(tmp_path: Path, capsys
     (out / "notes.txt").write_text("keep me")
     assert main(["run", str(task), "--out", str(out), "--no-plots"]) == 2
     assert capsys.readouterr().err == (
-        f"error: --out: {out} holds files lynx-qp did not write (notes.txt); choose another folder or move them\n"
+        f"error: --out: {out} holds files lynx-qp run did not write (notes.txt); choose another folder or move them\n"
     )
     assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine", "t.yaml"]
@@ -305,7 +305,7 @@ def test_a_second_run_replaces_the_first_whole(tmp_path: Path) -> None:
     assert main(["run", str(task), "--out", str(out), "--no-animation"]) == 0
     assert "path.png" in {p.name for p in out.iterdir()}
     assert main(["run", str(task), "--out", str(out), "--no-plots"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["summary.json", "trajectory.csv"]
+    assert sorted(p.name for p in out.iterdir()) == [".lynx-qp-output.json", "summary.json", "trajectory.csv"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run", "t.yaml"]
 
 
@@ -316,7 +316,7 @@ def test_a_run_folder_with_a_users_file_in_it_is_refused(tmp_path: Path, capsys:
     assert main(["run", str(task), "--out", str(out), "--no-plots"]) == 0
     (out / "notes.txt").write_text("mine")
     assert main(["run", str(task), "--out", str(out), "--no-plots"]) == 2
-    assert "holds files lynx-qp did not write (notes.txt)" in capsys.readouterr().err
+    assert "holds files lynx-qp run did not write (notes.txt)" in capsys.readouterr().err
     assert (out / "notes.txt").read_text() == "mine"
 
 
