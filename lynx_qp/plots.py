@@ -241,9 +241,19 @@ def _log_lines(ax: Axes, records: Sequence[Record], field: str) -> None:
     series = [_finite(getattr(record, field)) for record in records]
     above = np.concatenate([values[values >= LOG_FLOOR] for values in series])
     floor = max(LOG_FLOOR, float(above.min()) / 10) if len(above) else LOG_FLOOR
-    for record, values, style in zip(records, series, _styles(len(records)), strict=True):
+    styles = _styles(len(records))
+    for record, values, style in zip(records, series, styles, strict=True):
         with np.errstate(invalid="ignore"):  # NaN stays NaN: a gap in the line
             ax.plot(record.t, np.maximum(values, floor), **style, label=record.controller)
+    marked = False
+    for record, values, style in zip(records, series, styles, strict=True):
+        with np.errstate(invalid="ignore"):
+            below = np.flatnonzero(values < floor)
+        if len(below):  # marked, so a value under the axis is not read as the floor's
+            shown = below[:: max(1, len(below) // 60)]
+            label = None if marked else f"below {floor:.0e} (drawn at it)"
+            ax.plot(record.t[shown], np.full(len(shown), floor), "v", color=style["color"], ms=4, label=label)
+            marked = True
     ax.set_yscale("log")
     ax.grid(alpha=0.3)
     ax.tick_params(which="both", labelsize=8)  # a narrow log range is labelled by its minor ticks
@@ -263,7 +273,15 @@ def errors_figure(records: Sequence[Record], path: Path | str) -> Path:
     axes[0, 0].legend(fontsize=8)
     if angular:
         _log_lines(axes[1, 0], records, "orientation_error")
-        axes[1, 0].set_ylabel("orientation error [rad]")
+        names = sorted(
+            {
+                axis
+                for record in records
+                for axis, w in zip(("wx", "wy", "wz"), record.weights[3:], strict=True)
+                if w > 0
+            }
+        )
+        axes[1, 0].set_ylabel(f"orientation error [rad]\n(weighted: {', '.join(names)})")
     axes[-1, 0].set_xlabel("t [s]")
     _time_axis(axes[-1, 0], records)
     what = "Position and orientation error" if angular else "Position error"
@@ -279,7 +297,7 @@ def sigma_figure(records: Sequence[Record], path: Path | str) -> Path:
     fig, ax = plt.subplots(figsize=(8, 3.5))
     _margins(fig)
     _log_lines(ax, records, "sigma_min")
-    ax.set_ylabel(r"$\sigma_{\min}(W J)$")
+    ax.set_ylabel(r"$\sigma_{\min}(W J)$ [m/rad on position rows]")
     ax.set_xlabel("t [s]")
     _time_axis(ax, records)
     ax.legend(fontsize=8)
@@ -287,13 +305,30 @@ def sigma_figure(records: Sequence[Record], path: Path | str) -> Path:
     return _save(fig, path)
 
 
-def animation(record: Record, robot: SerialArm, path: Path | str, frames: int = 40) -> Path:
+GIF_FRAMES = (40, 200)
+"""The animation's frame budget: 4 frames per simulated second, at least 40, at most 200."""
+GIF_SECONDS = 20.0
+"""The longest playback [s]: a longer run plays faster than real time, at most 25 fps."""
+
+
+def frame_budget(duration: float) -> int:
+    """Frames of a run's animation for its duration [s] (GIF_FRAMES), so that motion stays
+    readable for any duration: a 10 s run gets 40, a 1000 s run 200 (one every 5 s)."""
+    low, high = GIF_FRAMES
+    return int(min(high, max(low, round(4 * duration))))
+
+
+def animation(record: Record, robot: SerialArm, path: Path | str, frames: int | None = None) -> Path:
     """A GIF of the arm as a 3D stick figure through its joint points [m], at most `frames`
-    frames evenly spread over the record, with the end-effector path so far (solid) and the
-    reference (dashed); the axes limits are fixed for the whole animation. Returns `path`.
+    frames (default: frame_budget of the record's duration) evenly spread over the record,
+    with the end-effector path so far (solid) and the reference (dashed); the axes limits are
+    fixed for the whole animation. It plays in real time up to GIF_SECONDS, faster beyond.
+    Returns `path`.
 
     A frame whose q is not finite shows no arm.
     """
+    if frames is None:
+        frames = frame_budget(float(record.t[-1] - record.t[0]))
     if frames < 1:
         raise InvalidInputError(f"frames must be >= 1; got {frames!r}")
     plt = _pyplot()
@@ -309,8 +344,9 @@ def animation(record: Record, robot: SerialArm, path: Path | str, frames: int = 
     points[~finite] = np.nan
     p, reference = _finite(record.p), _finite(record.p_ref)
     center, half = _cube(np.vstack([points.reshape(-1, 3), p, reference]))
-    # real time, within 1..25 fps (viewers slow down GIF frames shorter than 20 ms)
-    fps = min(25, max(1, round(len(index) / max(float(record.t[-1] - record.t[0]), 1e-9))))
+    # real time up to GIF_SECONDS of playback, within 1..25 fps (viewers slow down frames under 20 ms)
+    playback = min(max(float(record.t[-1] - record.t[0]), 1e-9), GIF_SECONDS)
+    fps = min(25, max(1, round(len(index) / playback)))
 
     fig = plt.figure(figsize=(5, 5), dpi=GIF_DPI)  # the writer's dpi: savefig need not rescale every frame
     ax = fig.add_subplot(projection="3d")

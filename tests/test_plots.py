@@ -110,7 +110,10 @@ def test_overlay_draws_one_line_per_record(qp: Record, pinv: Record, tmp_path: P
         assert _labels(ax) == ["qp", "start", "pinv", "reference"]
         assert ax.get_aspect() == 1.0
     for ax in (*speeds.axes, *errors.axes, sigma.axes[0]):
-        assert [label for label in _labels(ax) if label != "±dq_max"] == ["qp", "pinv"]
+        assert [label for label in _labels(ax) if label != "±dq_max" and not label.startswith("below")] == [
+            "qp",
+            "pinv",
+        ]
     assert "qp, pinv" in path.texts[0].get_text() and "circle" in path.texts[0].get_text()
     ax3 = path.axes[0]  # equal spans: the circle is round in 3D too
     spans = [np.ptp(limits) for limits in (ax3.get_xlim(), ax3.get_ylim(), ax3.get_zlim())]
@@ -140,7 +143,10 @@ def test_orientation_panel_only_with_angular_weights(
     plots.errors_figure([qp], tmp_path / "with.png")
     plots.errors_figure([position_only], tmp_path / "without.png")
     with_angular, without = figures
-    assert [ax.get_ylabel() for ax in with_angular.axes] == ["position error [m]", "orientation error [rad]"]
+    assert [ax.get_ylabel() for ax in with_angular.axes] == [
+        "position error [m]",
+        "orientation error [rad]\n(weighted: wy)",
+    ]
     assert [ax.get_ylabel() for ax in without.axes] == ["position error [m]"]
     for ax in (*with_angular.axes, *without.axes):
         assert ax.get_yscale() == "log"
@@ -220,3 +226,25 @@ def test_a_path_that_is_one_point_plots_without_a_warning(robot: lq.LynxArm, tmp
         warnings.simplefilter("error")
         plots.path_figure([record], tmp_path / "path.png")
     _check_png(tmp_path / "path.png")
+
+
+def test_values_under_a_log_axis_are_marked_and_axes_say_their_units(
+    qp: Record, tmp_path: Path, figures: list[Any]
+) -> None:
+    """An error of exactly 0 (row 0) or a sigma_min of 0 is drawn at the axis' floor with a
+    marker and a legend entry saying so; sigma's axis has its unit."""
+    record = dataclasses.replace(qp, sigma_min=np.where(np.arange(len(qp.t)) % 7 == 0, 0.0, qp.sigma_min))
+    plots.sigma_figure([record], tmp_path / "sigma.png")
+    plots.errors_figure([qp], tmp_path / "errors.png")
+    sigma, errors = figures
+    (ax,) = sigma.axes
+    assert any(label.startswith("below ") and "(drawn at it)" in label for label in _labels(ax))
+    marks = [line for line in ax.get_lines() if line.get_marker() == "v"]
+    assert len(marks) == 1 and 0 < len(marks[0].get_xdata()) <= 61
+    assert "[m/rad on position rows]" in ax.get_ylabel()
+    assert any(line.get_marker() == "v" for line in errors.axes[0].get_lines())  # row 0's exact 0
+
+
+def test_the_animation_frame_budget_keeps_long_runs_readable() -> None:
+    assert plots.frame_budget(1.0) == 40 and plots.frame_budget(10.0) == 40
+    assert plots.frame_budget(30.0) == 120 and plots.frame_budget(1000.0) == 200
