@@ -192,6 +192,9 @@ def _run(args: argparse.Namespace) -> int:
 
             write_plots(record, scenario.robot, folder, animation=not args.no_animation)
 
+    if sys.stderr.isatty():  # after the progress bar: say what the next seconds are for
+        what = "summary.json and trajectory.csv" if args.no_plots else "summary.json, trajectory.csv and the plots"
+        print(f"writing {what} ({summary['steps']:,} steps)...", file=sys.stderr, flush=True)
     replace_folder(out, "run", write)
     width = max(len(key) for key in summary)
     for key, value in summary.items():

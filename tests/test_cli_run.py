@@ -155,3 +155,16 @@ def test_no_progress_bar_when_stderr_is_not_a_terminal(tmp_path: Path) -> None:
         check=False,
     )
     assert result.returncode == 0 and result.stderr == ""
+
+
+def test_a_terminal_is_told_while_the_files_are_written(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import sys
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    assert main(["run", str(TASKS / "line.yaml"), "--out", str(tmp_path / "o"), "--no-plots", "--duration", "0.1"]) == 0
+    assert "writing summary.json and trajectory.csv (10 steps)...\n" in capsys.readouterr().err
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: False)
+    assert main(["run", str(TASKS / "line.yaml"), "--out", str(tmp_path / "o"), "--no-plots", "--duration", "0.1"]) == 0
+    assert capsys.readouterr().err == ""  # quiet where nobody watches
