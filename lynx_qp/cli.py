@@ -5,11 +5,12 @@ Jacobian and singular values."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -157,6 +158,10 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--seed", type=int, default=0, help="first seed of the sweep and the targets (default 0)")
     bench.add_argument("--jobs", type=int, default=2, help="sweep processes (joblib; default 2)")
     bench.add_argument("--no-plots", action="store_true", help="results only")
+    bench.add_argument(
+        "--scheduler", default=None, metavar="ADDRESS",
+        help="run the sweep and the reach experiment on a Dask cluster (e.g. tcp://host:8786; extra 'cluster')",
+    )  # fmt: skip
     heat = commands.add_parser("map", help="the workspace singularity map (PNG and its data)")
     heat.add_argument("--out", type=Path, default=Path("runs") / "map", help="output folder (default: runs/map)")
     heat.add_argument("--resolution", type=int, default=120, help="pixels per side (default 120)")
@@ -271,7 +276,11 @@ def _bench(args: argparse.Namespace) -> int:
             )
         )  # fmt: skip
 
-    replace_folder(out, "bench", write)
+    if args.scheduler is None:
+        replace_folder(out, "bench", write)
+    else:
+        with _dask_cluster(args.scheduler):
+            replace_folder(out, "bench", write)
     for row in payload["sweep"]["statistics"]:
         print(
             f"sweep {row['controller']:5s}: violations {row['violation_fraction']:.1%}, NaN {row['nan_fraction']:.1%}, "
@@ -285,6 +294,26 @@ def _bench(args: argparse.Namespace) -> int:
         )
     print(f"written to {out}/ (results.md, results.json{'' if args.no_plots else ', plots/'})")
     return 0
+
+
+@contextlib.contextmanager
+def _dask_cluster(address: str) -> Iterator[None]:
+    """joblib's work (the sweep, the reach runs) sent to the Dask scheduler at `address` while
+    inside; LynxQPError if dask.distributed is missing or the scheduler cannot be reached."""
+    import logging
+
+    try:
+        import joblib
+        from distributed import Client
+    except ImportError:
+        raise LynxQPError("--scheduler: needs dask.distributed; pip install 'lynx-qp[cluster]'") from None
+    logging.getLogger("distributed").setLevel(logging.ERROR)  # its connection chatter is not the user's
+    try:
+        client = Client(address, timeout="10s")
+    except (OSError, TimeoutError, ValueError) as error:
+        raise LynxQPError(f"--scheduler: cannot reach a Dask scheduler at {address!r} ({_one_line(error)})") from None
+    with client, joblib.parallel_config(backend="dask"):
+        yield
 
 
 def _map(args: argparse.Namespace) -> int:

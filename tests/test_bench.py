@@ -191,3 +191,47 @@ def test_returns_at_past_the_duration_is_an_error(tmp_path: Path) -> None:
     path.write_text((TASKS / "stretch.yaml").read_text().replace("returns_at: 4.0", "returns_at: 100"))
     with pytest.raises(TaskFileError, match=r"benchmark.returns_at: must be <= the duration \(8.0 s\); got 100.0"):
         load_task(path)
+
+
+def test_bench_on_a_local_dask_cluster_gives_the_local_results(tmp_path: Path) -> None:
+    """`lynx-qp bench --scheduler ADDRESS` sends the sweep and the reach runs to a real Dask
+    cluster (a LocalCluster of two worker processes); for the same seeds every result is the
+    local run's. A scheduler nobody listens at is one clear error."""
+    distributed = pytest.importorskip("distributed")
+    import json
+
+    tasks = tmp_path / "tasks"
+    tasks.mkdir()
+    (tasks / "line.yaml").write_text((TASKS / "line.yaml").read_text())
+    args = ["bench", "--tasks", str(tasks), "--runs", "4", "--quick", "--no-plots", "--targets", "3", "--seed", "5"]
+    assert main([*args, "--out", str(tmp_path / "local")]) == 0
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        assert main([*args, "--out", str(tmp_path / "dask"), "--scheduler", cluster.scheduler_address]) == 0
+        prefixes = set(cluster.scheduler.task_prefixes)  # the work did go through the scheduler
+        assert any(p.startswith("batch_of_sweep_run") for p in prefixes), prefixes
+        assert any(p.startswith("batch_of_reach_run") for p in prefixes), prefixes
+    local = json.loads((tmp_path / "local" / "results.json").read_text())
+    remote = json.loads((tmp_path / "dask" / "results.json").read_text())
+    assert len(remote["sweep"]["runs"]) == 4 * 4
+    for key in ("sweep", "reach"):
+        assert remote[key] == local[key], key
+    assert [r["max_position_error_m"] for r in remote["results"]] == [
+        r["max_position_error_m"] for r in local["results"]
+    ]
+
+
+def test_an_unreachable_scheduler_is_one_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("distributed")
+    tasks = tmp_path / "tasks"
+    tasks.mkdir()
+    (tasks / "line.yaml").write_text((TASKS / "line.yaml").read_text())
+    code = main(
+        ["bench", "--tasks", str(tasks), "--quick", "--out", str(tmp_path / "o"), "--scheduler", "tcp://127.0.0.1:9"]
+    )
+    assert code == 2
+    err = capsys.readouterr().err
+    assert (
+        err.startswith("error: --scheduler: cannot reach a Dask scheduler at 'tcp://127.0.0.1:9'")
+        and err.count("\n") == 1
+    )
+    assert not (tmp_path / "o").exists()
