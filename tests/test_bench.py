@@ -106,6 +106,22 @@ def test_qp_keeps_every_limit_and_recovers_in_the_shipped_scenarios() -> None:
             assert row["recovery_s"] != "never" and row["recovery_s"] <= 1.5, row["scenario"]
 
 
+# The QP's measured recovery [s] and largest error [m] in the singular scenarios (results.md),
+# with a margin of 0.03 s and 3 %: a retune (lambda_max x2 gives 0.52 / 0.18 / 0.35 s) fails here.
+MEASURED = {"singular_start": (0.44, 0.00876), "stretch": (0.0, 0.0654), "up_and_back": (0.0, 0.0253)}
+
+
+def test_qp_recovery_in_the_singular_scenarios_stays_where_it_was_measured() -> None:
+    for path in bench.benchmark_files(TASKS):
+        if path.stem not in MEASURED:
+            continue
+        rows, _ = bench.run_scenario(path, controllers=("qp",))
+        (row,) = rows
+        recovery, error = MEASURED[path.stem]
+        assert row["recovery_s"] != "never" and row["recovery_s"] <= recovery + 0.03, (path.stem, row["recovery_s"])
+        assert row["max_position_error_m"] <= error * 1.03, (path.stem, row["max_position_error_m"])
+
+
 def test_bench_arguments_are_checked_before_anything_runs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     import os
 
@@ -235,3 +251,18 @@ def test_an_unreachable_scheduler_is_one_error(tmp_path: Path, capsys: pytest.Ca
         and err.count("\n") == 1
     )
     assert not (tmp_path / "o").exists()
+
+
+# The QP's recovery [s] in sweep runs 0..11 as measured (the guide on; 0: never more than 1 mm off
+# once the reference is back in the reachable region).
+SWEEP_RECOVERY = [0.0, 0.33, 0.0, 0.22, 0.06, 0.04, 0.0, 0.07, 0.22, 0.0, 0.0, 0.0]
+
+
+def test_sweep_runs_on_fixed_seeds_recover_as_measured() -> None:
+    rows = bench.sweep(len(SWEEP_RECOVERY), seed=0, n_jobs=2)
+    qp = [row for row in rows if row["controller"] == "qp"]
+    assert [row["seed"] for row in qp] == list(range(len(SWEEP_RECOVERY)))
+    for row, measured in zip(qp, SWEEP_RECOVERY, strict=True):
+        assert row["recovery_s"] is not None and row["recovery_s"] <= measured + 0.03, (row["seed"], row["recovery_s"])
+        assert not row["violation"] and not row["nan"]
+    assert sum(row["recovery_s"] for row in qp) >= 0.8 * sum(SWEEP_RECOVERY)  # not vacuous: the runs do take time
