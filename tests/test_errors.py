@@ -182,7 +182,10 @@ def test_the_compiled_checks_say_what_the_checks_say(robot: lq.LynxArm, bad: flo
     with pytest.raises(lq.InvalidInputError, match=re.escape("target's position must be within 1000 m")):
         controller.track(np.zeros(5), far)
     assert np.isnan(controller._held_target).all()  # no bad target was remembered
-    assert np.array_equal(controller._dq_prev, np.zeros(5))
+    controller._near_singular = 0.3
+    with pytest.raises(lq.InvalidInputError):
+        controller.solve(q, np.zeros(3))
+    assert controller._near_singular == 0.3  # a refused call leaves the step's state as it was
 
 
 def test_solve_refuses_a_command_beyond_what_task_files_accept(robot: lq.LynxArm) -> None:

@@ -205,3 +205,56 @@ def test_sigma_min_is_left_lazy_only_where_it_is_at_least_the_threshold() -> Non
         assert abs(value - exact) <= 1e-9 * np.linalg.norm(H) ** 0.5 + 1e-12, (value, exact)
     assert lazy > 500 and eager > 500  # both branches ran
     assert twist_sigma_min(np.ones((6, 3)), np.ones(6), np.ones((3, 3)) * 6, 6, 0.0) == LAZY  # constant damping
+
+
+def test_the_pose_gain_is_read_only_so_the_paths_cannot_disagree(robot: lq.LynxArm) -> None:
+    controller = lq.QPController(robot)
+    with pytest.raises(lq.InvalidInputError, match=r"PoseTask\.gain is read-only"):
+        controller.pose_task.gain = 2.0
+    assert controller.pose_task.gain == 10.0
+
+
+def test_the_limits_flags_reset_after_a_clean_step(robot: lq.LynxArm) -> None:
+    """joint_limits.outside / .relaxed tell about the last step: set by a start outside the
+    limits (with an acceleration limit, relaxed too), cleared by the next clean step."""
+    for fast in (True, False):
+        controller = lq.QPController(robot, ddq_max=5.0, fast=fast)
+        outside = robot.q_max + 0.2  # far outside: the bound back in exceeds the acceleration step
+        sol = controller.solve(outside, np.zeros(3))
+        assert sol.status == "outside_limits+acceleration_relaxed", (fast, sol.status)
+        assert controller.joint_limits.outside and controller.joint_limits.relaxed
+        controller.reset()
+        sol = controller.solve(np.full(5, 0.1), np.zeros(3))
+        assert sol.status == "optimal"
+        assert not controller.joint_limits.outside and not controller.joint_limits.relaxed, fast
+
+
+def test_a_guided_closed_loop_is_the_same_on_both_paths_step_by_step(robot: lq.LynxArm) -> None:
+    """The compiled track (the guide's quiet case decided in the kernel, the rules in Python
+    otherwise) against the general path along whole guided loops: a held target far from
+    the start (searched, then met: released), one that moves (never held), then a held one
+    again: every dq equal, and the guide in the same state, at every step. (Targets away from
+    singularities: at one, solve_ik's answer from starts 1e-14 apart may differ by 0.03 rad.)"""
+    fast, general = lq.QPController(robot), lq.QPController(robot, fast=False)
+    q_fast = q_general = np.array([0.3, 0.6, 0.4, 0.2, 0.0])
+    far = robot.fk(np.array([-1.2, -0.6, -1.0, 0.8, 0.5]))
+    moving = robot.fk(np.array([0.5, 0.3, -0.5, 0.4, 0.0]))
+    w = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+    busy = 0
+    for k in range(600):
+        if k < 250:
+            target = far
+        else:
+            target = moving.copy()
+            target[:3, 3] += [0.0, 0.001 * min(k - 250, 150), 0.0]  # 0.1 m/s for 1.5 s, then held
+        a = fast.track(q_fast, target, weights=w)
+        b = general.track(q_general, target, weights=w)
+        np.testing.assert_allclose(a.dq, b.dq, rtol=1e-9, atol=1e-9, err_msg=f"step {k}")
+        ga, gb = fast.guide, general.guide
+        assert ga is not None and gb is not None
+        assert (ga.q_guide is None) == (gb.q_guide is None), k
+        assert fast._searched == general._searched and (fast._search is None) == (general._search is None), k
+        busy += fast._search is not None or ga.q_guide is not None
+        q_fast = q_fast + a.dq * 0.01
+        q_general = q_general + b.dq * 0.01
+    assert busy > 20  # the guide did act: the test went through its rules, not only the quiet case

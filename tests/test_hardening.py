@@ -171,3 +171,14 @@ def test_solvers_and_mink_run_quietly(robot: lq.LynxArm, capfd: pytest.CaptureFi
     assert shown == [], [str(w.message) for w in shown]
     out, err = capfd.readouterr()
     assert out == "" and err == ""
+
+
+def test_the_minimisers_cholesky_refuses_a_matrix_singular_to_working_precision() -> None:
+    """A pivot under 1e-12 of its diagonal entry (not merely <= 0) ends the shortcut: the solver decides."""
+    from lynx_qp.qp.controller import _damp_and_minimise
+
+    H = np.array([[1.0, 1.0], [1.0, 1.0 + 1e-14]])  # positive definite, but its second pivot is 1e-14
+    x, within = _damp_and_minimise(H.copy(), np.array([1.0, 0.0]), 0.0, -np.full(2, 1e20), np.full(2, 1e20))
+    assert not within and np.array_equal(x, np.zeros(2))
+    x, within = _damp_and_minimise(np.eye(2), np.array([1.0, 0.0]), 0.0, -np.ones(2), np.ones(2))
+    assert within and np.array_equal(x, [-1.0, 0.0])

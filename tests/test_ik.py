@@ -94,3 +94,19 @@ def test_the_shipped_starts_are_scipys_sobol_points() -> None:
         expected = qmc.Sobol(d=n, scramble=True, seed=ik._SEED).random(ik.STARTS)
         np.testing.assert_array_equal(ik._unit_samples(n, ik.STARTS), expected)
     assert ik._unit_samples(3, 5).shape == (5, 3)  # other counts: made by scipy
+
+
+def test_no_controller_imports_scipy_stats() -> None:
+    """The shipped starts spare every controller (and a 32-joint arm's search) scipy.stats' ~1 s."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, lynx_qp as lq\n"
+        "from lynx_qp import ik\n"
+        "lq.QPController(lq.lynx())\n"
+        "ik._unit_samples(32, ik.STARTS); ik._unit_samples(1, ik.STARTS)\n"
+        "print('scipy.stats' in sys.modules)\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=True)
+    assert result.stdout.strip() == "False"

@@ -155,11 +155,21 @@ def test_csv_columns_are_the_records_exactly(tmp_path: Path) -> None:
     record = _circle_record(duration=0.2)
     rows = [line.split(",") for line in csv_text(record).splitlines()]
     header, body = rows[0], rows[1:]
-    expected = csv_columns(record)
-    assert header == list(expected) and len(body) == len(record.t)
+    n = record.q.shape[1]
+    expected: dict[str, object] = {"t": record.t}  # from the record's own fields, not csv_columns
+    expected.update({f"q{i}": record.q[:, i] for i in range(n)})
+    expected.update({f"dq{i}": record.dq[:, i] for i in range(n)})
+    expected.update({axis: record.p[:, i] for i, axis in enumerate("xyz")})
+    expected.update({f"{axis}_ref": record.p_ref[:, i] for i, axis in enumerate("xyz")})
+    expected["position_error"] = record.position_error
+    expected["orientation_error"] = record.orientation_error
+    expected["sigma_min"] = record.sigma_min
+    expected["step_time_us"] = record.step_time_s * 1e6
+    assert header == [*expected, "status"] and header == list(csv_columns(record)) and len(body) == len(record.t)
     for k, name in enumerate(header[:-1]):
         values = np.array([float(r[k]) for r in body])
         np.testing.assert_array_equal(values, np.asarray(expected[name], dtype=float), err_msg=name)
+    assert np.ptp(record.dq[:, 2]) > 0 and np.ptp(record.sigma_min) > 0  # columns that can tell apart
     assert [r[-1] for r in body] == record.status
     assert np.isnan(float(body[0][header.index("step_time_us")]))  # row 0 has no step
 

@@ -261,3 +261,24 @@ def test_at_a_position_limit_means_within_1e_6(robot: lq.LynxArm) -> None:
     summary = summarize(replace(record, q=q))
     assert summary["steps_at_position_limit"] == 2
     assert summary["joints_at_position_limit"] == {"base_yaw": 1, "wrist_roll": 1}
+
+
+def test_a_dq_that_is_not_finite_is_recorded_and_the_arm_does_not_move(robot: lq.LynxArm) -> None:
+    from lynx_qp.plants import KinematicPlant, MujocoPlant
+
+    for plant in (KinematicPlant(robot, 0.01), MujocoPlant(robot, 0.01)):
+        Q = np.zeros((3, 5))
+        DQ = np.zeros((3, 5))
+        Q[0] = plant.reset(np.full(5, 0.1))
+        for bad in (np.inf, np.nan):
+            dq = np.full(5, 0.5)
+            dq[2] = bad
+            assert plant.advance(Q, DQ, 1, dq) is False
+            assert np.isfinite(Q[1]).all()
+            if isinstance(plant, KinematicPlant):
+                assert np.array_equal(Q[1], Q[0])  # no motion
+            else:
+                assert np.allclose(Q[1], Q[0], atol=3e-3)  # no command: only gravity's sag
+            assert np.array_equal(DQ[1], dq, equal_nan=True)  # recorded as given
+        assert plant.advance(Q, DQ, 2, np.full(5, 0.5)) is True
+        assert np.all(Q[2] > Q[1])  # a finite one moves it

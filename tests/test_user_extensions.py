@@ -209,3 +209,34 @@ def test_terms_without_their_method_or_not_in_a_list_are_refused(robot: lq.LynxA
         lq.QPController(robot, tasks=lq.GuideTask())  # type: ignore[arg-type]
     with pytest.raises(lq.InvalidInputError, match=re.escape("posture must be a PostureTask")):
         lq.QPController(robot, posture="x")  # type: ignore[arg-type]
+
+
+class _Flagged(lq.Limit):
+    """One row G dq <= h and a flag of its own."""
+
+    def __init__(self, row: np.ndarray, bound: float, flag: str) -> None:
+        self.row, self.bound, self.flag = row, bound, flag
+
+    def compute_constraints(self, state: lq.StepState) -> lq.Constraints:
+        return lq.Constraints(G=self.row[None, :], h=np.array([self.bound]), flags=(self.flag,))
+
+
+def test_rows_and_flags_of_several_limits_are_all_kept_in_order(robot: lq.LynxArm) -> None:
+    first = _Flagged(np.eye(5)[0], 0.1, "first")
+    second = _Flagged(np.eye(5)[1], 0.2, "second")
+    state = _state_at(robot, np.full(5, 0.1))
+    stacked = lq.stack([], [first, second], state)
+    np.testing.assert_array_equal(stacked.G, [np.eye(5)[0], np.eye(5)[1]])
+    np.testing.assert_array_equal(stacked.h, [0.1, 0.2])
+    assert stacked.flags == ("first", "second")
+    controller = lq.QPController(robot, 0.01, limits=[first, second])
+    sol = controller.solve(np.full(5, 0.1), [0.5, 0.5, 0.5])
+    assert sol.status == "first+second"
+    assert sol.dq[0] <= 0.1 + 1e-9 and sol.dq[1] <= 0.2 + 1e-9  # both rows held
+
+
+def test_the_status_lists_limit_flags_before_the_solvers(robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch) -> None:
+    controller = lq.QPController(robot, 0.01, limits=[_Flagged(np.eye(5)[0], 0.1, "mine")], try_unconstrained=False)
+    monkeypatch.setattr(controller._backend, "solve", lambda *args: None)  # the solver fails
+    sol = controller.solve(np.full(5, 0.1), [0.5, 0.5, 0.5])
+    assert sol.status == "mine+solver_fallback" and sol.solver == "fallback"

@@ -173,10 +173,22 @@ class PoseTask(Task):
     """
 
     def __init__(self, gain: float = 10.0, *, frame: str = "base", argument: str = "gain") -> None:
-        self.gain = as_bounded(argument, gain, MAX_GAIN, " [1/s]")
+        self._gain = as_bounded(argument, gain, MAX_GAIN, " [1/s]")
         if frame not in FRAMES:
             raise InvalidInputError(f"frame must be one of {list(FRAMES)}; got {frame!r}")
         self.frame = frame
+
+    @property
+    def gain(self) -> float:
+        """K [1/s] (read-only: a controller packs it once; build a new one for another gain)."""
+        return self._gain
+
+    @gain.setter
+    def gain(self, value: float) -> None:
+        raise InvalidInputError(
+            f"PoseTask.gain is read-only (a controller packs it once); got {value!r}: build a new "
+            "QPController(..., tracking_gain=...)"
+        )
 
     def compute_twist(self, T: FloatArray, T_target: FloatArray, twist_ff: FloatArray | None) -> FloatArray:
         """Commanded twist (6,) [m/s, rad/s] from pose T (4, 4) toward T_target (4, 4), base frame."""
