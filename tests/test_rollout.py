@@ -282,3 +282,21 @@ def test_a_dq_that_is_not_finite_is_recorded_and_the_arm_does_not_move(robot: lq
             assert np.array_equal(DQ[1], dq, equal_nan=True)  # recorded as given
         assert plant.advance(Q, DQ, 2, np.full(5, 0.5)) is True
         assert np.all(Q[2] > Q[1])  # a finite one moves it
+
+
+@pytest.mark.parametrize("weights", [np.ones(6), np.array([1.0, 1, 1, 0, 1, 0]), np.array([2.0, 0.5, 1, 0, 0, 0.3])])
+def test_the_records_sigma_min_is_numpys_singular_value(weights: np.ndarray) -> None:
+    """The record's sigma_min (a compiled row-by-row kernel) against numpy's SVD of W J, on the
+    Lynx and the 7-joint Panda, over random configurations (singular ones included)."""
+    from lynx_qp.rollout import _trace
+
+    rng = np.random.default_rng(3)
+    panda = lq.load_arm(Path(__file__).resolve().parents[1] / "examples" / "arms" / "panda.urdf", "panda_hand_tcp")
+    for arm in (lq.lynx(), panda):
+        Q = np.vstack([arm.random_configurations(500, rng), np.zeros((1, arm.n))])
+        out, p, angle = np.empty(len(Q)), np.empty((len(Q), 3)), np.empty(len(Q))
+        _trace(arm._table, Q, np.eye(3), weights, p, angle, out)
+        np.testing.assert_allclose(p, arm.fk(Q)[:, :3, 3], rtol=0, atol=1e-14)
+        k = int(np.count_nonzero(weights))
+        expected = np.linalg.svd(arm.jacobian(Q) * weights[:, None], compute_uv=False)[:, min(k, arm.n) - 1]
+        np.testing.assert_allclose(out, expected, rtol=1e-9, atol=1e-10)
