@@ -52,12 +52,23 @@ def _from_cli() -> bool:
 
 
 def _cached(function: Callable[..., Any]) -> bool:
-    """Whether numba's in-tree cache index of `function` exists (its usual cache)."""
-    source = Path(inspect.getfile(function))
+    """Whether numba's cache index of `function` exists where numba will look for it: the first
+    of its cache locators that applies (NUMBA_CACHE_DIR when set, else beside the source, else
+    the user-wide cache), as numba's own FunctionCache picks them."""
+    source = inspect.getfile(function)
     line = function.__code__.co_firstlineno
     tag = f"py{sys.version_info.major}{sys.version_info.minor}"
-    index = source.parent / "__pycache__" / f"{source.stem}.{function.__qualname__}-{line}.{tag}.nbi"
-    return index.exists()
+    name = f"{Path(source).stem}.{function.__qualname__}-{line}.{tag}.nbi"
+    try:
+        from numba.core import caching
+
+        for kind in (caching.UserProvidedCacheLocator, caching.InTreeCacheLocator, caching.UserWideCacheLocator):
+            locator = kind.from_function(function, source)
+            if locator is not None:
+                return (Path(locator.get_cache_path()) / name).exists()
+    except (AttributeError, ImportError, OSError):  # another numba's internals: guess beside the source
+        pass
+    return (Path(source).parent / "__pycache__" / name).exists()
 
 
 def njit(*argument_types: Any) -> Callable[[F], F]:

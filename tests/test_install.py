@@ -101,3 +101,27 @@ def test_read_only_install_without_home_imports_and_steps_with_no_stall(tmp_path
     worst_ms = float(result.stdout.split("worst step ")[1].split(" ms")[0])
     assert worst_ms < 50.0, result.stdout
     assert not list(source.rglob("__pycache__")), "something was written into the read-only install"
+
+
+def _kernel_like(x: float) -> float:
+    return x
+
+
+def test_the_compile_notice_looks_where_numba_caches(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """With NUMBA_CACHE_DIR set, numba caches there, so the notice's check looks there too (it
+    looked beside the source and announced a compile on every run, or none)."""
+    import sys
+
+    import numba
+    from numba.core import caching
+
+    from lynx_qp import _jit
+
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))
+    assert not _jit._cached(_kernel_like)
+    folder = tmp_path / caching.UserProvidedCacheLocator.get_suitable_cache_subpath(__file__)
+    folder.mkdir(parents=True, exist_ok=True)
+    line = _kernel_like.__code__.co_firstlineno
+    tag = f"py{sys.version_info.major}{sys.version_info.minor}"
+    (folder / f"{Path(__file__).stem}._kernel_like-{line}.{tag}.nbi").write_bytes(b"")
+    assert _jit._cached(_kernel_like)
