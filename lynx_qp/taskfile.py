@@ -250,6 +250,19 @@ class ControllerModel(_Model):
         return self
 
 
+def _positive_numbers(value: Any, limit: float, bound: str) -> Any:
+    """None, or one number or a list of numbers each in (0, limit] as floats; else ValueError
+    saying which entry and what is allowed (`bound`: the limit with its unit)."""
+    if value is None:
+        return None
+    entries = value if isinstance(value, list) else [value]
+    for i, entry in enumerate(entries):
+        where = f"entry {i} " if isinstance(value, list) else ""
+        if isinstance(entry, bool) or not isinstance(entry, (int, float)) or not 0 < entry <= limit:
+            raise ValueError(f"{where}must be a number > 0 and <= {bound} (one, or one per joint); got {entry!r}")
+    return [float(x) for x in value] if isinstance(value, list) else float(value)
+
+
 class LimitsModel(_Model):
     """Overrides of the robot's limits: dq_max [rad/s] (one or per joint), q_min, q_max [rad];
     and the QP's acceleration limit ddq_max [rad/s^2] (one or per joint)."""
@@ -263,31 +276,13 @@ class LimitsModel(_Model):
     @classmethod
     def _accelerations(cls, value: Any) -> Any:
         """One number or a list of numbers, each in (0, 1e6] [rad/s^2]."""
-        if value is None:
-            return None
-        entries = value if isinstance(value, list) else [value]
-        for i, entry in enumerate(entries):
-            where = f"entry {i} " if isinstance(value, list) else ""
-            if isinstance(entry, bool) or not isinstance(entry, (int, float)) or not 0 < entry <= 1e6:
-                raise ValueError(
-                    f"{where}must be a number > 0 and <= 1e6 [rad/s^2] (one, or one per joint); got {entry!r}"
-                )
-        return [float(x) for x in value] if isinstance(value, list) else float(value)
+        return _positive_numbers(value, 1e6, "1e6 [rad/s^2]")
 
     @field_validator("dq_max", mode="before")
     @classmethod
     def _speeds(cls, value: Any) -> Any:
         """One number or a list of numbers, each in (0, MAX_ANGLE] [rad/s]."""
-        if value is None:
-            return None
-        entries = value if isinstance(value, list) else [value]
-        for i, entry in enumerate(entries):
-            where = f"entry {i} " if isinstance(value, list) else ""
-            if isinstance(entry, bool) or not isinstance(entry, (int, float)) or not 0 < entry <= MAX_ANGLE:
-                raise ValueError(
-                    f"{where}must be a number > 0 and <= {MAX_ANGLE:g} [rad/s] (one, or one per joint); got {entry!r}"
-                )
-        return [float(x) for x in value] if isinstance(value, list) else float(value)
+        return _positive_numbers(value, MAX_ANGLE, f"{MAX_ANGLE:g} [rad/s]")
 
 
 Weight = Annotated[float, Field(ge=0, le=MAX_WEIGHT)] | None

@@ -43,8 +43,6 @@ ZERO_EIGENVALUE = linalg.ZERO_EIGENVALUE
 """An eigenvalue of H below this fraction of the largest is taken as 0 (sigma_min = 0)."""
 _NO_OMEGA = np.full(3, np.nan)  # solve's omega=None: orientation free
 _NO_TWIST = np.zeros(6)  # track's twist_ff=None
-_NO_Q = np.zeros(0)  # a StepState for the pose task's command alone
-_NO_J = np.zeros((6, 0))
 _POSITION_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
 _BOUND_TOL = 1e-9
 _LIMIT_FLAGS = fast_path.OUTSIDE | fast_path.RELAXED
@@ -404,7 +402,7 @@ class QPController:
 
     def _track_twist(self, T: FloatArray, target: FloatArray, ff: FloatArray | None) -> FloatArray:
         """track's command xi* (6,), in the tool frame if the controller's frame is "tool"."""
-        return self.pose_task.command(StepState(_NO_Q, T, _NO_J, self.dt, _NO_Q, target=target, twist_ff=ff))
+        return self.pose_task.command_at(T, target, ff)
 
     def _update_guide(self, q: FloatArray, T: FloatArray, target: FloatArray, w: FloatArray) -> None:
         """Set, move or drop the guide for this call's target (see GuideTask for the rules)."""
@@ -605,8 +603,8 @@ class QPController:
         if self._threshold > 0.0 and state.sigma_min < self._threshold:  # False for NaN
             state.singular_proximity = 1.0 - state.sigma_min / self._threshold
         self._near_singular = state.singular_proximity
-        primary: Task = self.twist_task if target is None else self.pose_task
-        qp = stack([primary, self.damping, *self.tasks], self.limits, state)
+        # xi is already the pose task's command in track: the twist task of xi is its objective
+        qp = stack([self.twist_task, self.damping, *self.tasks], self.limits, state)
         H, c, lb, ub, G, h = qp.H, qp.c, qp.lb, qp.ub, qp.G, qp.h
         minimiser, within = _damp_and_minimise(H, c, 0.0, lb, ub)
         self.last_qp = (H, c, lb, ub)  # the step's QP (H damped), for checks and inspection

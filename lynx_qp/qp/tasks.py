@@ -198,9 +198,13 @@ class PoseTask(Task):
     def command(self, state: StepState) -> FloatArray:
         """xi* (6,) [m/s, rad/s] toward state.target, in the task's frame."""
         assert state.target is not None
-        xi = self.compute_twist(state.T, state.target, state.twist_ff)
+        return self.command_at(state.T, state.target, state.twist_ff)
+
+    def command_at(self, T: FloatArray, T_target: FloatArray, twist_ff: FloatArray | None) -> FloatArray:
+        """xi* (6,) [m/s, rad/s] from pose T (4, 4) toward T_target (4, 4), in the task's frame."""
+        xi = self.compute_twist(T, T_target, twist_ff)
         if self.frame == "tool":
-            R = state.T[:3, :3]
+            R = T[:3, :3]
             xi = np.concatenate([R.T @ xi[:3], R.T @ xi[3:]])
         return xi
 
