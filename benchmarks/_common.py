@@ -61,7 +61,7 @@ def save(name: str, payload: dict[str, Any], table: str, out: Path | None = None
 
 def reach_targets(robot: Any, count: int) -> list[tuple[np.ndarray, np.ndarray]]:
     """The reachable-targets experiment's (start q, target pose) pairs from seed 0."""
-    from lynx_qp.reach import reach_targets as targets
+    from lynx_qp.bench.targets import reach_targets as targets
 
     return targets(robot, count)
 

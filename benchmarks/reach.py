@@ -1,7 +1,7 @@
 """Reachable targets: how often each controller gets there, within the limits, and how fast.
 
 Run: python benchmarks/reach.py [--quick] [--out DIR]. The experiment of `lynx-qp bench`
-(lynx_qp.reach: 300 seeded Lynx targets, 50 with --quick; pinv, DLS, the QP with its guide on
+(lynx_qp.bench.targets: 300 seeded Lynx targets, 50 with --quick; pinv, DLS, the QP with its guide on
 and off, mink, and pink and Drake's DiffIK when installed: `pip install -e ".[peers]"`), saved
 on its own as reach.md/.json/.png, plus the guided `track` step's time against `solve` on the
 same states (what the guide costs a step).
@@ -17,7 +17,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _common import guided_track_cost, machine, reach_targets, save
 
 import lynx_qp as lq
-from lynx_qp.reach import REACH_DT, REACH_STEPS, reach_experiment, reach_markdown, reach_plot
+from lynx_qp.bench.targets import REACH_DT, REACH_STEPS, reach_experiment, reach_markdown, reach_plot
 
 
 def main() -> None:

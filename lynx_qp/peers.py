@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .arm import SerialArm
-from .controllers import Controller, _rotation
+from .controllers import Controller, rotation
 from .exceptions import InvalidInputError
 
 FloatArray = NDArray[np.float64]
@@ -74,7 +74,7 @@ class PinkController(Controller):
         T = configuration.get_transform_frame_to_world(TIP).homogeneous
         xi = self.command(T, target, twist_ff)
         goal = np.eye(4)
-        goal[:3, :3] = _rotation(xi[3:] * self.dt) @ T[:3, :3]
+        goal[:3, :3] = rotation(xi[3:] * self.dt) @ T[:3, :3]
         goal[:3, 3] = T[:3, 3] + xi[:3] * self.dt
         self._task.set_target(pin.SE3(goal[:3, :3], goal[:3, 3]))
         try:

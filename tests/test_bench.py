@@ -163,7 +163,7 @@ def test_an_interrupted_bench_writes_nothing(
     def interrupted(*args: object, **kwargs: object) -> None:
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(bench, "sweep", interrupted)
+    monkeypatch.setattr(bench.run, "sweep", interrupted)
     assert main(["bench", "--tasks", str(tasks), "--out", str(out), "--runs", "2"]) == 130
     assert capsys.readouterr().err == "error: interrupted; nothing was written\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results", "tasks"]

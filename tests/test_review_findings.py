@@ -200,7 +200,11 @@ def test_task_file_options_reach_the_scenario(tmp_path: Path) -> None:
     np.testing.assert_array_equal(scenario.reference.velocity, [-0.01, 0, 0])
     dls = tmp_path / "d.yaml"
     dls.write_text("duration: 1\nreference: {type: hold}\ncontroller: {type: dls}\n")
-    assert load_task(dls)[0].controller.options == {"damping": 0.05}
+    spec = load_task(dls)[0].controller
+    assert spec.options == {}  # left out: the controller's own default, not a copy of it
+    from lynx_qp.controllers import make_controller
+
+    assert make_controller(spec.type, scenario.robot, 0.01, np.ones(6), options=spec.options).damping == 0.05
 
 
 def test_cli_no_animation_notes_and_infinite_duration(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

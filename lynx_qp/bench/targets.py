@@ -16,7 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from .arm import SerialArm
+from ..arm import SerialArm
+from ..controllers import CONTROLLER_TYPES
 
 REACH_DT = 0.01
 """Control period [s]."""
@@ -25,21 +26,24 @@ REACH_STEPS = 300
 REACH_TOLERANCE = 1e-3
 """Position error [m] that counts as reached."""
 POSITION = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
-CONTROLLERS: dict[str, tuple[str, dict[str, Any]]] = {
-    "pinv": ("pinv", {}),
-    "dls": ("dls", {}),
-    "qp": ("qp", {}),
-    "qp, guide off": ("qp", {"guide": False}),
-    "mink": ("mink", {}),
-}
-"""Row name -> (controller type, QPController / controller options)."""
+
+
+def reach_rows() -> dict[str, tuple[str, dict[str, Any]]]:
+    """Row name -> (controller type, its options): every registered type with its own
+    defaults, and the QP once more with its guide off."""
+    rows: dict[str, tuple[str, dict[str, Any]]] = {}
+    for name in CONTROLLER_TYPES:
+        rows[name] = (name, {})
+        if name == "qp":
+            rows["qp, guide off"] = ("qp", {"guide": False})
+    return rows
 
 
 def reach_controllers() -> list[str]:
-    """The rows this machine can run: CONTROLLERS, then the installed peers (pink, drake)."""
-    from .peers import available_peers
+    """The rows this machine can run: reach_rows(), then the installed peers (pink, drake)."""
+    from ..peers import available_peers
 
-    return [*CONTROLLERS, *available_peers()]
+    return [*reach_rows(), *available_peers()]
 
 
 def reach_targets(robot: SerialArm, count: int, seed: int = 0) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -55,14 +59,15 @@ def reach_targets(robot: SerialArm, count: int, seed: int = 0) -> list[tuple[np.
 
 def reach_run(name: str, count: int, seed: int = 0) -> dict[str, Any]:
     """One row: controller `name` (of reach_controllers()) over `count` seeded Lynx targets."""
-    from .controllers import make_controller
-    from .lynx import lynx
-    from .peers import make_peer
+    from ..controllers import make_controller
+    from ..lynx import lynx
+    from ..peers import make_peer
 
     robot = lynx()
     pairs = reach_targets(robot, count, seed)
-    if name in CONTROLLERS:
-        kind, options = CONTROLLERS[name]
+    rows = reach_rows()
+    if name in rows:
+        kind, options = rows[name]
         controller = make_controller(kind, robot, REACH_DT, POSITION, options=options)
     else:
         controller = make_peer(name, robot, REACH_DT, POSITION)
@@ -159,7 +164,7 @@ def reach_markdown(rows: list[dict[str, Any]]) -> str:
         f"{count} targets (seed {rows[0]['seed'] if rows else 0}): start and target from two random in-limit "
         f"configurations of the Lynx, position only, {REACH_STEPS * REACH_DT:g} s at dt {REACH_DT} s, closed loop "
         "gain 10 /s, kinematic plant; reached = under 1 mm at the end and from then on. Replay a target with "
-        "`lynx_qp.reach.reach_targets(lynx_qp.lynx(), N)[k]`.",
+        "`lynx_qp.bench.reach_targets(lynx_qp.lynx(), N)[k]`.",
         "",
         "| controller | under 1 mm at 3 s | time to 1 mm: median / p95 [s] | runs with a violation "
         "(largest overshoot [rad]) | final error: median / max [m] |",
