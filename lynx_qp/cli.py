@@ -5,20 +5,19 @@ Jacobian and singular values."""
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import os
 import sys
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
 import numpy as np
 
 from . import __version__
-from ._outputs import check_owned, replace_folder
 from .arm import SerialArm
+from .controllers import CONTROLLER_TYPES
 from .exceptions import LynxQPError
 from .lynx import lynx
 from .robots import load_arm
@@ -142,7 +141,8 @@ def _parser() -> argparse.ArgumentParser:
     pose.add_argument("--json", action="store_true", help="print JSON instead of tables")
     run = commands.add_parser("run", help="run a task file: summary table, summary.json, trajectory.csv, plots")
     run.add_argument("taskfile", help="the scenario (YAML, see tasks/)")
-    run.add_argument("--controller", default=None, help="override the file's controller: pinv, dls, qp or mink")
+    types = "; ".join(f"{name}: {entry.description}" for name, entry in CONTROLLER_TYPES.items())
+    run.add_argument("--controller", metavar="NAME", help=f"override the file's controller type ({types})")
     run.add_argument("--out", type=Path, default=None, help="output folder (default: runs/<task name>)")
     run.add_argument("--duration", type=float, default=None, help="override the file's duration [s]")
     run.add_argument("--no-plots", action="store_true", help="write summary.json and trajectory.csv only")
@@ -177,38 +177,25 @@ def _format(value: Any) -> str:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from .rollout import rollout, summarize, write_record
-    from .taskfile import load_task
+    from .runs import run_task_file
 
     began = time.perf_counter()
     if args.duration is not None and not 0 < args.duration < float("inf"):
         raise LynxQPError(f"--duration: must be a finite number > 0 [s]; got {args.duration}")
-    scenario, notes = load_task(args.taskfile, args.controller, args.duration)
-    for note in notes:
-        print(note, file=sys.stderr)
-    out = check_owned(args.out if args.out is not None else Path("runs") / scenario.name, "run")
-    record = rollout(scenario, progress=True)
-    summary = summarize(record)
-
-    def write(folder: Path) -> None:
-        write_record(record, summary, folder)
-        if not args.no_plots:
-            from .plots import write_plots
-
-            write_plots(record, scenario.robot, folder, animation=not args.no_animation)
-
-    if sys.stderr.isatty():  # after the progress bar: say what the next seconds are for
-        what = "summary.json and trajectory.csv" if args.no_plots else "summary.json, trajectory.csv and the plots"
-        print(f"writing {what} ({summary['steps']:,} steps)...", file=sys.stderr, flush=True)
-    replace_folder(out, "run", write)
+    done = run_task_file(
+        args.taskfile, args.out, controller=args.controller, duration=args.duration, plots=not args.no_plots,
+        animation=not args.no_animation, progress=True, say=lambda line: print(line, file=sys.stderr, flush=True),
+    )  # fmt: skip
+    summary = done.summary
     width = max(len(key) for key in summary)
     for key, value in summary.items():
         if key == "joints_at_position_limit":  # how long each joint was pressed against a limit
-            text = ", ".join(f"{name} {steps} steps ({steps * scenario.dt:.3g} s)" for name, steps in value.items())
+            dt = done.scenario.dt
+            text = ", ".join(f"{name} {steps} steps ({steps * dt:.3g} s)" for name, steps in value.items())
             print(f"{key:<{width}}  {text or 'none'}")
         else:
             print(f"{key:<{width}}  {_format(value)}")
-    print(f"written to {out}/")
+    print(f"written to {done.out}/")
     elapsed = time.perf_counter() - began
     print(
         f"{summary['steps']:,} steps in {elapsed:.2f} s ({summary['steps'] / elapsed:,.0f} steps/s; "
@@ -250,7 +237,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from .bench import run_all_into
+    from .bench.run import run_bench
 
     if not args.tasks.exists():
         raise LynxQPError(f"--tasks: {args.tasks} does not exist (default: tasks, relative to the current folder)")
@@ -265,22 +252,10 @@ def _bench(args: argparse.Namespace) -> int:
         raise LynxQPError(f"--seed: must be >= 0; got {args.seed}")
     if args.targets is not None and not 1 <= args.targets <= 100_000:
         raise LynxQPError(f"--targets: must be from 1 to 100000; got {args.targets}")
-    out = check_owned(args.out, "bench")
-    payload: dict[str, Any] = {}
-
-    def write(folder: Path) -> None:
-        payload.update(
-            run_all_into(
-                args.tasks, folder, quick=args.quick, runs=args.runs, seed=args.seed,
-                n_jobs=min(args.jobs, args.runs), plots=not args.no_plots, progress=True, targets=args.targets,
-            )
-        )  # fmt: skip
-
-    if args.scheduler is None:
-        replace_folder(out, "bench", write)
-    else:
-        with _dask_cluster(args.scheduler):
-            replace_folder(out, "bench", write)
+    payload = run_bench(
+        args.tasks, args.out, quick=args.quick, runs=args.runs, seed=args.seed, n_jobs=args.jobs,
+        plots=not args.no_plots, targets=args.targets, scheduler=args.scheduler, progress=True,
+    )  # fmt: skip
     for row in payload["sweep"]["statistics"]:
         print(
             f"sweep {row['controller']:5s}: violations {row['violation_fraction']:.1%}, NaN {row['nan_fraction']:.1%}, "
@@ -292,41 +267,17 @@ def _bench(args: argparse.Namespace) -> int:
             f"reach {row['controller']:13s}: {row['fraction_reached']:.1%} under 1 mm in 3 s, median "
             f"{'-' if median is None else f'{median:.2f} s'}, runs breaking a limit {row['runs_with_a_violation']}"
         )
-    print(f"written to {out}/ (results.md, results.json{'' if args.no_plots else ', plots/'})")
+    print(f"written to {args.out}/ (results.md, results.json{'' if args.no_plots else ', plots/'})")
     return 0
 
 
-@contextlib.contextmanager
-def _dask_cluster(address: str) -> Iterator[None]:
-    """joblib's work (the sweep, the reach runs) sent to the Dask scheduler at `address` while
-    inside; LynxQPError if dask.distributed is missing or the scheduler cannot be reached."""
-    import logging
-
-    try:
-        import joblib
-        from distributed import Client
-    except ImportError:
-        raise LynxQPError("--scheduler: needs dask.distributed; pip install 'lynx-qp[cluster]'") from None
-    logging.getLogger("distributed").setLevel(logging.ERROR)  # its connection chatter is not the user's
-    try:
-        client = Client(address, timeout="10s")
-    except (OSError, TimeoutError, ValueError) as error:
-        raise LynxQPError(f"--scheduler: cannot reach a Dask scheduler at {address!r} ({_one_line(error)})") from None
-    with client, joblib.parallel_config(backend="dask"):
-        yield
-
-
 def _map(args: argparse.Namespace) -> int:
-    from .bench import singularity_map, write_map
+    from .bench.workspace_map import map_into
 
     if not 10 <= args.resolution <= 2000:
         raise LynxQPError(f"--resolution: must be from 10 to 2000 pixels; got {args.resolution}")
-    out = check_owned(args.out, "map")
-    data = singularity_map(args.resolution)
-    names: list[str] = []
-    replace_folder(out, "map", lambda folder: names.extend(path.name for path in write_map(data, folder)))
-    for name in names:
-        print(f"written {out / name}")
+    for path in map_into(args.out, args.resolution):
+        print(f"written {path}")
     return 0
 
 

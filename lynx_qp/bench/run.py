@@ -3,11 +3,15 @@ targets, written as results.json, results.md and plots."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from .._outputs import check_owned, replace_folder
+from ..exceptions import LynxQPError
 from ..taskfile import load_task
 from .random_sweep import sweep, sweep_markdown, sweep_statistics
 from .scenarios import benchmark_files, markdown, run_scenario, write_scenario_plots
@@ -143,3 +147,56 @@ def run_all_into(
     results.md and (if `plots`) plots/. The command line stages and marks it (lynx_qp._outputs)."""
     count = targets if targets is not None else (REACH_QUICK if quick else REACH_FULL)
     return _run_all_into(benchmark_files(tasks), folder, quick, runs, seed, n_jobs, plots, progress, count)
+
+
+@contextlib.contextmanager
+def dask_scheduler(address: str) -> Iterator[None]:
+    """joblib's work (the sweep, the reach runs) sent to the Dask scheduler at `address` while
+    inside; LynxQPError if dask.distributed is missing or the scheduler cannot be reached."""
+    import logging
+
+    try:
+        import joblib
+        from distributed import Client
+    except ImportError:
+        raise LynxQPError("--scheduler: needs dask.distributed; pip install 'lynx-qp[cluster]'") from None
+    logging.getLogger("distributed").setLevel(logging.ERROR)  # its connection chatter is not the user's
+    try:
+        client = Client(address, timeout="10s")
+    except (OSError, TimeoutError, ValueError) as error:
+        detail = " ".join(str(error).split())
+        raise LynxQPError(f"--scheduler: cannot reach a Dask scheduler at {address!r} ({detail})") from None
+    with client, joblib.parallel_config(backend="dask"):
+        yield
+
+
+def run_bench(
+    tasks: Path,
+    out: Path,
+    *,
+    quick: bool = False,
+    runs: int = 300,
+    seed: int = 0,
+    n_jobs: int = 2,
+    plots: bool = True,
+    targets: int | None = None,
+    scheduler: str | None = None,
+    progress: bool = False,
+) -> dict[str, Any]:
+    """`lynx-qp bench`: run_all_into a staging folder that replaces `out` at the end (only if
+    lynx-qp wrote `out`; lynx_qp._outputs), on the Dask scheduler at `scheduler` if given.
+    Returns results.json's mapping."""
+    folder = check_owned(out, "bench")
+    payload: dict[str, Any] = {}
+
+    def write(staging: Path) -> None:
+        payload.update(
+            run_all_into(
+                tasks, staging, quick=quick, runs=runs, seed=seed, n_jobs=min(n_jobs, runs), plots=plots,
+                progress=progress, targets=targets,
+            )
+        )  # fmt: skip
+
+    with dask_scheduler(scheduler) if scheduler is not None else contextlib.nullcontext():
+        replace_folder(folder, "bench", write)
+    return payload

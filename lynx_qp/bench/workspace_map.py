@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._outputs import check_owned, replace_folder
 from ..lynx import lynx
 from ..singularity import singular_values
 
@@ -72,3 +73,13 @@ def write_map(data: dict[str, np.ndarray], folder: Path) -> list[Path]:
     png = folder / "singularity_map.png"
     fig.savefig(png)
     return [png, npz, csv]
+
+
+def map_into(out: Path, resolution: int = 120) -> list[Path]:
+    """`lynx-qp map`: the map at `resolution` written into `out` (replaced only if lynx-qp wrote
+    it); the files written, in `out`."""
+    folder = check_owned(out, "map")
+    data = singularity_map(resolution)
+    names: list[str] = []
+    replace_folder(folder, "map", lambda staging: names.extend(path.name for path in write_map(data, staging)))
+    return [folder / name for name in names]

@@ -35,9 +35,9 @@ class ControllerType:
 
 
 CONTROLLER_TYPES: dict[str, ControllerType] = {
-    "pinv": ControllerType(PinvController, PinvOptions, "the course's IK velocity: pseudo-inverse, no limits"),
+    "pinv": ControllerType(PinvController, PinvOptions, "the course's IK velocity (pseudo-inverse), no limits"),
     "dls": ControllerType(DLSController, DLSOptions, "damped least squares with a constant lambda, no limits"),
-    "qp": ControllerType(QPStepController, QPOptions, "lynx-qp's QP: adaptive damping, hard limits, the guide"),
+    "qp": ControllerType(QPStepController, QPOptions, "lynx-qp's QP (adaptive damping, hard limits, the reach guide)"),
     "mink": ControllerType(MinkController, MinkOptions, "mink's QP IK on the MuJoCo model of the arm (a peer)"),
 }
 """Every controller type by name, in the order of tables and plots."""
@@ -69,7 +69,7 @@ def make_controller(
     rest, guide, frame); mink: damping, solver."""
     entry = CONTROLLER_TYPES.get(kind)
     if entry is None:
-        raise InvalidInputError(f"controller must be one of {list(CONTROLLERS)}; got {kind!r}")
+        raise InvalidInputError(f"controller must be one of {list(CONTROLLER_TYPES)}; got {kind!r}")
     controller: Controller = entry.factory(robot, dt, weights, closed_loop, gain, **(options or {}))
     return controller
 

@@ -73,9 +73,10 @@ class JointLimits(Limit):
 
     def compute_bounds(self, state: StepState) -> tuple[FloatArray, FloatArray]:
         """(lb, ub) (n,) [rad/s] at state.q, with state.dq_prev the acceleration reference."""
-        lb, ub, self.outside = _box_bounds(
+        lb, ub, outside = _box_bounds(
             self.q_min, self.q_max, self._k_over_dt, state.q, self.dq_max, self._brake, self.dt
         )
+        self.outside = bool(outside)  # numpy's bool when the kernels run as plain Python
         self.relaxed = False
         if self._dv_max is not None:
             lb_acc = np.maximum(lb, state.dq_prev - self._dv_max)

@@ -12,7 +12,7 @@ from .._fields import show, sized
 from .._text import read_file_text
 from .._yaml import parse
 from ..arm import SerialArm
-from ..controllers import CONTROLLER_TYPES, CONTROLLERS, ControllerOptions
+from ..controllers import CONTROLLER_TYPES, ControllerOptions
 from ..exceptions import ArmFileError, LynxQPError, TaskFileError
 from ..lynx import lynx
 from ..robots import load_arm
@@ -36,8 +36,8 @@ def read_task_data(path: Path) -> dict[str, Any]:
 
 def override_controller(data: dict[str, Any], kind: str) -> list[str]:
     """Set data's controller.type to `kind` in place; drop (and return) the options it lacks."""
-    if kind not in CONTROLLERS:
-        raise TaskFileError(f"--controller: must be one of {list(CONTROLLERS)}; got {kind!r}")
+    if kind not in CONTROLLER_TYPES:
+        raise TaskFileError(f"--controller: must be one of {list(CONTROLLER_TYPES)}; got {kind!r}")
     controller = data.get("controller") or {}
     if not isinstance(controller, dict):
         return []  # not a mapping: the schema reports it
