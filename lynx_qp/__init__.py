@@ -1,5 +1,6 @@
 """lynx-qp: QP-based differential inverse kinematics for the Lynx arm and any serial arm (DH, URDF, MJCF)."""
 
+from . import _interrupt  # first: a Ctrl-C while the command starts is one line too  # noqa: F401
 from .arm import DEFAULT_DQ_MAX, ArmSource, SerialArm
 from .exceptions import (
     ArmFileError,

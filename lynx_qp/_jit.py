@@ -25,6 +25,8 @@ from typing import Any, TypeVar, cast
 import numba
 from numba import types
 
+from ._interrupt import from_cli
+
 F = TypeVar("F", bound=Callable[..., Any])
 
 f8 = types.float64
@@ -44,11 +46,6 @@ C1 = types.Array(f8, 1, "C")
 compile_seconds = 0.0
 """Seconds spent compiling or loading kernels in this process (loading from the cache: ms)."""
 _noticed = False
-
-
-def _from_cli() -> bool:
-    name = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else ""
-    return name == "lynx-qp" or sys.argv[0].endswith(("lynx_qp/cli.py", "lynx_qp\\cli.py"))
 
 
 def _cached(function: Callable[..., Any]) -> bool:
@@ -76,7 +73,7 @@ def njit(*argument_types: Any) -> Callable[[F], F]:
 
     def decorate(function: F) -> F:
         global compile_seconds, _noticed
-        if not _noticed and not getattr(numba.config, "DISABLE_JIT", False) and _from_cli() and not _cached(function):
+        if not _noticed and not getattr(numba.config, "DISABLE_JIT", False) and from_cli() and not _cached(function):
             print(
                 "lynx-qp: compiling the numba kernels (up to half a minute, once per install)...",
                 file=sys.stderr,

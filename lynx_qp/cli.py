@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
 import time
 from collections.abc import Sequence
@@ -15,7 +16,8 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-from . import __version__
+from . import __version__, _interrupt
+from ._interrupt import INTERRUPTED
 from .arm import SerialArm
 from .controllers import CONTROLLER_TYPES
 from .exceptions import LynxQPError
@@ -204,23 +206,37 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _interrupted(error: BaseException) -> bool:
+    """Whether a KeyboardInterrupt caused `error` (numba turns one raised inside a compiled call
+    into a SystemError whose cause it is)."""
+    seen: set[int] = set()
+    cause: BaseException | None = error
+    while cause is not None and id(cause) not in seen:
+        if isinstance(cause, KeyboardInterrupt):
+            return True
+        seen.add(id(cause))
+        cause = cause.__cause__ or cause.__context__
+    return False
+
+
 def _one_line(error: BaseException) -> str:
     return " ".join(str(error).split())
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of `lynx-qp`; returns the exit code (2 on bad input)."""
+    if signal.getsignal(signal.SIGINT) is _interrupt.while_starting:  # from here on, KeyboardInterrupt below
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     words = list(sys.argv[1:] if argv is None else argv)
     if words and words[0] == "pose":  # argparse takes '-pi/2' for an option: give it the number
         words = [_negative_angle(word) for word in words]
-    args = _parser().parse_args(words)
     try:
-        return _command(args)
+        return _command(_parser().parse_args(words))
     except LynxQPError as error:
         print(f"error: {_one_line(error)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("error: interrupted; nothing was written", file=sys.stderr)
+        print(INTERRUPTED, file=sys.stderr)
         return 130
     except BrokenPipeError:  # `lynx-qp pose | head`: the reader left; say nothing more
         devnull = os.open(os.devnull, os.O_WRONLY)
@@ -234,6 +250,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         except OSError:
             pass
         return 2
+    except Exception as error:  # numba wraps a Ctrl-C inside a compiled call
+        if not _interrupted(error):
+            raise
+        print(INTERRUPTED, file=sys.stderr)
+        return 130
 
 
 def _bench(args: argparse.Namespace) -> int:

@@ -17,6 +17,7 @@ from ..rollout import ControllerSpec, Scenario, rollout, summarize
 from ..singularity import singular_values
 from ..trajectories import Waypoints
 from .scenarios import _cell, recovery_time
+from .workers import parallel_map
 
 SWEEP_MOVE_S = 2.0
 """Duration [s] of a sweep run's motion (out and back), followed by SWEEP_HOLD_S of hold."""
@@ -91,10 +92,8 @@ def sweep_run(seed: int, controllers: Sequence[str] | None = None) -> list[dict[
 def sweep(runs: int, seed: int = 0, n_jobs: int = 2, progress: bool = False) -> list[dict[str, Any]]:
     """`runs` sweep runs (seeds seed .. seed + runs - 1) through joblib (processes by default;
     another joblib backend spreads them elsewhere with no other change)."""
-    from joblib import Parallel, delayed
-
     seeds = range(seed, seed + runs)
-    results: Any = Parallel(n_jobs=n_jobs, return_as="generator")(delayed(sweep_run)(s) for s in seeds)
+    results: Any = parallel_map(sweep_run, ((s,) for s in seeds), n_jobs)
     if progress and sys.stderr.isatty():
         from tqdm import tqdm
 

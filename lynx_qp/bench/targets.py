@@ -18,6 +18,7 @@ import numpy as np
 
 from ..arm import SerialArm
 from ..controllers import CONTROLLER_TYPES
+from .workers import parallel_map
 
 REACH_DT = 0.01
 """Control period [s]."""
@@ -108,11 +109,8 @@ def reach_run(name: str, count: int, seed: int = 0) -> dict[str, Any]:
 
 def reach_experiment(count: int, seed: int = 0, n_jobs: int = 2) -> list[dict[str, Any]]:
     """Every row of reach_controllers() over the same `count` targets, spread over joblib."""
-    from joblib import Parallel, delayed
-
     names = reach_controllers()
-    rows: Any = Parallel(n_jobs=min(n_jobs, len(names)))(delayed(reach_run)(name, count, seed) for name in names)
-    return list(rows)
+    return list(parallel_map(reach_run, ((name, count, seed) for name in names), min(n_jobs, len(names))))
 
 
 def _reasons(rows: list[dict[str, Any]]) -> str:
