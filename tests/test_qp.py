@@ -244,7 +244,7 @@ def test_every_readme_python_block_runs() -> None:
     blocks = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
     assert len(blocks) >= 2
     for block in blocks:
-        exec(compile(block, "README.md", "exec"), {})
+        exec(compile(block, "README.md", "exec", dont_inherit=True), {})  # as a script: no __future__ of this file
 
 
 @pytest.mark.parametrize(
