@@ -215,7 +215,10 @@ def _interrupted(error: BaseException) -> bool:
         if isinstance(cause, KeyboardInterrupt):
             return True
         seen.add(id(cause))
-        cause = cause.__cause__ or cause.__context__
+        if cause.__cause__ is not None:  # the chain Python would print: `from None` ends it
+            cause = cause.__cause__
+        else:
+            cause = None if cause.__suppress_context__ else cause.__context__
     return False
 
 

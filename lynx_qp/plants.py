@@ -14,9 +14,9 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from ._jit import R1, W2, f8, i8, njit
 from .arm import SerialArm
 from .exceptions import InvalidInputError
+from .sim_kernels import advance
 
 FloatArray = NDArray[np.float64]
 
@@ -45,7 +45,7 @@ class KinematicPlant:
         """A rollout's step into its record: DQ[row] = dq and Q[row] = Q[row - 1] + dq dt (Q
         (N+1, n), DQ (N+1, n)), in one compiled call; a dq that is not finite is recorded and
         the arm does not move. Whether dq was finite."""
-        return _advance(Q, DQ, row, dq, self.dt)
+        return advance(Q, DQ, row, dq, self.dt)
 
 
 class MujocoPlant:
@@ -116,21 +116,6 @@ class MujocoPlant:
             mujoco.set_mju_user_warning(previous)
         self.unstable = sum(warnings[w].number for w in self._warnings) > before
         return np.array(self.data.qpos[self._qpos])
-
-
-def _advance(Q: FloatArray, DQ: FloatArray, row: int, dq: FloatArray, dt: float) -> bool:
-    n = dq.shape[0]
-    total = 0.0
-    for i in range(n):
-        DQ[row, i] = dq[i]
-        total += dq[i]
-    finite = math.isfinite(total)
-    for i in range(n):
-        Q[row, i] = Q[row - 1, i] + dq[i] * dt if finite else Q[row - 1, i]
-    return finite
-
-
-_advance = njit(W2, W2, i8, R1, f8)(_advance)
 
 
 def make_plant(kind: str, robot: SerialArm, dt: float) -> KinematicPlant | MujocoPlant:

@@ -288,14 +288,14 @@ def test_a_dq_that_is_not_finite_is_recorded_and_the_arm_does_not_move(robot: lq
 def test_the_records_sigma_min_is_numpys_singular_value(weights: np.ndarray) -> None:
     """The record's sigma_min (a compiled row-by-row kernel) against numpy's SVD of W J, on the
     Lynx and the 7-joint Panda, over random configurations (singular ones included)."""
-    from lynx_qp.rollout import _trace
+    from lynx_qp.sim_kernels import trace
 
     rng = np.random.default_rng(3)
     panda = lq.load_arm(Path(__file__).resolve().parents[1] / "examples" / "arms" / "panda.urdf", "panda_hand_tcp")
     for arm in (lq.lynx(), panda):
         Q = np.vstack([arm.random_configurations(500, rng), np.zeros((1, arm.n))])
         out, p, angle = np.empty(len(Q)), np.empty((len(Q), 3)), np.empty(len(Q))
-        _trace(arm._table, Q, np.eye(3), weights, p, angle, out)
+        trace(arm._table, Q, np.eye(3), weights, p, angle, out)
         np.testing.assert_allclose(p, arm.fk(Q)[:, :3, 3], rtol=0, atol=1e-14)
         k = int(np.count_nonzero(weights))
         expected = np.linalg.svd(arm.jacobian(Q) * weights[:, None], compute_uv=False)[:, min(k, arm.n) - 1]

@@ -16,7 +16,6 @@ from .scenarios import (
     markdown,
     recovery_time,
     run_scenario,
-    write_results,
     write_scenario_plots,
 )
 from .targets import reach_controllers, reach_experiment, reach_markdown, reach_plot, reach_run, reach_targets
@@ -48,6 +47,5 @@ __all__ = [
     "sweep_scenario",
     "sweep_statistics",
     "write_map",
-    "write_results",
     "write_scenario_plots",
 ]

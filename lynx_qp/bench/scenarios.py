@@ -9,7 +9,6 @@ time: from the moment the reference is back in the reachable, non-singular regio
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -85,12 +84,6 @@ def _closed_loop(scenario: Scenario) -> Scenario:
     from dataclasses import replace
 
     return replace(scenario, controller=replace(scenario.controller, closed_loop=True))
-
-
-def write_results(rows: list[dict[str, Any]], notes: dict[str, str], folder: Path) -> None:
-    """results.json ({"results": rows}) and results.md (one table per scenario) into `folder`."""
-    (folder / "results.json").write_text(json.dumps({"results": rows}, indent=2) + "\n")
-    (folder / "results.md").write_text(markdown(rows, notes))
 
 
 def _cell(value: Any, digits: int = 3) -> str:

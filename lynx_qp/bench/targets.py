@@ -122,12 +122,15 @@ def _reasons(rows: list[dict[str, Any]]) -> str:
     both = " and ".join(named) if len(named) < 3 else ", ".join(named[:-1]) + " and " + named[-1]
     parts = [
         "Why they differ: pinv and DLS have no joint limits, so they reach by breaking them (the runs "
-        f"with a violation). {both[0].upper() + both[1:]} keep the limits and descend straight in "
-        "Cartesian space, so they "
-        "stop where that descent presses a joint against its limit (a local minimum of differential "
-        f"IK): {len(shared)} {'target is' if len(shared) == 1 else 'targets are'} missed by "
-        f"{'it' if len(local) == 1 else 'all of them'}.",
+        "with a violation)."
     ]
+    if local:  # the rows that keep the limits without a global search
+        parts.append(
+            f"{both[0].upper() + both[1:]} keep the limits and descend straight in Cartesian space, so they "
+            "stop where that descent presses a joint against its limit (a local minimum of differential "
+            f"IK): {len(shared)} {'target is' if len(shared) == 1 else 'targets are'} missed by "
+            f"{'it' if len(local) == 1 else 'all of them'}."
+        )
     if "drake" in missed:
         parts.append(
             "Drake's DiffIK keeps the commanded direction and scales the speed down, and reports "

@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike
 
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
-from .base import DEFAULT_GAIN, Controller, ControllerOptions, RowController, common_keys, rotation
+from .base import DEFAULT_GAIN, Controller, ControllerOptions, RowController, rotation
 from .dls import DLSController, DLSOptions
 from .mink import MinkController, MinkOptions
 from .pinv import PinvController, PinvOptions
@@ -47,11 +47,6 @@ DEFAULT_CONTROLLER = "qp"
 
 CONTROLLERS = tuple(CONTROLLER_TYPES)
 """Names accepted by `make_controller` (and a task file's controller.type)."""
-
-
-def option_keys(kind: str) -> list[str]:
-    """The task-file keys of controller type `kind` beyond the common ones, in schema order."""
-    return [key for key in CONTROLLER_TYPES[kind].options.model_fields if key not in common_keys()]
 
 
 def make_controller(
@@ -88,6 +83,5 @@ __all__ = [
     "QPStepController",
     "RowController",
     "make_controller",
-    "option_keys",
     "rotation",
 ]

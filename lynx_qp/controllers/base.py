@@ -107,8 +107,3 @@ class ControllerOptions(FileModel):
         """Lines telling the user how this choice of keys behaves (for example an option that
         switches another off); empty by default."""
         return []
-
-
-def common_keys() -> list[str]:
-    """The keys every controller type takes."""
-    return list(ControllerOptions.model_fields)

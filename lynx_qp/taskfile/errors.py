@@ -119,14 +119,14 @@ def _message(error: Any, data: dict[str, Any]) -> tuple[tuple[Any, ...], str]:
     elif kind in ("too_short", "too_long"):
         exact = 6 if loc[-1] == "weights" else 3 if loc[-1] in _VECTOR_KEYS or loc[-2:-1] == ("points",) else None
         if exact is not None:
-            count = f"exactly {exact}"
+            count, number = f"exactly {exact}", exact
+        elif kind == "too_short":
+            number = context.get("min_length", 0)
+            count = f"at least {number}"
         else:
-            count = (
-                f"at least {context.get('min_length')}"
-                if kind == "too_short"
-                else f"at most {context.get('max_length')}"
-            )
-        text = f"must hold {count} entries"
+            number = context.get("max_length", 0)
+            count = f"at most {number}"
+        text = f"must hold {count} {'entry' if number == 1 else 'entries'}"
     elif kind == "literal_error":
         text = f"must be one of [{str(context.get('expected', '')).replace(' or ', ', ')}]"
     elif kind == "value_error":

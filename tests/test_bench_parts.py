@@ -1,0 +1,108 @@
+"""The benchmark's parts called in this process (the command runs them in worker processes):
+the reach rows on fixed seeds, the map's files, the reach plot, run_all's staging."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lynx_qp
+from lynx_qp import bench
+from lynx_qp.bench.targets import REACH_STEPS
+
+TASKS = Path(__file__).resolve().parents[1] / "tasks"
+
+# reach_run(name, 12, seed=0), measured on this tree: (fraction reached, median / p95 time to
+# 1 mm [s], runs breaking a limit, targets not reached). A retune of the guide, the damping or
+# the loop moves them.
+REACH_MEASURED = {
+    "pinv": (1.0, 0.545, 0.6145, 11, []),
+    "dls": (11 / 12, 0.76, 1.095, 11, [3]),
+    "qp": (1.0, 0.99, 1.321, 0, []),
+    "qp, guide off": (0.75, 1.29, 1.832, 0, [0, 2, 3]),
+}
+
+
+@pytest.mark.parametrize("name", list(REACH_MEASURED))
+def test_reach_rows_on_fixed_seeds_are_as_measured(name: str) -> None:
+    row = bench.reach_run(name, 12, seed=0)
+    fraction, median, p95, violations, missed = REACH_MEASURED[name]
+    assert (row["controller"], row["targets"], row["seed"]) == (name, 12, 0)
+    assert row["fraction_reached"] == pytest.approx(fraction)
+    assert row["time_to_1mm_median_s"] == pytest.approx(median, abs=0.02)
+    assert row["time_to_1mm_p95_s"] == pytest.approx(p95, abs=0.03)
+    assert row["runs_with_a_violation"] == violations and row["not_reached"] == missed
+    by_time = np.array(row["reached_by_time"])
+    assert by_time.shape == (REACH_STEPS + 1,) and np.all(np.diff(by_time) >= 0)
+    assert by_time[-1] == pytest.approx(fraction) and by_time[0] == 0.0
+    if violations == 0:
+        assert row["max_position_overshoot_rad"] == 0.0
+    else:
+        assert row["max_position_overshoot_rad"] > 1e-3  # pinv and DLS leave the limits by far
+    if missed:
+        assert row["final_error_max_m"] > 1e-3 > row["final_error_median_m"]
+    else:
+        assert row["final_error_max_m"] < 1e-3
+
+
+def test_reach_targets_are_reachable_pairs_from_the_seed() -> None:
+    robot = lynx_qp.lynx()
+    pairs = bench.reach_targets(robot, 4, seed=3)
+    again = bench.reach_targets(robot, 4, seed=3)
+    for (start, target), (start2, target2) in zip(pairs, again, strict=True):
+        np.testing.assert_array_equal(start, start2)
+        np.testing.assert_array_equal(target, target2)
+        assert np.all(start >= robot.q_min) and np.all(start <= robot.q_max)
+        assert target.shape == (4, 4)
+    assert not np.allclose(pairs[0][0], bench.reach_targets(robot, 1, seed=4)[0][0])
+
+
+def test_write_map_writes_the_data_it_was_given(tmp_path: Path) -> None:
+    data = bench.singularity_map(resolution=16, samples=8)
+    paths = bench.write_map(data, tmp_path)
+    assert [p.name for p in paths] == ["singularity_map.png", "singularity_map.npz", "singularity_map.csv"]
+    saved = np.load(tmp_path / "singularity_map.npz")
+    for key in ("x", "z", "sigma"):
+        np.testing.assert_array_equal(saved[key], data[key])
+    lines = (tmp_path / "singularity_map.csv").read_text().splitlines()
+    assert lines[0] == "x_m,z_m,sigma_min_m_per_rad" and len(lines) == 1 + 16 * 16
+    table = np.genfromtxt(tmp_path / "singularity_map.csv", delimiter=",", skip_header=1)
+    X, Z = np.meshgrid(data["x"], data["z"])
+    np.testing.assert_allclose(table[:, 0], X.ravel(), rtol=1e-5)
+    np.testing.assert_allclose(table[:, 1], Z.ravel(), rtol=1e-5)
+    np.testing.assert_allclose(table[:, 2], data["sigma"].ravel(), rtol=1e-5)  # NaN where unreachable
+    from PIL import Image
+
+    with Image.open(paths[0]) as image:
+        assert image.size == (770, 660)  # 7 x 6 in at 110 dpi
+
+
+def test_reach_plot_draws_each_row(tmp_path: Path) -> None:
+    rows = [bench.reach_run(name, 2, seed=0) for name in ("pinv", "qp")]
+    path = bench.reach_plot(rows, tmp_path / "reach.png")
+    assert path == tmp_path / "reach.png" and path.stat().st_size > 10_000
+    text = bench.reach_markdown(rows)
+    assert "| pinv |" in text and "| qp |" in text
+
+
+def test_run_all_replaces_its_files_and_keeps_the_users(tmp_path: Path) -> None:
+    tasks = tmp_path / "tasks"
+    tasks.mkdir()
+    (tasks / "line.yaml").write_text((TASKS / "line.yaml").read_text())
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "mine.txt").write_text("keep me")
+    (out / "results.md").write_text("old")
+    payload = bench.run_all(tasks, out, runs=2, targets=2, n_jobs=1, plots=True)
+    assert (out / "mine.txt").read_text() == "keep me"
+    assert (out / "results.md").read_text().startswith("#") and "old" != (out / "results.md").read_text()
+    assert json.loads((out / "results.json").read_text()) == json.loads(json.dumps(payload))
+    assert sorted(p.name for p in (out / "plots").iterdir()) == [
+        "line_errors.png", "line_joint_speeds.png", "line_path.png", "line_sigma.png", "reach.png",
+    ]  # fmt: skip
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no staging left
+    assert {row["controller"] for row in payload["results"]} == {"pinv", "dls", "qp", "mink"}
+    assert [row["seed"] for row in payload["sweep"]["runs"]][::4] == [0, 1]

@@ -1,0 +1,165 @@
+"""Every kind of schema error, in the task file's own words: the key path as written, what is
+allowed, the value received (one line, the first problem, how many more)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from lynx_qp.exceptions import TaskFileError
+from lynx_qp.taskfile import load_task
+
+HOLD = "duration: 1\nreference: {type: hold}\n"
+KINDS = "['hold', 'line', 'circle', 'waypoints', 'joint_velocity']"
+
+CASES = {
+    "a controller list": (HOLD + "controller: [1, 2]\n", "controller: must be a mapping; got [1, 2]"),
+    "a controller number": (HOLD + "controller: 5\n", "controller: must be a mapping; got 5"),
+    "a controller type number": (
+        HOLD + "controller: {type: 5}\n",
+        "controller.type: must be one of ['pinv', 'dls', 'qp', 'mink']; got 5",
+    ),
+    "a reference number": ("duration: 1\nreference: 5\n", "reference: must be a mapping; got 5"),
+    "a reference type list": (
+        "duration: 1\nreference: {type: [1]}\n",
+        f"reference.type: must be one of {KINDS}; got [1]",
+    ),
+    "no reference type": ("duration: 1\nreference: {radius: 1}\n", f"reference.type: must be one of {KINDS}; got None"),
+    "a short center": (
+        "duration: 1\nreference: {type: circle, center: [0.2, 0], radius: 0.05, period: 2}\n",
+        "reference.center: must hold exactly 3 entries; got [0.2, 0]",
+    ),
+    "a long center": (
+        "duration: 1\nreference: {type: circle, center: [0.2, 0, 0, 1], radius: 0.05, period: 2}\n",
+        "reference.center: must hold exactly 3 entries; got [0.2, 0, 0, 1]",
+    ),
+    "no points": (
+        "duration: 1\nreference: {type: waypoints, points: [], times: []}\n",
+        "reference.points: must hold at least 1 entry; got [] (and 1 more problem)",
+    ),
+    "a short point": (
+        "duration: 1\nreference: {type: waypoints, points: [[0.2, 0]], times: [1]}\n",
+        "reference.points[0]: must hold exactly 3 entries; got [0.2, 0]",
+    ),
+    "short weights": (HOLD + "weights: [1, 1]\n", "weights: must hold exactly 6 entries; got [1, 1]"),
+    "long weights": (
+        HOLD + "weights: [1, 1, 1, 1, 1, 1, 1]\n",
+        "weights: must hold exactly 6 entries; got [1, 1, 1, 1, 1, 1, 1]",
+    ),
+    "a plant": (HOLD + "plant: real\n", "plant: must be one of ['kinematic', 'mujoco']; got 'real'"),
+    "an interpolation": (
+        "duration: 1\nreference: {type: waypoints, points: [[0.2, 0, 0.2]], times: [1], interpolation: cubic}\n",
+        "reference.interpolation: must be one of ['linear', 'smooth']; got 'cubic'",
+    ),
+    "a string dt": ("duration: 1\ndt: fast\nreference: {type: hold}\n", "dt: must be a number; got 'fast'"),
+    "a number name": ("duration: 1\nname: 5\nreference: {type: hold}\n", "name: must be a string; got 5"),
+    "a string bool": (
+        HOLD + "controller: {closed_loop: yes please}\n",
+        "controller.closed_loop: must be true or false; got 'yes please'",
+    ),
+    "a posture without q": (
+        HOLD + "controller: {posture: {weight: 1}}\n",
+        "controller.posture.q: missing required key; required keys here: ['q']",
+    ),
+    "a posture key": (
+        HOLD + "controller: {posture: {q: [0, 0, 0, 0, 0], speed: 1}}\n",
+        "controller.posture.speed: unknown key; accepted keys: ['q', 'weight', 'gain']",
+    ),
+    "a limits key": (
+        HOLD + "limits: {speed: 1}\n",
+        "limits.speed: unknown key; accepted keys: ['dq_max', 'q_min', 'q_max', 'ddq_max']",
+    ),
+    "a benchmark key": (
+        HOLD + "benchmark: {foo: 1}\n",
+        "benchmark.foo: unknown key; accepted keys: ['singular', 'returns_at', 'note']",
+    ),
+    "a top-level key": (
+        HOLD + "foo: 1\n",
+        "foo: unknown key; accepted keys: ['name', 'robot', 'start', 'dt', 'duration', 'reference', 'weights', "
+        "'controller', 'limits', 'plant', 'benchmark']",
+    ),
+    "a dls key": (
+        HOLD + "controller: {type: dls, frame: tool}\n",
+        "controller.frame: not an option of controller type 'dls'; its keys: ['type', 'closed_loop', 'gain', "
+        "'feedforward', 'damping']",
+    ),
+    "an unknown controller key": (
+        HOLD + "controller: {type: dls, speed: 1}\n",
+        "controller.speed: unknown key; accepted keys: ['type', 'closed_loop', 'gain', 'feedforward', 'damping']",
+    ),
+    "an unknown key of a bad type": (
+        HOLD + "controller: {type: lqr, speed: 1}\n",
+        "controller.type: must be one of ['pinv', 'dls', 'qp', 'mink']; got 'lqr'",
+    ),
+    "an unknown reference key": (
+        "duration: 1\nreference: {type: hold, speed: 1}\n",
+        "reference.speed: unknown key; accepted keys: ['type']",
+    ),
+    "an unknown key of a bad reference": (
+        "duration: 1\nreference: {type: spiral, speed: 1}\n",
+        f"reference.type: must be one of {KINDS}; got 'spiral'",
+    ),
+    "no duration": (
+        "reference: {type: hold}\n",
+        "duration: missing required key; required keys here: ['duration', 'reference']",
+    ),
+    "a circle's keys": (
+        "duration: 1\nreference: {type: circle}\n",
+        "reference.center: missing required key; required keys here: ['type', 'center', 'radius', 'period'] (and 2 more problems)",
+    ),
+    "two problems": ("duration: -1\ndt: -1\nreference: {type: hold}\n", "dt: must be > 0; got -1 (and 1 more problem)"),
+    "three problems": (
+        "duration: -1\ndt: -1\nplant: x\nreference: {type: hold}\n",
+        "dt: must be > 0; got -1 (and 2 more problems)",
+    ),
+    "a start word": (
+        HOLD + "start: [a, 0, 0, 0, 0]\n",
+        "start[0]: must be a number or an expression like 'pi/2'; got 'a'",
+    ),
+    "an infinite speed": (
+        "duration: 1\nreference: {type: joint_velocity, dq: [.inf, 0, 0, 0, 0]}\n",
+        "reference.dq[0]: must be a finite number; got inf",
+    ),
+    "a big gain": (HOLD + "controller: {gain: 1e7}\n", "controller.gain: must be <= 1e+06; got 10000000.0"),
+    "a zero radius": (
+        "duration: 1\nreference: {type: circle, center: [0.2, 0, 0.2], radius: 0, period: 2}\n",
+        "reference.radius: must be > 0; got 0",
+    ),
+    "a negative gain": (HOLD + "controller: {gain: -1}\n", "controller.gain: must be >= 0; got -1"),
+    "a mapping for a number": (
+        "duration: {a: 1}\nreference: {type: hold}\n",
+        "duration: must be a number; got {'a': 1}",
+    ),
+    "a guide key": (
+        HOLD + "controller: {guide: {speed: 1}}\n",
+        "controller.guide: unknown key 'speed'; accepted keys: ['weight', 'gain', 'release', 'engage', 'follow']",
+    ),
+    "a damping entry": (
+        HOLD + "controller: {damping: {floor: -1}}\n",
+        "controller.damping: floor: must be a finite number from 0 to 1000; got -1",
+    ),
+    "a dls damping word": (
+        HOLD + "controller: {type: dls, damping: adaptive}\n",
+        "controller.damping: must be a number; got 'adaptive'",
+    ),
+    "a mink damping": (HOLD + "controller: {type: mink, damping: -1}\n", "controller.damping: must be >= 0; got -1"),
+    "a mink solver": (HOLD + "controller: {type: mink, solver: magic}\n", "controller.solver: must be one of"),
+    "a line with both": (
+        "duration: 1\nreference: {type: line, velocity: [0, 0, 0], to: [0, 0, 0]}\n",
+        "reference: give exactly one of 'velocity' [m/s] or 'to' [m]",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_each_kind_of_error_reads_in_the_files_words(case: str, tmp_path: Path) -> None:
+    text, message = CASES[case]
+    path = tmp_path / "t.yaml"
+    path.write_text(text)
+    with pytest.raises(TaskFileError) as raised:
+        load_task(path)
+    if message.endswith("one of"):  # the solvers installed here follow
+        assert str(raised.value).startswith(f"{path}: {message} [")
+    else:
+        assert str(raised.value) == f"{path}: {message}"
