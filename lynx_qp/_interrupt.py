@@ -1,5 +1,6 @@
 """Ctrl-C while the `lynx-qp` command is still starting (importing numpy, numba, the kernels):
-one line and exit 130, as during the command itself. A library import is left alone."""
+one line and exit 130, as during the command itself; and no GL probe by MuJoCo in the command.
+A library import is left alone."""
 
 from __future__ import annotations
 
@@ -27,5 +28,9 @@ def while_starting(signum: int, frame: FrameType | None) -> None:
     os._exit(130)  # nothing has been written yet; the command's own handling starts in main()
 
 
-if from_cli() and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
-    signal.signal(signal.SIGINT, while_starting)
+if from_cli():
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, while_starting)
+    # The command renders nothing; MuJoCo's GL probe (glfw starts a child Python) would print a
+    # traceback of its own on a Ctrl-C while MuJoCo is imported.
+    os.environ.setdefault("MUJOCO_GL", "disable")

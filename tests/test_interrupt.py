@@ -94,3 +94,44 @@ def test_ctrl_c_during_a_run_and_a_map(tmp_path: Path) -> None:
     result = _interrupt(["map", "--out", "map", "--resolution", "2000"], tmp_path, _after(2.5))
     assert (result.returncode, result.stderr, result.stdout) == (130, INTERRUPTED, "")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["long.yaml"]
+
+
+def test_ctrl_c_while_the_reach_targets_run(bench_tasks: Path) -> None:
+    started: list[float] = []
+
+    def reaching(pid: int) -> bool:  # the sweep (2 runs) is long over; 60 targets take ~10 s more
+        if not started:
+            started.append(time.monotonic())
+        return time.monotonic() - started[0] > 7.0 and len(_workers(pid)) >= 2
+
+    args = ["bench", "--tasks", "tasks", "--runs", "2", "--no-plots", "--targets", "60", "--out", "out"]
+    result = _interrupt(args, bench_tasks, reaching)
+    assert (result.returncode, result.stderr, result.stdout) == (130, INTERRUPTED, "")
+    assert sorted(p.name for p in bench_tasks.iterdir()) == ["tasks"]
+
+
+def _python(code: str, *argv: str) -> str:
+    run = subprocess.run(
+        [sys.executable, "-c", code, *argv], capture_output=True, text=True, timeout=120,
+        env={k: v for k, v in os.environ.items() if k != "MUJOCO_GL"},
+    )  # fmt: skip
+    assert run.returncode == 0, run.stderr
+    return run.stdout.strip()
+
+
+PROBE = (
+    "import sys; sys.argv[0] = sys.argv[1]; import signal, os, lynx_qp, mujoco; "
+    "print(signal.getsignal(signal.SIGINT) is signal.default_int_handler, os.environ.get('MUJOCO_GL'), "
+    "'glfw' in sys.modules)"
+)
+
+
+def test_a_library_import_keeps_pythons_ctrl_c_and_mujocos_gl() -> None:
+    assert _python(PROBE, "my_script.py") == "True None True"
+
+
+def test_the_command_answers_ctrl_c_from_its_start_and_skips_mujocos_gl_probe() -> None:
+    assert _python(PROBE, "/usr/local/bin/lynx-qp") == "False disable False"
+    from lynx_qp._interrupt import from_cli
+
+    assert from_cli() is False  # pytest

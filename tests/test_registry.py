@@ -110,6 +110,16 @@ def test_the_benchmark_runs_every_registered_controller(registered: None, tmp_pa
     assert "brake" in bench.reach_controllers()
 
 
+def test_worker_processes_run_a_type_registered_here(registered: None) -> None:
+    """The sweep and the reach rows in loky workers, which import a fresh registry."""
+    rows = bench.sweep(2, seed=0, n_jobs=2)
+    assert [row["controller"] for row in rows] == ["pinv", "dls", "qp", "mink", "brake"] * 2
+    brake = [row for row in rows if row["controller"] == "brake"]
+    assert all(row["recovery_s"] == "never" for row in brake)  # it ignores the reference
+    reach = {row["controller"]: row for row in bench.reach_experiment(2, n_jobs=2)}
+    assert reach["brake"]["targets"] == 2 and reach["brake"]["runs_with_a_violation"] == 0
+
+
 def test_a_registered_reference_reaches_task_files(registered: None, tmp_path: Path) -> None:
     scenario, _ = load_task(_task(tmp_path, "{type: qp}", "{type: pause, at: 1.5}"))
     assert isinstance(scenario.reference, Hold)

@@ -145,6 +145,22 @@ CASES = {
     ),
     "a mink damping": (HOLD + "controller: {type: mink, damping: -1}\n", "controller.damping: must be >= 0; got -1"),
     "a mink solver": (HOLD + "controller: {type: mink, solver: magic}\n", "controller.solver: must be one of"),
+    "a controller type list": (
+        HOLD + "controller: {type: [1]}\n",
+        "controller.type: must be one of ['pinv', 'dls', 'qp', 'mink']; got [1]",
+    ),
+    "a rest word": (
+        HOLD + "controller: {rest: up}\n",
+        "controller.rest: must be false (no rest pull) or a list of joint angles [rad], one per joint; got 'up'",
+    ),
+    "a rest entry": (
+        HOLD + "controller: {rest: [0, 0, x, 0, 0]}\n",
+        "controller.rest[2]: must be a number or an expression like 'pi/2'; got 'x' (and 1 more problem)",
+    ),
+    "a posture entry": (
+        HOLD + "controller: {posture: {q: [0, y, 0, 0, 0]}}\n",
+        "controller.posture.q[1]: must be a number or an expression like 'pi/2'; got 'y'",
+    ),
     "a line with both": (
         "duration: 1\nreference: {type: line, velocity: [0, 0, 0], to: [0, 0, 0]}\n",
         "reference: give exactly one of 'velocity' [m/s] or 'to' [m]",
@@ -163,3 +179,12 @@ def test_each_kind_of_error_reads_in_the_files_words(case: str, tmp_path: Path) 
         assert str(raised.value).startswith(f"{path}: {message} [")
     else:
         assert str(raised.value) == f"{path}: {message}"
+
+
+@pytest.mark.parametrize("value", ["[]", "false", "0", "null", '""'])
+def test_a_controller_that_is_no_mapping_is_refused_with_an_override_too(value: str, tmp_path: Path) -> None:
+    path = tmp_path / "t.yaml"
+    path.write_text(HOLD + f"controller: {value}\n")
+    for override in (None, "pinv"):
+        with pytest.raises(TaskFileError, match=r"t\.yaml: controller: must be a mapping; got "):
+            load_task(path, controller=override)

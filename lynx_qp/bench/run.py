@@ -114,7 +114,7 @@ def _run_all_into(
             write_scenario_plots(records, scenario.robot, plot_folder, scenario.name)
     sweep_rows = sweep(min(runs, 24) if quick else runs, seed=seed, n_jobs=n_jobs, progress=progress)
     statistics = sweep_statistics(sweep_rows)
-    if progress:
+    if progress and sys.stderr.isatty():  # like the bars: a terminal's, not a log's
         print("reachable targets ...", file=sys.stderr, flush=True)
     reach_rows = reach_experiment(targets, seed=seed, n_jobs=n_jobs)
     if plots:

@@ -6,9 +6,11 @@ on that backend, the workers ignore SIGINT from the moment they are up (loky's i
 and are started with their standard error on /dev/null, so that one interrupted while still
 starting (importing numpy) dies silently. This process keeps its own handler throughout: it
 is interrupted, says so, and joblib stops the workers. What a worker prints is lost; what it
-raises reaches this process as the exception. Any other backend (a Dask cluster) runs as it is.
-(Neither a signal mask, which loky's fork_exec resets, nor ignoring SIGINT here while the
-workers start, which loses a Ctrl-C pressed then, would do.)
+raises reaches this process as the exception. Any other backend (a Dask cluster) runs as it
+is. Every task carries this process's controller and reference registries, so that a type
+registered in a user's script runs in the workers too. (Neither a signal mask, which loky's
+fork_exec resets, nor ignoring SIGINT here while the workers start, which loses a Ctrl-C
+pressed then, would do.)
 """
 
 from __future__ import annotations
@@ -36,6 +38,23 @@ def _stderr_to_devnull() -> Iterator[None]:
         os.close(devnull)
 
 
+class _Registered:
+    """`function` run with the caller's registry entries added to the (worker) process's; named
+    like it (joblib and Dask name the tasks by it)."""
+
+    def __init__(self, function: Callable[..., Any], controllers: dict[str, Any], references: dict[str, Any]) -> None:
+        self.function, self.controllers, self.references = function, controllers, references
+        self.__name__ = getattr(function, "__name__", "task")
+
+    def __call__(self, *a: Any) -> Any:
+        from ..controllers import CONTROLLER_TYPES
+        from ..taskfile import REFERENCE_TYPES
+
+        CONTROLLER_TYPES.update(self.controllers)
+        REFERENCE_TYPES.update(self.references)
+        return self.function(*a)
+
+
 def parallel_map(function: Callable[..., Any], arguments: Iterable[tuple[Any, ...]], n_jobs: int) -> Iterator[Any]:
     """function(*a) for each `a` of `arguments`, in order, as a generator over joblib's active
     backend with `n_jobs` workers."""
@@ -43,7 +62,11 @@ def parallel_map(function: Callable[..., Any], arguments: Iterable[tuple[Any, ..
     from joblib._parallel_backends import LokyBackend
     from joblib.parallel import get_active_backend
 
-    tasks = (delayed(function)(*a) for a in arguments)
+    from ..controllers import CONTROLLER_TYPES
+    from ..taskfile import REFERENCE_TYPES
+
+    task = _Registered(function, dict(CONTROLLER_TYPES), dict(REFERENCE_TYPES))
+    tasks = (delayed(task)(*a) for a in arguments)
     if type(get_active_backend()[0]) is not LokyBackend:
         return iter(Parallel(n_jobs=n_jobs, return_as="generator")(tasks))
     quiet = {"initializer": signal.signal, "initargs": (signal.SIGINT, signal.SIG_IGN)}

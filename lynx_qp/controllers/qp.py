@@ -111,6 +111,16 @@ class QPOptions(ControllerOptions):
             )
         return value
 
+    @field_validator("rest", mode="before")
+    @classmethod
+    def _rest_given(cls, value: Any) -> Any:
+        """false (no rest pull) or a list of angles; absent: the library's default."""
+        if value is False or isinstance(value, list):
+            return value
+        raise ValueError(
+            f"must be false (no rest pull) or a list of joint angles [rad], one per joint; got {show(value)}"
+        )
+
     @field_validator("solver")
     @classmethod
     def _known_solver(cls, value: str | None) -> str | None:

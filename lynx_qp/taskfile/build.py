@@ -38,9 +38,9 @@ def override_controller(data: dict[str, Any], kind: str) -> list[str]:
     """Set data's controller.type to `kind` in place; drop (and return) the options it lacks."""
     if kind not in CONTROLLER_TYPES:
         raise TaskFileError(f"--controller: must be one of {list(CONTROLLER_TYPES)}; got {kind!r}")
-    controller = data.get("controller") or {}
+    controller = data.get("controller", {})
     if not isinstance(controller, dict):
-        return []  # not a mapping: the schema reports it
+        return []  # not a mapping (null, a list, false): the schema reports it
     allowed = set(CONTROLLER_TYPES[kind].options.model_fields)
     dropped = sorted(key for key in controller if key not in allowed and key in option_owner_keys())
     data["controller"] = {**{k: v for k, v in controller.items() if k not in dropped}, "type": kind}

@@ -85,6 +85,39 @@ def _required(loc: tuple[Any, ...], data: dict[str, Any]) -> list[str]:
     return [name for name, field in model.model_fields.items() if field.is_required()]
 
 
+def _member_label(part: Any) -> bool:
+    """Whether a loc part is pydantic's label of a union member (list[...], literal[...], bool,
+    GuideModel), not a key: the schema's keys are lower-case identifiers other than type names."""
+    if not isinstance(part, str):
+        return False
+    return not part.isidentifier() or part[0].isupper() or part in ("bool", "int", "float", "str", "list", "dict")
+
+
+def _keys_of_the_file(loc: tuple[Any, ...], data: Any) -> tuple[Any, ...]:
+    """`loc` as the file's own key path: without a tagged union's tag (controller.qp.damping)
+    or the labels of a plain union's members (controller.rest.list[...]), which pydantic adds."""
+    kept: list[Any] = []
+    here: Any = data
+    for part in loc:
+        if _member_label(part):
+            continue
+        if isinstance(here, dict):
+            if part in here:
+                kept.append(part)
+                here = here[part]
+            elif len(kept) == 1 and kept[0] in _TAGGED and part in _TAGGED[kept[0]]:
+                continue  # the tag
+            else:
+                kept.append(part)  # a missing key
+                here = None
+        elif isinstance(here, list) and isinstance(part, int):
+            kept.append(part)
+            here = here[part] if 0 <= part < len(here) else None
+        else:
+            break  # below a value of the file: only members' labels
+    return tuple(kept)
+
+
 def path_text(loc: tuple[Any, ...]) -> str:
     """A key path as the file writes it: controller.guide.gain, reference.points[2]."""
     text = ""
@@ -95,9 +128,7 @@ def path_text(loc: tuple[Any, ...]) -> str:
 
 def _message(error: Any, data: dict[str, Any]) -> tuple[tuple[Any, ...], str]:
     """(key path, message) of one pydantic error, in the task file's own words."""
-    loc = tuple(error["loc"])
-    if len(loc) >= 2 and loc[0] in _TAGGED and loc[1] in _TAGGED[loc[0]]:
-        loc = (loc[0], *loc[2:])  # the union's tag is not a key of the file
+    loc = _keys_of_the_file(tuple(error["loc"]), data)
     kind = error["type"]
     given = error.get("input")
     context = error.get("ctx") or {}
@@ -150,14 +181,14 @@ def _check_options(data: dict[str, Any], source: str) -> None:
     controller = data.get("controller")
     if not isinstance(controller, dict):
         return
-    entry = CONTROLLER_TYPES.get(controller.get("type", DEFAULT_CONTROLLER))
+    kind = controller.get("type", DEFAULT_CONTROLLER)
+    entry = CONTROLLER_TYPES.get(kind) if isinstance(kind, str) else None
     if entry is None:
         return  # the schema reports the type
     allowed = list(entry.options.model_fields)
     known = option_owner_keys()
     for key in controller:
         if key in known and key not in allowed:
-            kind = controller.get("type", DEFAULT_CONTROLLER)
             raise TaskFileError(
                 f"{source}: controller.{key}: not an option of controller type {kind!r}; its keys: {allowed}"
             )
