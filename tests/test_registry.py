@@ -120,6 +120,14 @@ def test_worker_processes_run_a_type_registered_here(registered: None) -> None:
     assert reach["brake"]["targets"] == 2 and reach["brake"]["runs_with_a_violation"] == 0
 
 
+def test_reused_workers_forget_a_type_no_longer_registered(monkeypatch: pytest.MonkeyPatch) -> None:
+    """loky keeps its workers between calls: the next caller's registry is theirs, whole."""
+    with monkeypatch.context() as patch:
+        patch.setitem(CONTROLLER_TYPES, "brake", ControllerType(BrakeController, BrakeOptions, "pulls q to zero"))
+        assert "brake" in {row["controller"] for row in bench.sweep(2, seed=0, n_jobs=2)}
+    assert [row["controller"] for row in bench.sweep(2, seed=0, n_jobs=2)] == ["pinv", "dls", "qp", "mink"] * 2
+
+
 def test_a_registered_reference_reaches_task_files(registered: None, tmp_path: Path) -> None:
     scenario, _ = load_task(_task(tmp_path, "{type: qp}", "{type: pause, at: 1.5}"))
     assert isinstance(scenario.reference, Hold)

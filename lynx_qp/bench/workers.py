@@ -39,8 +39,8 @@ def _stderr_to_devnull() -> Iterator[None]:
 
 
 class _Registered:
-    """`function` run with the caller's registry entries added to the (worker) process's; named
-    like it (joblib and Dask name the tasks by it)."""
+    """`function` run with the caller's registries in place of the (worker) process's; named like
+    it (joblib and Dask name the tasks by it)."""
 
     def __init__(self, function: Callable[..., Any], controllers: dict[str, Any], references: dict[str, Any]) -> None:
         self.function, self.controllers, self.references = function, controllers, references
@@ -50,8 +50,10 @@ class _Registered:
         from ..controllers import CONTROLLER_TYPES
         from ..taskfile import REFERENCE_TYPES
 
-        CONTROLLER_TYPES.update(self.controllers)
-        REFERENCE_TYPES.update(self.references)
+        for registry, entries in ((CONTROLLER_TYPES, self.controllers), (REFERENCE_TYPES, self.references)):
+            if registry != entries:  # a reused worker holds the previous caller's: replace, not add
+                registry.clear()
+                registry.update(entries)
         return self.function(*a)
 
 
