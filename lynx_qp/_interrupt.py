@@ -16,8 +16,8 @@ INTERRUPTED = "error: interrupted; nothing was written"
 
 def from_cli() -> bool:
     """Whether this process is the `lynx-qp` command (its script, or python -m lynx_qp.cli)."""
-    name = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else ""
-    if name == "lynx-qp" or sys.argv[0].endswith(("lynx_qp/cli.py", "lynx_qp\\cli.py")):
+    first = sys.argv[0] if sys.argv else ""  # an embedded interpreter may have no argv
+    if Path(first).name == "lynx-qp" or first.endswith(("lynx_qp/cli.py", "lynx_qp\\cli.py")):
         return True
     words = getattr(sys, "orig_argv", [])
     return any(a == "-m" and b == "lynx_qp.cli" for a, b in itertools.pairwise(words))

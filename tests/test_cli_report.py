@@ -157,3 +157,31 @@ def test_a_never_recovering_runs_reason() -> None:
     )
     assert _reason({"final_limit_gap_rad": 0.1, "final_sigma_min": 0.02}) == "other"
     assert _reason({}) == "other"  # rows of an older results.json
+
+
+@pytest.mark.parametrize(
+    ("argv", "orig_argv", "expected"),
+    [
+        (["/usr/bin/lynx-qp", "run"], ["python", "/usr/bin/lynx-qp", "run"], True),
+        (["lynx-qp"], ["python", "lynx-qp"], True),
+        (["/src/lynx_qp/cli.py", "pose"], ["python", "/src/lynx_qp/cli.py", "pose"], True),
+        (["C:\\src\\lynx_qp\\cli.py"], ["python", "C:\\src\\lynx_qp\\cli.py"], True),
+        (["-m", "run"], ["python", "-m", "lynx_qp.cli", "run"], True),  # while -m imports the package
+        (["-m"], ["python", "-m", "lynx_qp"], False),
+        (["-m"], ["python", "-m", "other.cli", "lynx_qp.cli"], False),
+        (["my_script.py"], ["python", "my_script.py", "-m", "x"], False),
+        (["lynx-qp-extra"], ["python", "lynx-qp-extra"], False),
+        ([""], ["python"], False),
+        ([], [], False),
+    ],
+)
+def test_the_command_is_told_from_a_library_import(
+    monkeypatch: pytest.MonkeyPatch, argv: list[str], orig_argv: list[str], expected: bool
+) -> None:
+    import sys
+
+    from lynx_qp._interrupt import from_cli
+
+    monkeypatch.setattr(sys, "argv", argv)
+    monkeypatch.setattr(sys, "orig_argv", orig_argv)
+    assert from_cli() is expected
