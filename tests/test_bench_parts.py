@@ -106,3 +106,58 @@ def test_run_all_replaces_its_files_and_keeps_the_users(tmp_path: Path) -> None:
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no staging left
     assert {row["controller"] for row in payload["results"]} == {"pinv", "dls", "qp", "mink"}
     assert [row["seed"] for row in payload["sweep"]["runs"]][::4] == [0, 1]
+
+
+def test_the_singularity_map_on_a_small_grid_is_as_measured() -> None:
+    """The grid spans the Lynx's reach (0.0762 + 0.14605 + 0.187325 + 0.068 = 0.477575 m, LYNX.md)
+    about the shoulder (z = 0.0762 m); the values, measured on this tree at 30 x 30 pixels and
+    12 samples a joint, move with any change of the grid, the batching or the binning."""
+    data = bench.singularity_map(resolution=30, samples=12)
+    x, z, sigma = data["x"], data["z"], data["sigma"]
+    assert x.shape == z.shape == (30,) and sigma.shape == (30, 30)
+    assert (x[0], x[-1]) == pytest.approx((-0.477575, 0.477575))
+    assert (z[0], z[-1]) == pytest.approx((0.0762 - 0.477575, 0.0762 + 0.477575))
+    assert int(np.isfinite(sigma).sum()) == 287
+    assert float(np.nansum(sigma)) == pytest.approx(22.571236795564424, rel=1e-9)
+    assert (float(np.nanmax(sigma)), float(np.nanmin(sigma))) == pytest.approx(
+        (0.12290756316632015, 0.002436461868757154)
+    )
+    assert np.unravel_index(np.nanargmax(sigma), sigma.shape) == (11, 19)
+
+
+def test_member_labels_are_not_keys() -> None:
+    from lynx_qp.taskfile.errors import _member_label
+
+    for label in (
+        "list[function-after[...]]",
+        "literal[False]",
+        "GuideModel",
+        "bool",
+        "int",
+        "float",
+        "str",
+        "list",
+        "dict",
+    ):
+        assert _member_label(label), label
+    for key in ("rest", "damping", "q_min", "type", "points", 3, "lambda_max"):
+        assert not _member_label(key), key
+
+
+def test_the_map_figure_names_its_axes_units_and_marks() -> None:
+    from lynx_qp.bench.workspace_map import map_figure
+
+    data = bench.singularity_map(resolution=16, samples=8)
+    fig = map_figure(data)
+    ax, bar = fig.axes
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("x [m] (y = 0)", "z [m]")
+    assert bar.get_ylabel() == "best smallest singular value of J_p [m/rad]"
+    assert ax.get_title() == "Lynx, vertical slice y = 0: best sigma_min of the position Jacobian"
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+        "full stretch (elbow)", "over the base axis (shoulder)", "straight up: q = [0, 0, -pi/2, 0, 0]",
+    ]  # fmt: skip
+    stretch, base_axis, up = ax.get_lines()
+    radius = np.hypot(stretch.get_xdata(), np.asarray(stretch.get_ydata()) - 0.0762)
+    np.testing.assert_allclose(radius, 0.14605 + 0.187325 + 0.068)  # the arm's reach from the shoulder
+    assert list(base_axis.get_xdata()) == [0.0, 0.0] and (up.get_xdata()[0], up.get_ydata()[0]) == (0.0, 0.477575)
+    np.testing.assert_array_equal(ax.collections[0].get_array().reshape(16, 16), np.ma.masked_invalid(data["sigma"]))

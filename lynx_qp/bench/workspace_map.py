@@ -4,6 +4,7 @@ position Jacobian over the vertical slice y = 0, as data and a heat map."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -45,17 +46,12 @@ def singularity_map(resolution: int = 120, samples: int = 60) -> dict[str, np.nd
     return {"x": x, "z": z, "sigma": best}
 
 
-def write_map(data: dict[str, np.ndarray], folder: Path) -> list[Path]:
-    """singularity_map.png (heat map, singular families marked) and singularity_map.npz/.csv."""
+def map_figure(data: dict[str, np.ndarray]) -> Any:
+    """The heat map of `data` (singularity_map's) as a matplotlib Figure: sigma over (x, z) [m],
+    the singular families drawn over it (full stretch, over the base axis, straight up)."""
     from matplotlib.figure import Figure
 
     x, z, sigma = data["x"], data["z"], data["sigma"]
-    npz = folder / "singularity_map.npz"
-    np.savez_compressed(npz, x=x, z=z, sigma=sigma)
-    csv = folder / "singularity_map.csv"
-    X, Z = np.meshgrid(x, z)
-    table = np.column_stack([X.ravel(), Z.ravel(), sigma.ravel()])
-    np.savetxt(csv, table, fmt="%.6g", delimiter=",", header="x_m,z_m,sigma_min_m_per_rad", comments="")
     fig = Figure(figsize=(7, 6), dpi=110)
     ax = fig.subplots()
     image = ax.pcolormesh(x, z, sigma, shading="nearest", cmap="viridis")
@@ -70,8 +66,20 @@ def write_map(data: dict[str, np.ndarray], folder: Path) -> list[Path]:
     ax.set_ylabel("z [m]")
     ax.set_title("Lynx, vertical slice y = 0: best sigma_min of the position Jacobian", fontsize=10)
     ax.legend(loc="lower left", fontsize=7)
+    return fig
+
+
+def write_map(data: dict[str, np.ndarray], folder: Path) -> list[Path]:
+    """singularity_map.png (map_figure) and singularity_map.npz/.csv (x, z [m], sigma [m/rad])."""
+    x, z, sigma = data["x"], data["z"], data["sigma"]
+    npz = folder / "singularity_map.npz"
+    np.savez_compressed(npz, x=x, z=z, sigma=sigma)
+    csv = folder / "singularity_map.csv"
+    X, Z = np.meshgrid(x, z)
+    table = np.column_stack([X.ravel(), Z.ravel(), sigma.ravel()])
+    np.savetxt(csv, table, fmt="%.6g", delimiter=",", header="x_m,z_m,sigma_min_m_per_rad", comments="")
     png = folder / "singularity_map.png"
-    fig.savefig(png)
+    map_figure(data).savefig(png)
     return [png, npz, csv]
 
 
