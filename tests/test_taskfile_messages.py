@@ -188,3 +188,61 @@ def test_a_controller_that_is_no_mapping_is_refused_with_an_override_too(value: 
     for override in (None, "pinv"):
         with pytest.raises(TaskFileError, match=r"t\.yaml: controller: must be a mapping; got "):
             load_task(path, controller=override)
+
+
+@pytest.mark.parametrize(
+    ("error", "message"),
+    [  # kinds the schema does not raise today, translated all the same
+        ({"loc": ("reference", "times"), "type": "too_long", "input": [1, 2, 3], "ctx": {"max_length": 2}},
+         "must hold at most 2 entries; got [1, 2, 3]"),
+        ({"loc": ("reference", "times"), "type": "too_long", "input": [1, 2], "ctx": {"max_length": 1}},
+         "must hold at most 1 entry; got [1, 2]"),
+        ({"loc": ("dt",), "type": "int_from_float", "input": 0.5, "msg": "Input should be a valid integer"},
+         "must be a valid integer; got 0.5"),
+        ({"loc": ("dt",), "type": "less_than", "input": 5, "msg": "Input should be less than 1", "ctx": {"lt": 1}},
+         "must be less than 1; got 5"),
+        ({"loc": ("plant",), "type": "literal_error", "input": "x", "ctx": {"expected": "'a' or 'b'"}},
+         "must be one of ['a', 'b']; got 'x'"),
+        ({"loc": ("dt",), "type": "value_error", "input": 3, "msg": "Value error, odd", "ctx": {"error": "odd"}},
+         "odd; got 3"),
+    ],
+)  # fmt: skip
+def test_the_translation_of_other_kinds(error: dict[str, object], message: str) -> None:
+    from lynx_qp.taskfile.errors import _message
+
+    assert _message(error, {"reference": {"type": "waypoints"}})[1] == message
+
+
+@pytest.mark.parametrize(
+    ("limits", "message"),
+    [
+        ("{ddq_max: 0}", "limits.ddq_max: must be a number > 0 and <= 1e6 [rad/s^2] (one, or one per joint); got 0"),
+        (
+            "{ddq_max: true}",
+            "limits.ddq_max: must be a number > 0 and <= 1e6 [rad/s^2] (one, or one per joint); got True",
+        ),
+        (
+            "{ddq_max: 1000001}",
+            "limits.ddq_max: must be a number > 0 and <= 1e6 [rad/s^2] (one, or one per joint); got 1000001",
+        ),
+        (
+            "{dq_max: [1, 0, 1, 1, 1]}",
+            "limits.dq_max: entry 1 must be a number > 0 and <= 1000 [rad/s] (one, or one per joint); got 0",
+        ),
+        ("{dq_max: x}", "limits.dq_max: must be a number > 0 and <= 1000 [rad/s] (one, or one per joint); got 'x'"),
+    ],
+)
+def test_positive_limits_and_their_bounds(limits: str, message: str, tmp_path: Path) -> None:
+    path = tmp_path / "t.yaml"
+    path.write_text(HOLD + f"limits: {limits}\n")
+    with pytest.raises(TaskFileError) as raised:
+        load_task(path)
+    assert str(raised.value) == f"{path}: {message}"
+
+
+def test_positive_limits_at_their_bounds_are_taken(tmp_path: Path) -> None:
+    path = tmp_path / "t.yaml"
+    path.write_text(HOLD + "limits: {ddq_max: 1000000, dq_max: [1000, 1, 1, 1, 1e-9]}\n")
+    scenario, _ = load_task(path)
+    assert scenario.controller.options["ddq_max"] == 1e6
+    assert list(scenario.robot.dq_max) == [1000.0, 1.0, 1.0, 1.0, 1e-9]
