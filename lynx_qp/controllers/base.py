@@ -57,7 +57,8 @@ class Controller:
 
 
 class RowController(Controller):
-    """Least squares over the weighted rows: A = W_k J_k, b = W_k xi*_k (k: weight > 0)."""
+    """Least squares over the weighted rows: A = W_k J_k, b = W_k xi*_k (k: weight > 0; at least
+    one, as_weights refuses all zero)."""
 
     def __init__(self, robot: SerialArm, dt: float, weights: ArrayLike, closed_loop: bool, gain: float) -> None:
         super().__init__(robot, dt, weights, closed_loop, gain)
@@ -65,8 +66,6 @@ class RowController(Controller):
         self._row_weights = self.weights[self._rows]
 
     def step(self, q: FloatArray, target: FloatArray, twist_ff: FloatArray) -> tuple[FloatArray, str]:
-        if len(self._rows) == 0:
-            return np.zeros(self.robot.n), "ok"
         T, J = self.robot._fk_jacobian_unchecked(q)
         xi = self.command(T, target, twist_ff)
         A = J[self._rows] * self._row_weights[:, None]
