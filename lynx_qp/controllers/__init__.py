@@ -46,7 +46,8 @@ DEFAULT_CONTROLLER = "qp"
 """The type of a task file's controller when it names none."""
 
 CONTROLLERS = tuple(CONTROLLER_TYPES)
-"""Names accepted by `make_controller` (and a task file's controller.type)."""
+"""The built-in controller names (taken at import; CONTROLLER_TYPES is the live registry, which
+make_controller, task files and the benchmark read)."""
 
 
 def make_controller(
