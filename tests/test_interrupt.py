@@ -99,12 +99,12 @@ def test_ctrl_c_during_a_run_and_a_map(tmp_path: Path) -> None:
 def test_ctrl_c_while_the_reach_targets_run(bench_tasks: Path) -> None:
     started: list[float] = []
 
-    def reaching(pid: int) -> bool:  # the sweep (2 runs) is long over; 60 targets take ~10 s more
+    def reaching(pid: int) -> bool:  # the sweep (2 runs) is long over; 1000 targets take minutes more
         if not started:
             started.append(time.monotonic())
         return time.monotonic() - started[0] > 7.0 and len(_workers(pid)) >= 2
 
-    args = ["bench", "--tasks", "tasks", "--runs", "2", "--no-plots", "--targets", "60", "--out", "out"]
+    args = ["bench", "--tasks", "tasks", "--runs", "2", "--no-plots", "--targets", "1000", "--out", "out"]
     result = _interrupt(args, bench_tasks, reaching)
     assert (result.returncode, result.stderr, result.stdout) == (130, INTERRUPTED, "")
     assert sorted(p.name for p in bench_tasks.iterdir()) == ["tasks"]
