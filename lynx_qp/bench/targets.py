@@ -126,8 +126,10 @@ def _reasons(rows: list[dict[str, Any]]) -> str:
     ]
     if local:  # the rows that keep the limits without a global search
         parts.append(
-            f"{both[0].upper() + both[1:]} keep the limits and descend straight in Cartesian space, so they "
-            "stop where that descent presses a joint against its limit (a local minimum of differential "
+            f"{both[0].upper() + both[1:]} {'keeps' if len(local) == 1 else 'keep'} the limits and "
+            f"{'descends' if len(local) == 1 else 'descend'} straight in Cartesian space, so "
+            f"{'it stops' if len(local) == 1 else 'they stop'} where that descent presses a joint against its "
+            "limit (a local minimum of differential "
             f"IK): {len(shared)} {'target is' if len(shared) == 1 else 'targets are'} missed by "
             f"{'it' if len(local) == 1 else 'all of them'}."
         )
