@@ -64,3 +64,14 @@ def test_bad_rows(robot: lq.LynxArm, rows: object, message: str) -> None:
 def test_bad_tolerance(robot: lq.LynxArm) -> None:
     with pytest.raises(lq.InvalidInputError, match=re.escape("tol must be a finite number >= 0; got -1")):
         lq.numerical_rank(robot.jacobian(np.zeros(5)), tol=-1)
+
+
+def test_condition_number_is_inf_at_an_exact_singularity_and_batches(robot: lq.LynxArm) -> None:
+    J = np.zeros((6, 5))
+    J[0, 0], J[1, 1] = 2.0, 0.5  # rank 2: sigma_min exactly 0
+    with np.errstate(all="raise"):  # no division warning on the way to inf
+        assert lq.condition_number(J) == np.inf
+    assert lq.condition_number(J, [0, 1]) == 4.0 and type(lq.condition_number(J, [0, 1])) is float
+    stack = np.stack([J, robot.jacobian(np.full(5, 0.3))])
+    sigma = np.linalg.svd(stack[1], compute_uv=False)
+    np.testing.assert_allclose(lq.condition_number(stack), [np.inf, sigma[0] / sigma[-1]], rtol=1e-12)
