@@ -28,6 +28,20 @@ def test_bad_configuration(robot: lq.LynxArm, q: object, message: str) -> None:
         assert str(info.value) == message
 
 
+@pytest.mark.parametrize(
+    ("q", "message"),
+    [
+        ([0, 0, np.nan, 0, 0], "q must be finite; entry 2 is nan (in [ 0. 0. nan 0. 0.])"),
+        (np.zeros((2, 5)), "q must have shape (5,) or (6,); got shape (2, 5)"),  # one configuration only
+        ([0, 0, 0], "q must have shape (5,) or (6,); got shape (3,)"),
+    ],
+)
+def test_bad_configuration_of_the_one_configuration_calls(robot: lq.LynxArm, q: object, message: str) -> None:
+    with pytest.raises(lq.InvalidInputError) as info:
+        robot.fk_jacobian(q)
+    assert str(info.value) == message
+
+
 def test_bad_configuration_in_batch(robot: lq.LynxArm) -> None:
     Q = np.zeros((4, 5))
     Q[3, 1] = -np.inf
