@@ -185,3 +185,16 @@ def test_the_command_is_told_from_a_library_import(
     monkeypatch.setattr(sys, "argv", argv)
     monkeypatch.setattr(sys, "orig_argv", orig_argv)
     assert from_cli() is expected
+
+
+def test_a_ctrl_c_while_starting_writes_one_line_and_exits_130(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The handler itself (the real Ctrl-C while importing is tests/test_interrupt.py's)."""
+    import signal
+
+    from lynx_qp import _interrupt
+
+    calls: list[tuple[str, object]] = []
+    monkeypatch.setattr(_interrupt.os, "write", lambda fd, data: calls.append(("write", (fd, data))))
+    monkeypatch.setattr(_interrupt.os, "_exit", lambda code: calls.append(("exit", code)))
+    _interrupt.while_starting(signal.SIGINT, None)
+    assert calls == [("write", (2, b"error: interrupted; nothing was written\n")), ("exit", 130)]
