@@ -213,3 +213,46 @@ def test_solve_refuses_a_command_beyond_what_task_files_accept(robot: lq.LynxArm
         with pytest.raises(lq.InvalidInputError, match=re.escape("omega must be within 1000 rad/s of 0 on each")):
             controller.solve(q, np.zeros(3), np.array([0.0, 0.0, -5e3]))
         assert np.all(np.abs(controller.solve(q, np.array([999.0, 0.0, 0.0])).dq) <= robot.dq_max)
+
+
+_JOINT = {"a": 0.1, "alpha": 0, "d": 0.2, "q_min": -1, "q_max": 1}
+_ANGLE = "a number or an expression like 'pi/2', '-pi/2', '0.5*pi'"
+
+
+@pytest.mark.parametrize(
+    ("data", "message"),
+    [
+        ({}, "arm: joints: expected a non-empty list of joints; got None"),
+        ([], "arm: expected a mapping with keys ['joints', 'name', 'points']; got list"),
+        ({"joints": {}}, "arm: joints: expected a non-empty list of joints; got {}"),
+        ({"joints": []}, "arm: joints: expected a non-empty list of joints; got []"),
+        (
+            {"joints": [5]},
+            "arm: joints[0]: expected a mapping with keys "
+            "['a', 'alpha', 'd', 'dq_max', 'name', 'offset', 'q_max', 'q_min']; got 5",
+        ),
+        ({"joints": [_JOINT | {"a": "pi"}]}, "arm: joints[0].a: expected a number; got 'pi'"),
+        ({"joints": [_JOINT | {"d": "pi/2"}]}, "arm: joints[0].d: expected a number; got 'pi/2'"),
+        ({"joints": [_JOINT, _JOINT | {"d": True}]}, "arm: joints[1].d: expected a number; got True"),
+        ({"joints": [_JOINT | {"offset": "x"}]}, f"arm: joints[0].offset: expected {_ANGLE}; got 'x'"),
+        ({"joints": [_JOINT | {"q_min": "x"}]}, f"arm: joints[0].q_min: expected {_ANGLE}; got 'x'"),
+        ({"joints": [_JOINT | {"q_max": False}]}, f"arm: joints[0].q_max: expected {_ANGLE}; got False"),
+        ({"joints": [_JOINT | {"dq_max": "pi"}]}, "arm: joints[0].dq_max: expected a number; got 'pi'"),
+        ({"joints": [_JOINT | {"alpha": "pi/0"}]}, f"arm: joints[0].alpha: expected {_ANGLE}; got 'pi/0'"),
+    ],
+)
+def test_each_arm_table_key_is_checked_as_a_length_or_an_angle(data: object, message: str) -> None:
+    from lynx_qp.robots.dh import arm_from_dict
+
+    with pytest.raises(lq.ArmFileError) as raised:
+        arm_from_dict(data)
+    assert str(raised.value) == message
+
+
+def test_an_arm_tables_angles_and_defaults() -> None:
+    from lynx_qp.robots.dh import arm_from_dict
+
+    arm = arm_from_dict({"joints": [_JOINT | {"alpha": "pi/2", "offset": "-0.5*pi", "q_min": "-pi", "q_max": "pi/2"}]})
+    np.testing.assert_allclose(arm.dh, [[0.1, np.pi / 2, 0.2, -np.pi / 2]], rtol=1e-15)
+    assert list(arm.q_min) == [-np.pi] and list(arm.q_max) == [np.pi / 2]
+    assert list(arm.dq_max) == [2.0] and arm.joint_names == ("q0",) and arm.name == "arm"

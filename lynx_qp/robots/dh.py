@@ -19,11 +19,9 @@ _ARM_KEYS = {"name", "joints", "points"}
 
 def _number(where: str, value: Any, angle: bool) -> float:
     """A float from a YAML scalar; angles may also be written like 'pi/2' or '-0.5*pi'."""
-    if isinstance(value, bool):
-        value = None  # refuse below: YAML true/false is not a number
-    elif isinstance(value, (int, float)):
+    if isinstance(value, (int, float)) and not isinstance(value, bool):  # YAML true/false is no number
         return float(value)
-    elif angle and isinstance(value, str):
+    if angle and isinstance(value, str):
         match = _PI_EXPRESSION.match(value)
         if match:
             sign = -1.0 if match.group(1) == "-" else 1.0
