@@ -57,7 +57,9 @@ def test_a_joint_points_report(capsys: pytest.CaptureFixture[str]) -> None:
 def test_the_json_report_is_the_librarys(capsys: pytest.CaptureFixture[str]) -> None:
     q = np.array([0.3, -0.4, 0.5, -0.6, 0.7])
     assert main(["pose", *map(str, q), "--json"]) == 0
-    report = json.loads(capsys.readouterr().out)
+    text = capsys.readouterr().out
+    report = json.loads(text)
+    assert text.startswith('{\n  "arm": "lynx",\n')  # indented by 2 for a person to read
     robot = lq.lynx()
     J = robot.jacobian(q)
     assert (report["arm"], report["q_rad"], report["joint"]) == ("lynx", q.tolist(), None)

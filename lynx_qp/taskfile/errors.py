@@ -72,8 +72,6 @@ def _model_at(loc: tuple[Any, ...], data: dict[str, Any]) -> type[BaseModel] | N
 
 def _accepted_keys(loc: tuple[Any, ...], data: dict[str, Any]) -> list[str]:
     """The keys accepted in the mapping at `loc` (a path of the input data)."""
-    if len(loc) == 1 and loc[0] in _TAGGED and _model_at(loc, data) is None:
-        return ["type"]
     model = _model_at(loc, data)
     return list(model.model_fields) if model is not None else []
 
