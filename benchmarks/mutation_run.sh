@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# Mutation testing of the whole package in two runs, each in its own copy of this checkout
+# (benchmarks/results/mutation.md says why two and what each covers):
+#   A: every file without a compiled kernel, kernels compiled (pyproject.toml's [tool.mutmut]);
+#   B: the files holding kernels, run as plain Python (NUMBA_DISABLE_JIT=1), their own tests.
+#
+#   bash benchmarks/mutation_run.sh prepare A|B DIR   # copy the committed tree (git archive) to DIR
+#   bash benchmarks/mutation_run.sh sync DIR          # bring DIR's code and tests up to HEAD: mutmut
+#                                                     # re-tests the mutants of changed functions
+#   bash benchmarks/mutation_run.sh run DIR           # mutmut run (resumes where it stopped)
+#   bash benchmarks/mutation_run.sh rerun DIR         # re-test every survivor (after new tests)
+#   bash benchmarks/mutation_run.sh results DIR       # every mutant and its status (raw output)
+#
+# mutmut keeps each verdict in DIR/mutants/, so a stopped run resumes; DIR/TREE_COMMIT names
+# the commit the copy's code and tests are at.
+set -euo pipefail
+here="$(cd "$(dirname "$0")/.." && pwd)"
+mutmut="${MUTMUT:-mutmut}"
+
+B_CONFIG='[tool.mutmut]
+source_paths = ["lynx_qp"]
+only_mutate = [
+    "lynx_qp/sim_kernels.py", "lynx_qp/kinematics.py", "lynx_qp/ik.py", "lynx_qp/qp/controller.py",
+    "lynx_qp/qp/limits.py", "lynx_qp/qp/fast.py", "lynx_qp/qp/linalg.py", "lynx_qp/qp/boxqp.py",
+    "lynx_qp/qp/tasks.py",
+]
+also_copy = ["README.md", "examples/", "tasks/"]
+pytest_add_cli_args = ["-p", "no:cacheprovider", "-W", "ignore", "-k", "not reaches_99_percent and not 100000_random_box_qps and not every_readme_python_block and not 5_and_7_joint_test_arms"]
+pytest_add_cli_args_test_selection = [
+    "tests/test_kinematics.py", "tests/test_mutants_kinematics.py", "tests/test_mutants_qp.py",
+    "tests/test_mutants_rest.py", "tests/test_qp.py", "tests/test_qp_behaviour.py", "tests/test_boxqp.py",
+    "tests/test_fast_path.py", "tests/test_ik.py", "tests/test_limits_hold.py", "tests/test_guide.py",
+    "tests/test_velocity.py", "tests/test_lynx.py", "tests/test_singularity.py",
+]'
+
+kind_of() { cat "$1/RUN_KIND"; }
+
+environment() {  # the run's environment: B runs the kernels as Python
+    if [ "$(kind_of "$1")" = B ]; then echo "NUMBA_DISABLE_JIT=1 JOBLIB_MULTIPROCESSING=0"; else echo "JOBLIB_MULTIPROCESSING=0"; fi
+}
+
+case "${1:-}" in
+prepare)
+    kind="$2" dir="$3"
+    [ "$kind" = A ] || [ "$kind" = B ] || { echo "prepare: the run is A or B; got $kind" >&2; exit 2; }
+    [ ! -e "$dir" ] || { echo "prepare: $dir exists; choose a new folder" >&2; exit 2; }
+    mkdir -p "$dir"
+    git -C "$here" archive HEAD | tar -x -C "$dir"
+    git -C "$here" rev-parse HEAD > "$dir/TREE_COMMIT"
+    echo "$kind" > "$dir/RUN_KIND"
+    if [ "$kind" = B ]; then
+        python3 - "$dir/pyproject.toml" "$B_CONFIG" <<'EOF'
+import re, sys
+path, config = sys.argv[1], sys.argv[2]
+text = open(path).read()
+start = text.index("[tool.mutmut]")
+following = re.search(r"\n\[", text[start + 1 :])
+end = start + 1 + following.start() + 1 if following else len(text)
+open(path, "w").write(text[:start] + config + "\n" + ("\n" + text[end:] if following else ""))
+EOF
+    fi
+    ;;
+sync)
+    dir="$2"
+    # code, tests and data; never pyproject.toml (the copy's mutmut configuration stays)
+    tmp="$(mktemp -d)"
+    git -C "$here" archive HEAD lynx_qp tests README.md examples tasks | tar -x -C "$tmp"
+    for part in lynx_qp tests examples tasks; do
+        rm -rf "${dir:?}/$part" && cp -r "$tmp/$part" "$dir/$part"
+    done
+    cp "$tmp/README.md" "$dir/README.md"
+    rm -rf "$tmp"
+    git -C "$here" rev-parse HEAD > "$dir/TREE_COMMIT"
+    ;;
+run)
+    dir="$2"
+    cd "$dir" && env $(environment "$dir") "$mutmut" run --max-children 2
+    ;;
+rerun)
+    dir="$2"
+    cd "$dir"
+    mapfile -t survivors < <("$mutmut" results 2>/dev/null | awk '$2 == "survived" || $2 == "no" {sub(":", "", $1); print $1}')
+    [ "${#survivors[@]}" -gt 0 ] || { echo "rerun: no survivors"; exit 0; }
+    env $(environment "$dir") "$mutmut" run --max-children 2 "${survivors[@]}"
+    ;;
+results)
+    cd "$2" && "$mutmut" results --all true
+    ;;
+*)
+    sed -n '2,14p' "$0" >&2
+    exit 2
+    ;;
+esac
