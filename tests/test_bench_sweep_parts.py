@@ -1,0 +1,86 @@
+"""The random sweep's parts: one run's row on a fixed seed (every key, its final state), the
+seeds and jobs the sweep hands to joblib, and its progress bar on a terminal only."""
+
+from __future__ import annotations
+
+import io
+from typing import Any
+
+import pytest
+
+from lynx_qp.bench import random_sweep
+
+ROW_KEYS = [
+    "seed", "final_limit_gap_rad", "final_sigma_min", "controller", "violation", "nan", "recovery_s",
+    "final_error_m", "peak_joint_speed_ratio", "max_position_error_m", "min_singular_value",
+]  # fmt: skip
+
+# Measured on this tree (seed 1): pinv leaves the limits on the way (a violation) and recovers at
+# once; the QP keeps them, takes 0.33 s, and ends farther from any limit.
+SEED_1 = {
+    "pinv": {"final_limit_gap_rad": 0.12785930008544444, "final_sigma_min": 0.07671908351556307,
+             "violation": True, "recovery_s": 0.0, "peak_joint_speed_ratio": 10.925810321329703},
+    "qp": {"final_limit_gap_rad": 0.5883839845379024, "final_sigma_min": 0.0902318097650032,
+           "violation": False, "recovery_s": 0.33, "peak_joint_speed_ratio": 1.0},
+}  # fmt: skip
+
+
+def test_a_sweep_runs_rows_on_a_fixed_seed() -> None:
+    rows = random_sweep.sweep_run(1, ["pinv", "qp"])
+    assert [list(row) for row in rows] == [ROW_KEYS, ROW_KEYS]
+    for row in rows:
+        expected = SEED_1[row["controller"]]
+        assert row["seed"] == 1 and row["nan"] is False
+        for key, value in expected.items():
+            assert row[key] == pytest.approx(value, rel=1e-6, abs=1e-9), (row["controller"], key)
+
+
+class _Map:
+    """Stands in for parallel_map: records the work and returns one row per seed."""
+
+    def __init__(self) -> None:
+        self.calls: list[tuple[Any, list[tuple[int, ...]], int]] = []
+
+    def __call__(self, function: Any, arguments: Any, n_jobs: int) -> list[list[dict[str, int]]]:
+        arguments = list(arguments)
+        self.calls.append((function, arguments, n_jobs))
+        return [[{"seed": seed}] for (seed,) in arguments]
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+@pytest.fixture
+def work(monkeypatch: pytest.MonkeyPatch) -> _Map:
+    stand_in = _Map()
+    monkeypatch.setattr(random_sweep, "parallel_map", stand_in)
+    return stand_in
+
+
+def test_the_sweep_hands_its_seeds_to_joblib(work: _Map) -> None:
+    assert random_sweep.sweep(3) == [{"seed": 0}, {"seed": 1}, {"seed": 2}]
+    assert work.calls == [(random_sweep.sweep_run, [(0,), (1,), (2,)], 2)]
+    random_sweep.sweep(2, seed=5, n_jobs=1)
+    assert work.calls[1][1:] == ([(5,), (6,)], 1)
+
+
+@pytest.mark.parametrize(
+    ("progress", "terminal", "bar"), [(True, True, True), (True, False, False), (False, True, False)]
+)
+def test_the_sweep_shows_a_bar_on_a_terminal_only(
+    work: _Map, monkeypatch: pytest.MonkeyPatch, progress: bool, terminal: bool, bar: bool
+) -> None:
+    import tqdm
+
+    bars: list[dict[str, Any]] = []
+
+    def recorder(results: Any, **options: Any) -> Any:
+        bars.append(options)
+        return results
+
+    monkeypatch.setattr(tqdm, "tqdm", recorder)
+    monkeypatch.setattr(random_sweep.sys, "stderr", _Terminal() if terminal else io.StringIO())
+    assert random_sweep.sweep(2, progress=progress) == [{"seed": 0}, {"seed": 1}]
+    assert bars == ([{"total": 2, "desc": "sweep", "unit": "run", "leave": False}] if bar else [])
