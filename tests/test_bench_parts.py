@@ -24,6 +24,10 @@ REACH_MEASURED = {
     "qp": (1.0, 0.99, 1.321, 0, []),
     "qp, guide off": (0.75, 1.29, 1.832, 0, [0, 2, 3]),
 }
+# The largest overshoot of a limit [rad] and the largest final error [m], where they are not
+# numerical noise (pinv runs a joint 150 rad past its limit on the way: it has none).
+REACH_SIZES = {"pinv": (150.68368013158036, None), "dls": (2.166192877008065, 0.0012941997148527816),
+               "qp, guide off": (None, 0.22534701387320347)}  # fmt: skip
 
 
 @pytest.mark.parametrize("name", list(REACH_MEASURED))
@@ -32,8 +36,13 @@ def test_reach_rows_on_fixed_seeds_are_as_measured(name: str) -> None:
     fraction, median, p95, violations, missed = REACH_MEASURED[name]
     assert (row["controller"], row["targets"], row["seed"]) == (name, 12, 0)
     assert row["fraction_reached"] == pytest.approx(fraction)
-    assert row["time_to_1mm_median_s"] == pytest.approx(median, abs=0.02)
-    assert row["time_to_1mm_p95_s"] == pytest.approx(p95, abs=0.03)
+    assert row["time_to_1mm_median_s"] == pytest.approx(median, abs=0.005)  # within half a step
+    assert row["time_to_1mm_p95_s"] == pytest.approx(p95, abs=0.005)
+    overshoot, final_max = REACH_SIZES.get(name, (None, None))
+    if overshoot is not None:
+        assert row["max_position_overshoot_rad"] == pytest.approx(overshoot, rel=1e-6)
+    if final_max is not None:
+        assert row["final_error_max_m"] == pytest.approx(final_max, rel=1e-6)
     assert row["runs_with_a_violation"] == violations and row["not_reached"] == missed
     by_time = np.array(row["reached_by_time"])
     assert by_time.shape == (REACH_STEPS + 1,) and np.all(np.diff(by_time) >= 0)
