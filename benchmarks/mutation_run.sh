@@ -25,12 +25,15 @@ only_mutate = [
     "lynx_qp/qp/tasks.py",
 ]
 also_copy = ["README.md", "examples/", "tasks/"]
-pytest_add_cli_args = ["-p", "no:cacheprovider", "-W", "ignore", "-k", "not reaches_99_percent and not 100000_random_box_qps and not every_readme_python_block and not 5_and_7_joint_test_arms"]
+# the heaviest tests as plain Python (20-60 s each) are left to run A
+pytest_add_cli_args = ["-p", "no:cacheprovider", "-W", "ignore", "-k", "not reaches_99_percent and not 100000_random_box_qps and not every_readme_python_block and not 5_and_7_joint_test_arms and not qp_keeps_the_files_limits and not seven_joint_self_motion"]
 pytest_add_cli_args_test_selection = [
     "tests/test_kinematics.py", "tests/test_mutants_kinematics.py", "tests/test_mutants_qp.py",
     "tests/test_mutants_rest.py", "tests/test_qp.py", "tests/test_qp_behaviour.py", "tests/test_boxqp.py",
     "tests/test_fast_path.py", "tests/test_ik.py", "tests/test_limits_hold.py", "tests/test_guide.py",
-    "tests/test_velocity.py", "tests/test_lynx.py", "tests/test_singularity.py",
+    "tests/test_velocity.py", "tests/test_lynx.py", "tests/test_singularity.py", "tests/test_robots.py",
+    "tests/test_any_arm.py", "tests/test_errors.py", "tests/test_hardening.py", "tests/test_user_extensions.py",
+    "tests/test_controllers_parts.py",
 ]'
 
 kind_of() { cat "$1/RUN_KIND"; }
