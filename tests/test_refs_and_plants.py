@@ -1,0 +1,80 @@
+"""References' constructors refuse bad input word for word; the MuJoCo plant's substeps and
+timestep, its refusal to pass a non-finite command on, and MuJoCo's warning handler put back."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lynx_qp as lq
+from lynx_qp.exceptions import InvalidInputError
+from lynx_qp.plants import MujocoPlant
+from lynx_qp.trajectories import Hold, JointVelocity, Line
+
+ROBOT = lq.lynx()
+
+CASES: list[tuple[Callable[[], object], str]] = [
+    (lambda: Hold("ab"), "position must be an array of numbers; got 'ab'"),
+    (lambda: Hold([1, 2]), "position must have shape (3,) [m]; got shape (2,)"),
+    (lambda: Line.to([0, 0, 0], [1, 2, 3], 0), "duration must be a finite number > 0 [s]; got 0"),
+    (lambda: Line.to([0, 0, 0], [1, 2, 3], True), "duration must be a finite number > 0 [s]; got True"),
+    (lambda: Line.to([0, 0, 0], [1, 2], 1.0), "to must have shape (3,) [m]; got shape (2,)"),
+    (lambda: Line.to([0, 0], [1, 2, 3], 1.0), "start must have shape (3,) [m]; got shape (2,)"),
+    (lambda: JointVelocity(ROBOT, "x", np.zeros(5)), "start must be an array of numbers; got 'x'"),
+    (lambda: JointVelocity(ROBOT, np.zeros(5), "x"), "dq must be an array of numbers; got 'x'"),
+    (lambda: JointVelocity(ROBOT, np.zeros(5), np.zeros(4)), "dq must have shape (5,) [rad/s]; got shape (4,)"),
+    (
+        lambda: JointVelocity(ROBOT, np.zeros(5), [0, 0, np.nan, 0, 0]),
+        "dq must be finite; entry 2 is nan (in [ 0. 0. nan 0. 0.])",
+    ),
+]
+
+
+@pytest.mark.parametrize(("make", "message"), CASES)
+def test_a_reference_refuses_bad_input_in_its_own_words(make: Callable[[], object], message: str) -> None:
+    with pytest.raises(InvalidInputError) as raised:
+        make()
+    assert str(raised.value) == message
+
+
+@pytest.mark.parametrize(("dt", "substeps"), [(0.001, 1), (0.002, 1), (0.01, 5), (0.005, 3)])
+def test_the_mujoco_plant_divides_the_period_into_timesteps(dt: float, substeps: int) -> None:
+    plant = MujocoPlant(ROBOT, dt)
+    assert plant.substeps == substeps
+    assert plant.model.opt.timestep == pytest.approx(dt / substeps, rel=1e-12)
+    assert plant.unstable is False
+
+
+def test_a_non_finite_command_leaves_the_simulated_arm_where_it_is(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    plant = MujocoPlant(ROBOT, 0.01)
+    Q, DQ = np.zeros((3, 5)), np.zeros((3, 5))
+    Q[0] = plant.reset(np.array([0.1, 0.2, 0.3, 0.4, 0.5]))
+    assert plant.advance(Q, DQ, 1, np.full(5, 0.1)) is True
+    command = np.array([0.0, np.nan, 0.0, 0.0, 0.0])
+    assert plant.advance(Q, DQ, 2, command) is False
+    np.testing.assert_array_equal(DQ[2], command)  # recorded as given
+    assert not plant.unstable and plant.last_warning is None  # MuJoCo never saw the NaN
+    np.testing.assert_allclose(Q[2], Q[1], atol=5e-3)  # it coasts to rest, nowhere near a blow-up
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_plant_puts_the_users_mujoco_warning_handler_back() -> None:
+    import mujoco
+
+    def handler(message: str) -> None:
+        raise AssertionError(f"not expected here: {message}")
+
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(handler)
+    try:
+        plant = MujocoPlant(ROBOT, 0.01)
+        plant.step(plant.reset(np.zeros(5)), np.zeros(5))
+        assert mujoco.get_mju_user_warning() is handler
+    finally:
+        mujoco.set_mju_user_warning(previous)
