@@ -1,6 +1,11 @@
-"""Shared fixtures: the Lynx, seeded random configurations, a plain SerialArm of the Lynx table."""
+"""Shared fixtures: the Lynx, seeded random configurations, a plain SerialArm of the Lynx table;
+under the mutation tester, the fastest tests first."""
 
 from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,3 +28,16 @@ def generic_lynx(robot: lq.LynxArm) -> lq.SerialArm:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20261213)
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """While mutmut tests a mutant (it stops at the first failure), run the tests it selected
+    fastest first, by the durations its stats phase measured: a caught mutant is then caught by
+    its quickest test. Which tests run, and so every verdict, is unchanged."""
+    if "__mutmut_" not in os.environ.get("MUTANT_UNDER_TEST", ""):
+        return
+    try:  # mutmut runs the tests from its mutants/ folder, where it keeps its stats
+        durations = json.loads(Path("mutmut-stats.json").read_text())["duration_by_test"]
+    except (OSError, ValueError, KeyError):
+        return
+    items.sort(key=lambda item: durations.get(item.nodeid, float("inf")))
