@@ -13,8 +13,14 @@ from .._checks import as_bounded
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
 from ..qp.damping import MAX_DAMPING
-from ..qp.solvers import available_solvers
 from .base import Controller, ControllerOptions, FloatArray, rotation
+
+
+def mink_solvers() -> list[str]:
+    """The solver names mink's solve_ik takes here: qpsolvers' (not lynx-qp's own backends)."""
+    import qpsolvers
+
+    return sorted(qpsolvers.available_solvers)
 
 
 class MinkController(Controller):
@@ -51,8 +57,8 @@ class MinkController(Controller):
         from qpsolvers.warnings import SparseConversionWarning
 
         self._sparse_warning = SparseConversionWarning
-        if solver not in available_solvers():
-            raise InvalidInputError(f"mink solver must be one of {available_solvers()}; got {solver!r}")
+        if solver not in mink_solvers():
+            raise InvalidInputError(f"mink solver must be one of {mink_solvers()}; got {solver!r}")
         self.solver = solver
         self.damping = as_bounded("damping", damping, MAX_DAMPING)
         self._model = build_model(robot)
@@ -94,8 +100,8 @@ class MinkOptions(ControllerOptions):
     @field_validator("solver")
     @classmethod
     def _known_solver(cls, value: str | None) -> str | None:
-        if value is not None and value not in available_solvers():
-            raise ValueError(f"must be one of {available_solvers()}")
+        if value is not None and value not in mink_solvers():
+            raise ValueError(f"must be one of {mink_solvers()}")
         return value
 
     def factory_options(self, robot: SerialArm, source: str) -> dict[str, Any]:
