@@ -23,11 +23,12 @@ REACH_MEASURED = {
     "dls": (11 / 12, 0.76, 1.095, 11, [3]),
     "qp": (1.0, 0.99, 1.321, 0, []),
     "qp, guide off": (0.75, 1.29, 1.832, 0, [0, 2, 3]),
+    "mink": (0.75, 1.28, 1.754, 2, [0, 2, 3]),  # its 2 violations: overshoots of 1e-6 rad, counted at 1e-9
 }
 # The largest overshoot of a limit [rad] and the largest final error [m], where they are not
 # numerical noise (pinv runs a joint 150 rad past its limit on the way: it has none).
 REACH_SIZES = {"pinv": (150.68368013158036, None), "dls": (2.166192877008065, 0.0012941997148527816),
-               "qp, guide off": (None, 0.22534701387320347)}  # fmt: skip
+               "qp, guide off": (None, 0.22534701387320347), "mink": (1.0309171627476132e-06, 0.225347013873205)}  # fmt: skip
 
 
 @pytest.mark.parametrize("name", list(REACH_MEASURED))
@@ -50,7 +51,7 @@ def test_reach_rows_on_fixed_seeds_are_as_measured(name: str) -> None:
     if violations == 0:
         assert row["max_position_overshoot_rad"] == 0.0
     else:
-        assert row["max_position_overshoot_rad"] > 1e-3  # pinv and DLS leave the limits by far
+        assert row["max_position_overshoot_rad"] > 1e-7
     if missed:
         assert row["final_error_max_m"] > 1e-3 > row["final_error_median_m"]
     else:
