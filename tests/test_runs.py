@@ -1,0 +1,54 @@
+"""lynx_qp.runs.run_task_file as a library call: its defaults (runs/<task name>, the plots and
+the GIF), what it says and when (the notes first, the writing line only on a terminal with a
+progress bar), and its result."""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import pytest
+
+from lynx_qp import runs
+
+TASK = "name: tiny\nduration: 0.05\nreference: {type: hold}\ncontroller: {type: dls}\nlimits: {ddq_max: 5}\n"
+NOTE = "note: limits.ddq_max: only the qp controller has an acceleration limit; dls runs without it"
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_by_default_a_run_goes_to_runs_with_its_plots_and_gif(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "t.yaml").write_text(TASK)
+    said: list[str] = []
+    result = runs.run_task_file("t.yaml", say=said.append)
+    assert result.out == (tmp_path / "runs" / "tiny").resolve() and result.notes == [NOTE]
+    assert said == [NOTE]  # no writing line: no progress bar asked for
+    assert sorted(p.name for p in result.out.iterdir()) == [
+        ".lynx-qp-output.json", "animation.gif", "errors.png", "joint_speeds.png", "path.png", "sigma.png",
+        "summary.json", "trajectory.csv",
+    ]  # fmt: skip
+    assert json.loads((result.out / "summary.json").read_text()) == result.summary
+    assert result.summary["steps"] == 5 and result.scenario.name == "tiny"
+
+
+@pytest.mark.parametrize(
+    ("plots", "line"),
+    [(True, "writing summary.json, trajectory.csv and the plots (5 steps)..."),
+     (False, "writing summary.json and trajectory.csv (5 steps)...")],
+)  # fmt: skip
+def test_on_a_terminal_the_writing_is_announced(
+    plots: bool, line: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    (tmp_path / "t.yaml").write_text(TASK)
+    monkeypatch.setattr(runs.sys, "stderr", _Terminal())
+    said: list[str] = []
+    out = tmp_path / "out"
+    runs.run_task_file(tmp_path / "t.yaml", out, plots=plots, animation=False, progress=True, say=said.append)
+    assert said == [NOTE, line]
+    written = sorted(p.name for p in out.iterdir())
+    assert ("path.png" in written) is plots and "animation.gif" not in written
