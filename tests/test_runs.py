@@ -37,18 +37,26 @@ def test_by_default_a_run_goes_to_runs_with_its_plots_and_gif(tmp_path: Path, mo
 
 
 @pytest.mark.parametrize(
-    ("plots", "line"),
-    [(True, "writing summary.json, trajectory.csv and the plots (5 steps)..."),
-     (False, "writing summary.json and trajectory.csv (5 steps)...")],
+    ("plots", "progress", "duration", "line"),
+    [(True, True, None, "writing summary.json, trajectory.csv and the plots (5 steps)..."),
+     (False, True, 10.0, "writing summary.json and trajectory.csv (1,000 steps)..."),
+     (False, False, None, None)],
 )  # fmt: skip
-def test_on_a_terminal_the_writing_is_announced(
-    plots: bool, line: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+def test_on_a_terminal_with_a_bar_the_writing_is_announced(
+    plots: bool,
+    progress: bool,
+    duration: float | None,
+    line: str | None,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
 ) -> None:
     (tmp_path / "t.yaml").write_text(TASK)
     monkeypatch.setattr(runs.sys, "stderr", _Terminal())
     said: list[str] = []
     out = tmp_path / "out"
-    runs.run_task_file(tmp_path / "t.yaml", out, plots=plots, animation=False, progress=True, say=said.append)
-    assert said == [NOTE, line]
+    runs.run_task_file(
+        tmp_path / "t.yaml", out, duration=duration, plots=plots, animation=False, progress=progress, say=said.append
+    )
+    assert said == ([NOTE] if line is None else [NOTE, line])
     written = sorted(p.name for p in out.iterdir())
     assert ("path.png" in written) is plots and "animation.gif" not in written
