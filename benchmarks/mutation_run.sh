@@ -74,6 +74,18 @@ sync)
     cp "$tmp/README.md" "$dir/README.md"
     rm -rf "$tmp"
     git -C "$here" rev-parse HEAD > "$dir/TREE_COMMIT"
+    # mutmut 3.8.1's incremental stats after a sync lost most of its test map (4,673 mutants then
+    # read "no tests"): collect the stats afresh, and re-test what that verdict was given to
+    rm -f "$dir/mutants/mutmut-stats.json"
+    python3 - "$dir/mutants" <<'EOF'
+import json, pathlib, sys
+for meta in pathlib.Path(sys.argv[1]).rglob("*.meta"):
+    data = json.loads(meta.read_text())
+    codes = data["exit_code_by_key"]
+    if 33 in codes.values():  # 33: "no tests"
+        data["exit_code_by_key"] = {key: (None if code == 33 else code) for key, code in codes.items()}
+        meta.write_text(json.dumps(data, indent=4))
+EOF
     ;;
 run)
     dir="$2"
