@@ -56,7 +56,7 @@ prepare)
 import re, sys
 path, config = sys.argv[1], sys.argv[2]
 text = open(path).read()
-start = text.index("[tool.mutmut]")
+start = text.index("\n[tool.mutmut]\n") + 1  # the table, not a comment naming it
 following = re.search(r"\n\[", text[start + 1 :])
 end = start + 1 + following.start() + 1 if following else len(text)
 open(path, "w").write(text[:start] + config + "\n" + ("\n" + text[end:] if following else ""))

@@ -22,6 +22,7 @@ def _double(x: float) -> float:
     return 2.0 * x
 
 
+@pytest.mark.skipif(bool(numba.config.DISABLE_JIT), reason="NUMBA_DISABLE_JIT: nothing compiles (mutation run B)")
 def test_a_kernel_compiles_for_its_one_signature_without_the_gil() -> None:
     before = _jit.compile_seconds
     compiled: Any = _jit.njit(_jit.f8)(_double)
