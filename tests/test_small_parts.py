@@ -78,3 +78,14 @@ def test_the_shipped_lynx_files_are_what_export_writes(tmp_path: Path, monkeypat
     monkeypatch.setattr(lynx_module, "MJCF_FILE", tmp_path / "lynx.xml")
     write_lynx_files()
     assert ((tmp_path / "lynx.urdf").read_text(), (tmp_path / "lynx.xml").read_text()) == shipped
+
+
+def test_the_osqp_backend_steps_without_a_warning(robot: lq.LynxArm) -> None:
+    import warnings
+
+    controller = lq.QPController(robot, 0.01, solver="osqp")
+    q = np.full(5, 0.3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # osqp warned of its raise_error default on every solve
+        dq = controller.track(q, robot.fk(np.full(5, 1.2))).dq  # far: the speed limits bind, osqp solves
+    assert np.all(np.isfinite(dq)) and np.linalg.norm(dq) > 0

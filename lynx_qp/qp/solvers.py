@@ -133,7 +133,7 @@ class OsqpBackend:
                 assert G is not None
                 update["Ax"] = self._sp.vstack([self._sp.identity(self._n), self._sp.csc_matrix(G)], format="csc").data
             self._solver.update(**update)
-        result = self._solver.solve()
+        result = self._solver.solve(raise_error=False)  # the status is read below (and no PendingDeprecationWarning)
         if result.info.status_val not in self._accepted:
             return None
         return _finite_or_none(np.array(result.x))  # a copy: the caller keeps and clips it
