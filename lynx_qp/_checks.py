@@ -87,12 +87,14 @@ def as_non_negative(name: str, value: object, unit: str = "") -> float:
     return float(value)
 
 
-def as_index(name: str, value: object, count: int) -> int:
-    """An integer index in 0..count-1 (bool and float are refused)."""
+def as_index(name: str, value: object, count: int, *, optional: bool = False) -> int:
+    """An integer index in 0..count-1 (bool and float are refused); `optional`: the message
+    says None is allowed too (the caller handles None itself)."""
+    allowed = f"an integer from 0 to {count - 1}" + (" or None" if optional else "")
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise InvalidInputError(f"{name} must be an integer from 0 to {count - 1} or None; got {value!r}")
+        raise InvalidInputError(f"{name} must be {allowed}; got {value!r}")
     if not 0 <= value < count:
-        raise InvalidInputError(f"{name} must be an integer from 0 to {count - 1} or None; got {value}")
+        raise InvalidInputError(f"{name} must be {allowed}; got {value}")
     return int(value)
 
 

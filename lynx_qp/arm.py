@@ -217,7 +217,7 @@ class SerialArm:
         return (array[None, :], True) if array.ndim == 1 else (array, False)
 
     def _point_index(self, joint: int | None) -> int:
-        return self.n_points - 1 if joint is None else as_index("joint", joint, self.n_points)
+        return self.n_points - 1 if joint is None else as_index("joint", joint, self.n_points, optional=True)
 
     # -- kinematics --------------------------------------------------------------------------
 
