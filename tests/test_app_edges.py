@@ -330,10 +330,12 @@ def test_run_refuses_a_duration_that_is_no_positive_time(
 def test_run_reports_its_time_and_speed(
     fake_run: _Recorder, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    from types import SimpleNamespace
+
     import lynx_qp.cli
 
     clock = iter([100.0, 102.5])
-    monkeypatch.setattr(lynx_qp.cli.time, "perf_counter", lambda: next(clock))
+    monkeypatch.setattr(lynx_qp.cli, "time", SimpleNamespace(perf_counter=lambda: next(clock)))  # the CLI's clock only
     assert main(["run", "t.yaml"]) == 0
     assert capsys.readouterr().out.splitlines()[-1] == (
         "1,200 steps in 2.50 s (480 steps/s; task file, rollout, summary and files included, the interpreter's "

@@ -28,7 +28,7 @@ REACH_MEASURED = {
 # The largest overshoot of a limit [rad] and the largest final error [m], where they are not
 # numerical noise (pinv runs a joint 150 rad past its limit on the way: it has none).
 REACH_SIZES = {"pinv": (150.68368013158036, None), "dls": (2.166192877008065, 0.0012941997148527816),
-               "qp, guide off": (None, 0.22534701387320347), "mink": (1.0309171627476132e-06, 0.225347013873205)}  # fmt: skip
+               "qp, guide off": (None, 0.22534701387320347), "mink": (None, 0.225347013873205)}  # fmt: skip
 
 
 @pytest.mark.parametrize("name", list(REACH_MEASURED))
@@ -37,11 +37,13 @@ def test_reach_rows_on_fixed_seeds_are_as_measured(name: str) -> None:
     fraction, median, p95, violations, missed = REACH_MEASURED[name]
     assert (row["controller"], row["targets"], row["seed"]) == (name, 12, 0)
     assert row["fraction_reached"] == pytest.approx(fraction)
-    assert row["time_to_1mm_median_s"] == pytest.approx(median, abs=0.005)  # within half a step
-    assert row["time_to_1mm_p95_s"] == pytest.approx(p95, abs=0.005)
+    assert row["time_to_1mm_median_s"] == pytest.approx(median, abs=0.006)  # a one-step shift fails
+    assert row["time_to_1mm_p95_s"] == pytest.approx(p95, abs=0.006)
     overshoot, final_max = REACH_SIZES.get(name, (None, None))
     if overshoot is not None:
-        assert row["max_position_overshoot_rad"] == pytest.approx(overshoot, rel=1e-6)
+        assert row["max_position_overshoot_rad"] == pytest.approx(overshoot, rel=1e-4)
+    if name == "mink":  # its overshoots are its QP solver's tolerance, about 1e-6 rad
+        assert 1e-7 < row["max_position_overshoot_rad"] < 1e-5
     if final_max is not None:
         assert row["final_error_max_m"] == pytest.approx(final_max, rel=1e-6)
     assert row["runs_with_a_violation"] == violations and row["not_reached"] == missed

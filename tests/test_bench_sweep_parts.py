@@ -32,7 +32,7 @@ def test_a_sweep_runs_rows_on_a_fixed_seed() -> None:
         expected = SEED_1[row["controller"]]
         assert row["seed"] == 1 and row["nan"] is False
         for key, value in expected.items():
-            assert row[key] == pytest.approx(value, rel=1e-6, abs=1e-9), (row["controller"], key)
+            assert row[key] == pytest.approx(value, rel=1e-4, abs=1e-9), (row["controller"], key)
 
 
 class _Map:

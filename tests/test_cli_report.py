@@ -196,7 +196,11 @@ def test_a_ctrl_c_while_starting_writes_one_line_and_exits_130(monkeypatch: pyte
     from lynx_qp import _interrupt
 
     calls: list[tuple[str, object]] = []
-    monkeypatch.setattr(_interrupt.os, "write", lambda fd, data: calls.append(("write", (fd, data))))
-    monkeypatch.setattr(_interrupt.os, "_exit", lambda code: calls.append(("exit", code)))
+    from types import SimpleNamespace
+
+    fake_os = SimpleNamespace(
+        write=lambda fd, data: calls.append(("write", (fd, data))), _exit=lambda code: calls.append(("exit", code))
+    )
+    monkeypatch.setattr(_interrupt, "os", fake_os)  # this module's os only: other threads keep the real one
     _interrupt.while_starting(signal.SIGINT, None)
     assert calls == [("write", (2, b"error: interrupted; nothing was written\n")), ("exit", 130)]

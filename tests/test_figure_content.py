@@ -501,8 +501,16 @@ def test_animation_frame_count_and_playback_speed(robot: lq.LynxArm, writer: typ
         made = writer.made[-1]
         titles = [frame["title"] for frame in made.frames]
         assert (len(titles), made.fps) == (count, fps), (t[-1], frames)
-        steps = len(t)
-        rows = np.unique(np.linspace(0, steps - 1, min(count, steps)).round().astype(int))
+        shown = [float(title.split("t = ")[1].removesuffix(" s")) for title in titles]
+        rows = [int(np.argmin(np.abs(t - value))) for value in shown]
+        if count == len(t):
+            assert rows == list(range(len(t)))  # every row
+        elif count == 1:
+            assert rows == [0]
+        else:  # spread evenly from the first row to the last
+            assert rows[0] == 0 and rows[-1] == len(t) - 1
+            steps = set(np.diff(rows).tolist())
+            assert steps <= {(len(t) - 1) // (count - 1), -(-(len(t) - 1) // (count - 1))}, steps
         assert titles == [f"Arm: reach (qp), t = {t[k]:.2f} s" for k in rows]
     with pytest.raises(InvalidInputError) as error:
         plots.animation(_arm_record(robot, np.arange(3) * 0.1), robot, tmp_path / "a.gif", frames=0)

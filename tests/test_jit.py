@@ -126,3 +126,8 @@ def test_cached_looks_only_in_numba_cache_dir_when_it_is_set(tmp_path: Path, mon
     _index(tmp_path / "__pycache__").write_bytes(b"")
     monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path / "cache"))
     assert not _jit._cached(kernel)  # numba would not read the index beside the source
+    from numba.core import caching
+
+    subpath = caching.UserProvidedCacheLocator.get_suitable_cache_subpath(str(tmp_path / "kernels_here.py"))
+    _index(tmp_path / "cache" / subpath).write_bytes(b"")
+    assert _jit._cached(kernel)  # where it would

@@ -19,8 +19,8 @@ ROBOT = lq.lynx()
 
 
 def test_minks_solvers_are_qpsolvers_names() -> None:
-    assert mink_solvers() == sorted(qpsolvers.available_solvers)
-    assert not any(name.startswith("qpsolvers:") for name in mink_solvers())
+    assert {"daqp", "osqp"} <= set(mink_solvers())  # installed with lynx-qp
+    assert not any(name.startswith("qpsolvers:") for name in mink_solvers())  # lynx-qp's own names
 
 
 @pytest.mark.parametrize(

@@ -86,6 +86,6 @@ def test_the_osqp_backend_steps_without_a_warning(robot: lq.LynxArm) -> None:
     controller = lq.QPController(robot, 0.01, solver="osqp")
     q = np.full(5, 0.3)
     with warnings.catch_warnings():
-        warnings.simplefilter("error")  # osqp warned of its raise_error default on every solve
+        warnings.filterwarnings("error", category=PendingDeprecationWarning)  # osqp's, on every solve
         dq = controller.track(q, robot.fk(np.full(5, 1.2))).dq  # far: the speed limits bind, osqp solves
     assert np.all(np.isfinite(dq)) and np.linalg.norm(dq) > 0

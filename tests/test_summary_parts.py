@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import pytest
 
 from lynx_qp.rollout import Record, summarize
 
@@ -39,7 +40,7 @@ def test_every_metric_of_a_record_made_by_hand() -> None:
         "dt": 0.01,
         "duration_s": 0.04,
         "max_position_error_m": 0.004,
-        "rms_position_error_m": float(np.sqrt(np.mean(np.array([0.0, 0.003, 0.004, 0.001, 0.002]) ** 2))),
+        "rms_position_error_m": pytest.approx(0.0024494897427831783, rel=1e-12),  # sqrt(30e-6 / 5)
         "final_position_error_m": 0.002,
         "max_orientation_error_rad": 0.02,  # the NaN row left out
         "peak_joint_speed_ratio": 1.5,  # 3.0 / 2.0
@@ -47,7 +48,7 @@ def test_every_metric_of_a_record_made_by_hand() -> None:
         "position_limit_violations": 1,  # 1 + 1e-6 is past q_max by more than the tolerance
         "min_singular_value": 0.1,
         "step_time_us_median": 25.0,
-        "step_time_us_p99": float(np.percentile([10.0, 20.0, 30.0, 40.0], 99)),
+        "step_time_us_p99": pytest.approx(39.7, rel=1e-12),  # 30 + 0.97 * (40 - 30)
         "nan_steps": 0,
         "statuses": {"optimal": 3, "fallback": 1},  # the start row is not a step
         "steps_at_position_limit": 3,  # steps 1 (elbow at -1), 2 (shoulder within 1e-6), 3 (past)

@@ -36,7 +36,11 @@ def test_results_come_in_order_on_another_backend() -> None:
 @pytest.mark.skipif(
     os.environ.get("JOBLIB_MULTIPROCESSING") == "0", reason="joblib runs in this process (the mutation runs)"
 )
+@pytest.mark.skipif(
+    signal.getsignal(signal.SIGINT) is signal.SIG_IGN, reason="started with SIGINT ignored (a background job)"
+)
 def test_loky_workers_ignore_ctrl_c_and_keep_the_order() -> None:
+    before = signal.getsignal(signal.SIGINT)
     assert list(parallel_map(_square, ((k,) for k in range(4)), 2)) == [0, 1, 4, 9]
     assert set(parallel_map(_sigint_handler, ((k,) for k in range(2)), 2)) == {signal.SIG_IGN}
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # this process keeps its own
+    assert signal.getsignal(signal.SIGINT) is before  # this process keeps its own
