@@ -92,9 +92,8 @@ def test_a_short_vector_in_a_list_of_mappings_must_hold_three(path_type: None) -
 
 def test_an_unknown_key_in_a_mapping_of_mappings_is_reported(path_type: None) -> None:
     reference = {"type": "path", "named": {"first": {"speed": 1.0}}}
-    message = _error({"reference": reference})  # one line naming the key, whatever keys it lists
-    assert message.startswith("t.yaml: reference.named.first.speed: unknown key; accepted keys: [")
-    assert "\n" not in message
+    message = _error({"reference": reference})  # the inner mapping's keys (it listed none)
+    assert message == "t.yaml: reference.named.first.speed: unknown key; accepted keys: ['gain']"
 
 
 def test_the_pose_json_is_indented_by_two(capsys: pytest.CaptureFixture[str]) -> None:

@@ -39,21 +39,34 @@ def _tag(key: str, data: dict[str, Any]) -> Any:
 
 
 def _models_in(annotation: Any) -> list[type[BaseModel]]:
-    """The pydantic models an annotation can hold (through Optional, unions, Annotated, lists)."""
+    """The pydantic models an annotation can hold (through Optional, unions, Annotated, lists
+    and the values of mappings)."""
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return [annotation]
     found: list[type[BaseModel]] = []
-    if typing.get_origin(annotation) in (typing.Union, types.UnionType, typing.Annotated, list):
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType, typing.Annotated, list, dict):
         for argument in typing.get_args(annotation):
             found.extend(_models_in(argument))
     return found
 
 
+def _keyed(annotation: Any) -> bool:
+    """Whether an annotation is a mapping of names (dict[str, ...], optional or annotated): the
+    key path then holds one of the user's names before the inner model's keys."""
+    if typing.get_origin(annotation) is dict:
+        return True
+    if typing.get_origin(annotation) in (typing.Union, types.UnionType, typing.Annotated):
+        return any(_keyed(argument) for argument in typing.get_args(annotation))
+    return False
+
+
 def _model_at(loc: tuple[Any, ...], data: dict[str, Any]) -> type[BaseModel] | None:
     """The model of the mapping at key path `loc` of the input data, if there is one."""
     model: type[BaseModel] = task_file_model()
+    name_next = False
     for depth, part in enumerate(loc):
-        if isinstance(part, int):
+        if isinstance(part, int) or name_next:  # a list index, or a user's name in a mapping
+            name_next = False
             continue
         if depth == 0 and part in _TAGGED:
             tag = _tag(part, data)
@@ -67,6 +80,7 @@ def _model_at(loc: tuple[Any, ...], data: dict[str, Any]) -> type[BaseModel] | N
         if not inner:
             return None
         model = inner[0]
+        name_next = field is not None and _keyed(field.annotation)
     return model
 
 
