@@ -1,0 +1,126 @@
+"""lynx_qp.bench.run's orchestration with its parts stood in for: each scenario run, noted and
+plotted; the sweep given the run count (at most 24 when quick), seed, jobs and progress; the
+reach experiment its target count; results.json and results.md assembled in order."""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import pytest
+
+from lynx_qp.bench import run as bench_run
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+@pytest.fixture
+def parts(monkeypatch: pytest.MonkeyPatch) -> dict[str, list[Any]]:
+    calls: dict[str, list[Any]] = {name: [] for name in ("scenario", "plots", "sweep", "reach", "reach_plot")}
+
+    def run_scenario(path: Path) -> tuple[list[dict[str, Any]], list[str]]:
+        calls["scenario"].append(path.name)
+        return [{"scenario": path.stem, "row": 1}], [f"record of {path.stem}"]
+
+    def load_task(path: Path) -> tuple[Any, list[str]]:
+        benchmark = SimpleNamespace(note=f"note of {path.stem}") if path.stem == "a" else None
+        return SimpleNamespace(name=path.stem, benchmark=benchmark, robot="robot"), []
+
+    def sweep(runs: int, seed: int, n_jobs: int, progress: bool) -> list[dict[str, Any]]:
+        calls["sweep"].append((runs, seed, n_jobs, progress))
+        return [{"sweep": runs}]
+
+    def reach_experiment(count: int, seed: int, n_jobs: int) -> list[dict[str, Any]]:
+        calls["reach"].append((count, seed, n_jobs))
+        return [{"reach": count}]
+
+    monkeypatch.setattr(bench_run, "run_scenario", run_scenario)
+    monkeypatch.setattr(bench_run, "load_task", load_task)
+    monkeypatch.setattr(bench_run, "write_scenario_plots", lambda records, robot, folder, name: calls["plots"].append(
+        (records, robot, folder.name, name)))  # fmt: skip
+    monkeypatch.setattr(bench_run, "sweep", sweep)
+    monkeypatch.setattr(bench_run, "sweep_statistics", lambda rows: [{"statistics of": rows}])
+    monkeypatch.setattr(bench_run, "reach_experiment", reach_experiment)
+    monkeypatch.setattr(bench_run, "reach_plot", lambda rows, path: calls["reach_plot"].append((rows, path.name)))
+    monkeypatch.setattr(bench_run, "markdown", lambda rows, notes: f"SCENARIOS {rows} {notes}")
+    monkeypatch.setattr(bench_run, "sweep_markdown", lambda statistics, seed: f"SWEEP {statistics} {seed}")
+    monkeypatch.setattr(bench_run, "reach_markdown", lambda rows: f"REACH {rows}")
+    return calls
+
+
+def _tasks(tmp_path: Path) -> Path:
+    tasks = tmp_path / "tasks"
+    tasks.mkdir()
+    for name in ("b", "a"):
+        (tasks / f"{name}.yaml").write_text("duration: 0.1\nreference: {type: hold}\nbenchmark: {}\n")
+    return tasks
+
+
+def test_the_whole_benchmark_assembled_in_order(parts: dict[str, list[Any]], tmp_path: Path) -> None:
+    folder = tmp_path / "out"
+    folder.mkdir()
+    payload = bench_run.run_all_into(_tasks(tmp_path), folder, runs=7, seed=3, n_jobs=1)
+    assert parts["scenario"] == ["a.yaml", "b.yaml"]  # benchmark_files' order
+    assert parts["plots"] == [(["record of a"], "robot", "plots", "a"), (["record of b"], "robot", "plots", "b")]
+    assert parts["sweep"] == [(7, 3, 1, False)] and parts["reach"] == [(bench_run.REACH_FULL, 3, 1)]
+    assert parts["reach_plot"] == [([{"reach": 300}], "reach.png")]
+    assert payload == {
+        "results": [{"scenario": "a", "row": 1}, {"scenario": "b", "row": 1}],
+        "sweep": {"runs": [{"sweep": 7}], "statistics": [{"statistics of": [{"sweep": 7}]}], "seed": 3},
+        "reach": [{"reach": 300}],
+    }
+    assert (folder / "results.json").read_text() == json.dumps(payload, indent=2) + "\n"
+    notes = {"a": "note of a", "b": ""}
+    assert (folder / "results.md").read_text() == "\n".join(
+        [
+            f"SCENARIOS {payload['results']} {notes}",
+            f"SWEEP {payload['sweep']['statistics']} 3",
+            "REACH [{'reach': 300}]",
+            bench_run.GENERAL_NOTES,
+        ]
+    )
+
+
+@pytest.mark.parametrize(
+    ("runs", "quick", "swept", "targets"), [(300, True, 24, 50), (10, True, 10, 50), (30, False, 30, 300)]
+)
+def test_quick_runs_at_most_24_sweeps_and_50_targets(
+    parts: dict[str, list[Any]], tmp_path: Path, runs: int, quick: bool, swept: int, targets: int
+) -> None:
+    folder = tmp_path / "out"
+    folder.mkdir()
+    bench_run.run_all_into(_tasks(tmp_path), folder, quick=quick, runs=runs, plots=False)
+    assert parts["sweep"][0][0] == swept and parts["reach"][0][0] == targets
+    assert parts["plots"] == [] and parts["reach_plot"] == [] and not (folder / "plots").exists()
+    (tmp_path / "y").mkdir()
+    bench_run.run_all_into(_tasks(tmp_path / "y"), _fresh(tmp_path / "z"), targets=5)
+    assert parts["reach"][1][0] == 5  # an explicit count wins
+
+
+def _fresh(folder: Path) -> Path:
+    folder.mkdir(parents=True)
+    return folder
+
+
+@pytest.mark.parametrize(
+    ("progress", "terminal", "line"), [(True, True, True), (True, False, False), (False, True, False)]
+)
+def test_the_reach_phase_is_announced_on_a_terminal_with_progress(
+    parts: dict[str, list[Any]],
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    progress: bool,
+    terminal: bool,
+    line: bool,
+) -> None:
+    stderr = _Terminal() if terminal else io.StringIO()
+    monkeypatch.setattr(bench_run.sys, "stderr", stderr)
+    bench_run.run_all_into(_tasks(tmp_path), _fresh(tmp_path / "out"), progress=progress, plots=False)
+    assert ("reachable targets ...\n" in stderr.getvalue()) is line
+    assert parts["sweep"][0][3] is progress
