@@ -84,3 +84,33 @@ def test_the_sweep_shows_a_bar_on_a_terminal_only(
     monkeypatch.setattr(random_sweep.sys, "stderr", _Terminal() if terminal else io.StringIO())
     assert random_sweep.sweep(2, progress=progress) == [{"seed": 0}, {"seed": 1}]
     assert bars == ([{"total": 2, "desc": "sweep", "unit": "run", "leave": False}] if bar else [])
+
+
+def test_the_reach_experiment_hands_every_row_to_joblib(monkeypatch: pytest.MonkeyPatch) -> None:
+    from lynx_qp.bench import targets
+
+    monkeypatch.setattr(targets, "parallel_map", lambda function, arguments, n_jobs: [
+        (function, list(arguments), n_jobs)])  # fmt: skip
+    monkeypatch.setattr(targets, "reach_controllers", lambda: ["pinv", "qp", "qp, guide off"])
+    [(function, arguments, n_jobs)] = targets.reach_experiment(4)
+    assert function is targets.reach_run and n_jobs == 2  # the default
+    assert arguments == [("pinv", 4, 0), ("qp", 4, 0), ("qp, guide off", 4, 0)]
+    assert targets.reach_experiment(2, seed=5, n_jobs=8)[0][1:] == (
+        [("pinv", 2, 5), ("qp", 2, 5), ("qp, guide off", 2, 5)],
+        3,
+    )
+
+
+def test_reach_targets_default_to_seed_0() -> None:
+    import numpy as np
+
+    import lynx_qp
+    from lynx_qp.bench.targets import reach_targets
+
+    robot = lynx_qp.lynx()
+    for (start, target), (start0, target0) in zip(
+        reach_targets(robot, 2), reach_targets(robot, 2, seed=0), strict=True
+    ):
+        np.testing.assert_array_equal(start, start0)
+        np.testing.assert_array_equal(target, target0)
+    assert not np.array_equal(reach_targets(robot, 1)[0][0], reach_targets(robot, 1, seed=1)[0][0])
