@@ -173,3 +173,18 @@ def test_the_map_figure_names_its_axes_units_and_marks() -> None:
     np.testing.assert_allclose(radius, 0.14605 + 0.187325 + 0.068)  # the arm's reach from the shoulder
     assert list(base_axis.get_xdata()) == [0.0, 0.0] and (up.get_xdata()[0], up.get_ydata()[0]) == (0.0, 0.477575)
     np.testing.assert_array_equal(ax.collections[0].get_array().reshape(16, 16), np.ma.masked_invalid(data["sigma"]))
+
+
+def test_the_reach_plot_leaves_the_users_backend_and_pyplot_alone(tmp_path: Path) -> None:
+    import matplotlib
+    import matplotlib.pyplot as plt
+
+    before = matplotlib.get_backend()
+    matplotlib.use("pdf")  # a user's choice (it switched every caller to Agg)
+    try:
+        rows = [{"controller": "qp", "targets": 2, "runs_with_a_violation": 0, "reached_by_time": [0.0, 1.0]}]
+        bench.reach_plot(rows, tmp_path / "reach.png")
+        assert matplotlib.get_backend() == "pdf" and plt.get_fignums() == []
+        assert (tmp_path / "reach.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    finally:
+        matplotlib.use(before)

@@ -187,12 +187,9 @@ def reach_markdown(rows: list[dict[str, Any]]) -> str:
 
 def reach_plot(rows: list[dict[str, Any]], path: Path) -> Path:
     """Fraction of targets under 1 mm (and staying) against time, one line per controller."""
-    import matplotlib
+    from ..plots import _pyplot  # Agg figures without pyplot: the user's backend is left alone
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = _pyplot().subplots(figsize=(7, 4))
     for row in rows:
         reached = np.asarray(row["reached_by_time"]) * 100
         broken = row["runs_with_a_violation"]
@@ -205,5 +202,4 @@ def reach_plot(rows: list[dict[str, Any]], path: Path) -> Path:
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
