@@ -32,9 +32,9 @@ def select_rows(J: ArrayLike, rows: Rows = None) -> FloatArray:
         return array
     m = array.shape[-2]
     if isinstance(rows, str):
-        if rows not in ROW_GROUPS or m != 6:
-            if m != 6:
-                raise InvalidInputError(f"rows must be None for a Jacobian without 6 rows; got {rows!r}")
+        if m != 6:
+            raise InvalidInputError(f"rows must be None for a Jacobian without 6 rows; got {rows!r}")
+        if rows not in ROW_GROUPS:
             raise InvalidInputError(f"rows must be one of {sorted(ROW_GROUPS)}; got {rows!r}")
         index = np.array(ROW_GROUPS[rows])
     else:

@@ -13,14 +13,13 @@ from .._checks import as_bounded
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
 from ..qp.damping import MAX_DAMPING
+from ..qp.solvers import qpsolvers_names
 from .base import Controller, ControllerOptions, FloatArray, rotation
 
 
 def mink_solvers() -> list[str]:
     """The solver names mink's solve_ik takes here: qpsolvers' (not lynx-qp's own backends)."""
-    import qpsolvers
-
-    return sorted(qpsolvers.available_solvers)
+    return qpsolvers_names()
 
 
 class MinkController(Controller):

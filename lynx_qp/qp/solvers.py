@@ -179,7 +179,8 @@ class QpsolversBackend:
         return _finite_or_none(x)
 
 
-def _qpsolvers_names() -> list[str]:
+def qpsolvers_names() -> list[str]:
+    """qpsolvers' names of the solvers installed here (empty without qpsolvers)."""
     try:
         import qpsolvers
     except ImportError:
@@ -190,7 +191,7 @@ def _qpsolvers_names() -> list[str]:
 def available_solvers() -> list[str]:
     """Names `QPController(solver=...)` accepts on this machine, the persistent ones first."""
     direct = [name for name in ("daqp", "osqp") if importlib.util.find_spec(name) is not None]
-    others = _qpsolvers_names()
+    others = qpsolvers_names()
     through_qpsolvers = [f"qpsolvers:{name}" for name in direct if name in others]
     return direct + [name for name in others if name not in direct] + through_qpsolvers
 
