@@ -33,10 +33,23 @@ pytest_add_cli_args_test_selection = [
     "tests/test_fast_path.py", "tests/test_ik.py", "tests/test_limits_hold.py", "tests/test_guide.py",
     "tests/test_velocity.py", "tests/test_lynx.py", "tests/test_singularity.py", "tests/test_robots.py",
     "tests/test_any_arm.py", "tests/test_errors.py", "tests/test_hardening.py", "tests/test_user_extensions.py",
-    "tests/test_controllers_parts.py",
+    "tests/test_controllers_parts.py", "tests/test_rollout.py", "tests/test_summary_parts.py",
+    "tests/test_refs_and_plants.py",
 ]'
 
 kind_of() { cat "$1/RUN_KIND"; }
+
+write_b_config() {  # DIR's pyproject.toml with run B's [tool.mutmut] table in place of A's
+    python3 - "$1/pyproject.toml" "$B_CONFIG" <<'EOF'
+import re, sys
+path, config = sys.argv[1], sys.argv[2]
+text = open(path).read()
+start = text.index("\n[tool.mutmut]\n") + 1  # the table, not a comment naming it
+following = re.search(r"\n\[", text[start + 1 :])
+end = start + 1 + following.start() + 1 if following else len(text)
+open(path, "w").write(text[:start] + config + "\n" + ("\n" + text[end:] if following else ""))
+EOF
+}
 
 environment() {  # the run's environment: B runs the kernels as Python
     if [ "$(kind_of "$1")" = B ]; then echo "NUMBA_DISABLE_JIT=1 JOBLIB_MULTIPROCESSING=0"; else echo "JOBLIB_MULTIPROCESSING=0"; fi
@@ -51,17 +64,7 @@ prepare)
     git -C "$here" archive HEAD | tar -x -C "$dir"
     git -C "$here" rev-parse HEAD > "$dir/TREE_COMMIT"
     echo "$kind" > "$dir/RUN_KIND"
-    if [ "$kind" = B ]; then
-        python3 - "$dir/pyproject.toml" "$B_CONFIG" <<'EOF'
-import re, sys
-path, config = sys.argv[1], sys.argv[2]
-text = open(path).read()
-start = text.index("\n[tool.mutmut]\n") + 1  # the table, not a comment naming it
-following = re.search(r"\n\[", text[start + 1 :])
-end = start + 1 + following.start() + 1 if following else len(text)
-open(path, "w").write(text[:start] + config + "\n" + ("\n" + text[end:] if following else ""))
-EOF
-    fi
+    [ "$kind" = A ] || write_b_config "$dir"
     ;;
 sync)
     dir="$2"
@@ -75,8 +78,11 @@ sync)
     rm -rf "$tmp"
     git -C "$here" rev-parse HEAD > "$dir/TREE_COMMIT"
     # mutmut 3.8.1's incremental stats after a sync lost most of its test map (4,673 mutants then
-    # read "no tests"): collect the stats afresh, and re-test what that verdict was given to
+    # read "no tests"): collect the stats afresh, and re-test what that verdict was given to.
+    # Without the stats file mutmut has no configuration to compare with, so B's table (its test
+    # selection may have grown) is rewritten without resetting the verdicts kept.
     rm -f "$dir/mutants/mutmut-stats.json"
+    [ "$(kind_of "$dir")" = A ] || write_b_config "$dir"
     python3 - "$dir/mutants" <<'EOF'
 import json, pathlib, sys
 for meta in pathlib.Path(sys.argv[1]).rglob("*.meta"):
