@@ -240,3 +240,56 @@ def test_the_status_lists_limit_flags_before_the_solvers(robot: lq.LynxArm, monk
     monkeypatch.setattr(controller._backend, "solve", lambda *args: None)  # the solver fails
     sol = controller.solve(np.full(5, 0.1), [0.5, 0.5, 0.5])
     assert sol.status == "mine+solver_fallback" and sol.solver == "fallback"
+
+
+@pytest.mark.parametrize("frame", ["base", "tool"])
+def test_pose_task_as_a_term_gives_the_twist_task_objective_of_its_command(robot: lq.LynxArm, frame: str) -> None:
+    """PoseTask.command / compute_objective, the Task protocol a user composes with: xi* =
+    xi_ff + K [p* - p; log(R* R^T)] (in the tool's axes for frame="tool"), and the (H, c) of
+    1/2 ||W (J' dq - xi*)||^2, worked out here independently."""
+    from scipy.spatial.transform import Rotation
+
+    from lynx_qp.qp.tasks import PoseTask
+
+    q = np.array([0.3, -0.4, 0.5, 0.2, -0.6])
+    T, J = robot.fk_jacobian(q)
+    target = T.copy()
+    target[:3, 3] += [0.01, -0.02, 0.015]
+    target[:3, :3] = Rotation.from_rotvec([0.05, -0.1, 0.08]).as_matrix() @ T[:3, :3]
+    ff = np.array([0.001, 0.002, -0.003, 0.01, 0.0, -0.02])
+    weights = np.array([1.0, 2.0, 0.5, 0.3, 0.0, 1.5])
+    state = lq.StepState(q=q, T=T, J=J, dt=0.01, dq_prev=np.zeros(5), weights=weights, target=target, twist_ff=ff)
+    task = PoseTask(4.0, frame=frame)
+
+    rotation = Rotation.from_matrix(target[:3, :3] @ T[:3, :3].T).as_rotvec()
+    xi = ff + 4.0 * np.concatenate([target[:3, 3] - T[:3, 3], rotation])
+    Jf = J.copy()
+    if frame == "tool":
+        R = T[:3, :3]
+        xi = np.concatenate([R.T @ xi[:3], R.T @ xi[3:]])
+        Jf = np.vstack([R.T @ J[:3], R.T @ J[3:]])
+    np.testing.assert_allclose(task.command(state), xi, atol=1e-12)
+    H, c = task.compute_objective(state)
+    W2 = np.diag(weights**2)
+    np.testing.assert_allclose(H, Jf.T @ W2 @ Jf, atol=1e-12)
+    np.testing.assert_allclose(c, -Jf.T @ W2 @ xi, atol=1e-12)
+
+
+def test_track_toward_a_target_given_as_nested_lists_steps_as_with_an_array(robot: lq.LynxArm) -> None:
+    """A target that is not a float (4, 4) array goes through the checks and fast_track (not
+    the all-compiled track_step): the same steps, the same solution fields."""
+    q0 = np.array([0.2, -0.3, 0.6, 0.1, 0.4])
+    target = robot.fk(np.array([0.35, -0.1, 0.4, 0.3, 0.2]))
+    ff = [0.001, 0.0, -0.002, 0.0, 0.01, 0.0]
+    by_array, by_list = lq.QPController(robot), lq.QPController(robot)
+    q_array, q_list = q0.copy(), q0.copy()
+    for _ in range(25):
+        a = by_array.track(q_array, target, np.array(ff))
+        b = by_list.track(q_list.tolist(), target.tolist(), ff)
+        np.testing.assert_allclose(b.dq, a.dq, atol=1e-12)
+        assert (b.status, b.solver) == (a.status, a.solver)
+        np.testing.assert_allclose([b.sigma_min, b.damping], [a.sigma_min, a.damping], rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(np.vstack([b.lb, b.ub]), np.vstack([a.lb, a.ub]), atol=1e-12)
+        q_array = q_array + 0.01 * a.dq
+        q_list = q_list + 0.01 * b.dq
+    assert np.linalg.norm(robot.fk(q_list)[:3, 3] - target[:3, 3]) < np.linalg.norm(robot.fk(q0)[:3, 3] - target[:3, 3])
