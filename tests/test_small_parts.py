@@ -1,6 +1,7 @@
 """Small parts the larger tests pass through without looking: the kinematic plant's step, the
 MuJoCo plant's kept warning, an arm's repr and partial limits, the YAML duplicate-key error,
-the message helpers' length limits, and regenerating the shipped Lynx files."""
+the message helpers' length limits, regenerating the shipped Lynx files, and the URDF
+exporter's rpy (gimbal lock included), escaping and one-sided joints."""
 
 from __future__ import annotations
 
@@ -89,3 +90,55 @@ def test_the_osqp_backend_steps_without_a_warning(robot: lq.LynxArm) -> None:
         warnings.filterwarnings("error", category=PendingDeprecationWarning)  # osqp's, on every solve
         dq = controller.track(q, robot.fk(np.full(5, 1.2))).dq  # far: the speed limits bind, osqp solves
     assert np.all(np.isfinite(dq)) and np.linalg.norm(dq) > 0
+
+
+def _rz_ry_rx(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    cr, sr, cp, sp, cy, sy = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
+    Rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    return Rz @ Ry @ Rx
+
+
+@pytest.mark.parametrize(
+    ("roll", "pitch", "yaw"),
+    [(0.3, -0.7, 2.1), (-2.5, 1.2, -0.4), (0.9, np.pi / 2, 0.2), (-0.6, -np.pi / 2, 1.1)],
+)
+def test_rpy_of_rebuilds_the_rotation_also_in_gimbal_lock(roll: float, pitch: float, yaw: float) -> None:
+    """URDF's rpy: rotation = Rz(yaw) Ry(pitch) Rx(roll); at pitch = +-90 deg only roll -+ yaw
+    is defined, and rpy_of puts it all in yaw (roll 0)."""
+    from lynx_qp.robots.export import rpy_of
+
+    rotation = _rz_ry_rx(roll, pitch, yaw)
+    got = rpy_of(rotation)
+    np.testing.assert_allclose(_rz_ry_rx(*got), rotation, atol=1e-12)
+    np.testing.assert_allclose(got[1], pitch, atol=1e-7)
+    if abs(abs(pitch) - np.pi / 2) < 1e-9:
+        assert got[0] == 0.0
+    else:
+        np.testing.assert_allclose(got, (roll, pitch, yaw), atol=1e-12)
+
+
+def test_urdf_export_escapes_quoted_names_and_writes_one_sided_joints_continuous(robot: lq.LynxArm) -> None:
+    """Names with quotes and ampersands survive the XML; a revolute joint with an infinite
+    bound is written continuous, with no lower/upper (URDF's revolute needs both)."""
+    import xml.etree.ElementTree as ET
+
+    from lynx_qp.robots.export import urdf
+
+    arm = lq.SerialArm(
+        robot.dh,
+        [-1.0, -np.inf, -2.0, -np.inf, -1.5],
+        [1.0, 2.0, 2.0, np.inf, 1.5],
+        name='the "first" arm & co',
+        joint_names=['a"0', "b&1", "<c2>", "d3", "e4"],
+    )
+    root = ET.fromstring(urdf(arm))
+    assert root.get("name") == 'the "first" arm & co'
+    joints = root.findall("joint")
+    assert [j.get("name") for j in joints] == ['a"0', "b&1", "<c2>", "d3", "e4", "end_effector_joint"]
+    assert [j.get("type") for j in joints] == ["revolute", "continuous", "revolute", "continuous", "revolute", "fixed"]
+    limits = [j.find("limit") for j in joints[:5]]
+    assert [(lim.get("lower"), lim.get("upper")) for lim in limits] == [  # type: ignore[union-attr]
+        ("-1", "1"), (None, None), ("-2", "2"), (None, None), ("-1.5", "1.5"),
+    ]  # fmt: skip
