@@ -1,8 +1,9 @@
-"""Shared fixtures: the Lynx, seeded random configurations, a plain SerialArm of the Lynx table;
-under the mutation tester, the fastest tests first."""
+"""Shared fixtures: the Lynx, seeded random configurations, a plain SerialArm of the Lynx table,
+a stand-in for a terminal; under the mutation tester, the fastest tests first."""
 
 from __future__ import annotations
 
+import io
 import json
 import os
 from pathlib import Path
@@ -23,6 +24,19 @@ def robot() -> lq.LynxArm:
 def generic_lynx(robot: lq.LynxArm) -> lq.SerialArm:
     """The Lynx table as a plain SerialArm (no LynxArm subclass)."""
     return lq.SerialArm(robot.dh, robot.q_min, robot.q_max, robot.dq_max, points=LYNX_POINTS)
+
+
+class _TerminalStream(io.StringIO):
+    """A text stream that says it is a terminal (for code that shows progress only on one)."""
+
+    def isatty(self) -> bool:
+        return True
+
+
+@pytest.fixture
+def terminal_stream() -> type[io.StringIO]:
+    """The class of a StringIO that reports isatty() True; call it for a fresh stream."""
+    return _TerminalStream
 
 
 @pytest.fixture

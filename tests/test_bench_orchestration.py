@@ -15,11 +15,6 @@ import pytest
 from lynx_qp.bench import run as bench_run
 
 
-class _Terminal(io.StringIO):
-    def isatty(self) -> bool:
-        return True
-
-
 @pytest.fixture
 def parts(monkeypatch: pytest.MonkeyPatch) -> dict[str, list[Any]]:
     calls: dict[str, list[Any]] = {name: [] for name in ("scenario", "plots", "sweep", "reach", "reach_plot")}
@@ -118,8 +113,9 @@ def test_the_reach_phase_is_announced_on_a_terminal_with_progress(
     progress: bool,
     terminal: bool,
     line: bool,
+    terminal_stream: type[io.StringIO],
 ) -> None:
-    stderr = _Terminal() if terminal else io.StringIO()
+    stderr = terminal_stream() if terminal else io.StringIO()
     monkeypatch.setattr(bench_run.sys, "stderr", stderr)
     bench_run.run_all_into(_tasks(tmp_path), _fresh(tmp_path / "out"), progress=progress, plots=False)
     assert ("reachable targets ...\n" in stderr.getvalue()) is line

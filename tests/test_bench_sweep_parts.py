@@ -47,11 +47,6 @@ class _Map:
         return [[{"seed": seed}] for (seed,) in arguments]
 
 
-class _Terminal(io.StringIO):
-    def isatty(self) -> bool:
-        return True
-
-
 @pytest.fixture
 def work(monkeypatch: pytest.MonkeyPatch) -> _Map:
     stand_in = _Map()
@@ -70,7 +65,12 @@ def test_the_sweep_hands_its_seeds_to_joblib(work: _Map) -> None:
     ("progress", "terminal", "bar"), [(True, True, True), (True, False, False), (False, True, False)]
 )
 def test_the_sweep_shows_a_bar_on_a_terminal_only(
-    work: _Map, monkeypatch: pytest.MonkeyPatch, progress: bool, terminal: bool, bar: bool
+    work: _Map,
+    monkeypatch: pytest.MonkeyPatch,
+    progress: bool,
+    terminal: bool,
+    bar: bool,
+    terminal_stream: type[io.StringIO],
 ) -> None:
     import tqdm
 
@@ -81,7 +81,7 @@ def test_the_sweep_shows_a_bar_on_a_terminal_only(
         return results
 
     monkeypatch.setattr(tqdm, "tqdm", recorder)
-    monkeypatch.setattr(random_sweep.sys, "stderr", _Terminal() if terminal else io.StringIO())
+    monkeypatch.setattr(random_sweep.sys, "stderr", terminal_stream() if terminal else io.StringIO())
     assert random_sweep.sweep(2, progress=progress) == [{"seed": 0}, {"seed": 1}]
     assert bars == ([{"total": 2, "desc": "sweep", "unit": "run", "leave": False}] if bar else [])
 

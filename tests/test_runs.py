@@ -16,11 +16,6 @@ TASK = "name: tiny\nduration: 0.05\nreference: {type: hold}\ncontroller: {type: 
 NOTE = "note: limits.ddq_max: only the qp controller has an acceleration limit; dls runs without it"
 
 
-class _Terminal(io.StringIO):
-    def isatty(self) -> bool:
-        return True
-
-
 def test_by_default_a_run_goes_to_runs_with_its_plots_and_gif(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
     (tmp_path / "t.yaml").write_text(TASK)
@@ -49,9 +44,10 @@ def test_on_a_terminal_with_a_bar_the_writing_is_announced(
     line: str | None,
     tmp_path: Path,
     monkeypatch: pytest.MonkeyPatch,
+    terminal_stream: type[io.StringIO],
 ) -> None:
     (tmp_path / "t.yaml").write_text(TASK)
-    monkeypatch.setattr(runs.sys, "stderr", _Terminal())
+    monkeypatch.setattr(runs.sys, "stderr", terminal_stream())
     said: list[str] = []
     out = tmp_path / "out"
     runs.run_task_file(
