@@ -9,6 +9,7 @@
 #                                                     # re-tests the mutants of changed functions
 #   bash benchmarks/mutation_run.sh run DIR           # mutmut run (resumes where it stopped)
 #   bash benchmarks/mutation_run.sh rerun DIR         # re-test every survivor (after new tests)
+#                                                     # and whatever else is untested
 #   bash benchmarks/mutation_run.sh results DIR       # every mutant and its status (raw output)
 #
 # mutmut keeps each verdict in DIR/mutants/, so a stopped run resumes; DIR/TREE_COMMIT names
@@ -99,10 +100,18 @@ run)
     ;;
 rerun)
     dir="$2"
-    cd "$dir"
-    mapfile -t survivors < <("$mutmut" results 2>/dev/null | awk '$2 == "survived" || $2 == "no" {sub(":", "", $1); print $1}')
-    [ "${#survivors[@]}" -gt 0 ] || { echo "rerun: no survivors"; exit 0; }
-    env $(environment "$dir") "$mutmut" run --max-children 2 "${survivors[@]}"
+    # survivors (and "no tests") back to untested, then one run: they are tested against the
+    # current tests together with anything a sync left untested, after a single stats phase
+    python3 - "$dir/mutants" <<'EOF'
+import json, pathlib, sys
+for meta in pathlib.Path(sys.argv[1]).rglob("*.meta"):
+    data = json.loads(meta.read_text())
+    codes = data["exit_code_by_key"]
+    if 0 in codes.values() or 33 in codes.values():  # 0: survived, 33: no tests
+        data["exit_code_by_key"] = {key: (None if code in (0, 33) else code) for key, code in codes.items()}
+        meta.write_text(json.dumps(data, indent=4))
+EOF
+    cd "$dir" && env $(environment "$dir") "$mutmut" run --max-children 2
     ;;
 results)
     cd "$2" && "$mutmut" results --all true
