@@ -215,6 +215,28 @@ def test_solve_refuses_a_command_beyond_what_task_files_accept(robot: lq.LynxArm
         assert np.all(np.abs(controller.solve(q, np.array([999.0, 0.0, 0.0])).dq) <= robot.dq_max)
 
 
+@pytest.mark.parametrize("fast", [True, False])
+def test_solve_names_the_command_and_its_unit_on_either_path(robot: lq.LynxArm, fast: bool) -> None:
+    """The general path (fast=False) checks v and omega itself: the same words as the compiled
+    path's boundary; exactly 1000 is within the bound; omega's entry 0 is in rad/s."""
+    controller = lq.QPController(robot, fast=fast)
+    q = np.full(5, 0.1)
+    with pytest.raises(lq.InvalidInputError) as info:
+        controller.solve(q, [0.0, 0.0])
+    assert str(info.value) == "v must have shape (3,); got shape (2,)"
+    with pytest.raises(lq.InvalidInputError) as info:
+        controller.solve(q, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0])
+    assert str(info.value) == "omega must have shape (3,); got shape (4,)"
+    with pytest.raises(lq.InvalidInputError) as info:
+        controller.solve(q, np.zeros(3), np.array([-1000.5, 0.0, 0.0]))
+    assert str(info.value) == ("omega must be within 1000 rad/s of 0 on each axis (as task files); entry 0 is -1000.5")
+    with pytest.raises(lq.InvalidInputError) as info:
+        controller.solve(q, np.array([1000.0, 0.0, 1000.5]), np.zeros(3))  # 1000: not the one named
+    assert str(info.value) == "v must be within 1000 m/s of 0 on each axis (as task files); entry 2 is 1000.5"
+    edge = controller.solve(q, np.array([1000.0, 0.0, 0.0]), np.array([0.0, -1000.0, 0.0]))
+    assert np.all(np.abs(edge.dq) <= robot.dq_max + 1e-12)
+
+
 _JOINT = {"a": 0.1, "alpha": 0, "d": 0.2, "q_min": -1, "q_max": 1}
 _ANGLE = "a number or an expression like 'pi/2', '-pi/2', '0.5*pi'"
 
