@@ -124,3 +124,33 @@ def test_within_limits(robot: lq.LynxArm) -> None:
     assert robot.within_limits(np.zeros(5)) is True
     assert robot.within_limits([1.5, 0, 0, 0, 0]) is False
     np.testing.assert_array_equal(robot.within_limits(np.array([[0, 0, 0, 0, 0], [0, 0, 0, 0, 1.6]])), [True, False])
+
+
+def test_frames_of_a_skew_chain_are_the_product_of_its_placements_and_joint_motions() -> None:
+    """Frame k+1 = frame k @ (rotation by q_k about, or translation by q_k along, axis k in frame
+    k's own axes) @ placement k+1: a chain of random placements and axes, revolute and prismatic
+    joints mixed (one axis along z, which the kernel takes by a shorter route)."""
+    from scipy.spatial.transform import Rotation
+
+    from lynx_qp.kinematics import Chain
+
+    rng = np.random.default_rng(7)
+    n = 6
+    placements = np.tile(np.eye(4), (n + 1, 1, 1))
+    placements[:, :3, :3] = Rotation.random(n + 1, random_state=3).as_matrix()
+    placements[:, :3, 3] = rng.uniform(-0.3, 0.3, (n + 1, 3))
+    axes = rng.normal(size=(n, 3))
+    axes[2] = [0.0, 0.0, 1.0]
+    prismatic = np.array([True, False, False, True, False, True])
+    arm = lq.SerialArm.from_chain(Chain.make(placements, axes, prismatic), -np.full(n, 2.0), np.full(n, 2.0))
+    unit = axes / np.linalg.norm(axes, axis=1, keepdims=True)
+    for q in rng.uniform(-2.0, 2.0, (5, n)):
+        expected = [placements[0]]
+        for k in range(n):
+            motion = np.eye(4)
+            if prismatic[k]:
+                motion[:3, 3] = q[k] * unit[k]
+            else:
+                motion[:3, :3] = Rotation.from_rotvec(q[k] * unit[k]).as_matrix()
+            expected.append(expected[-1] @ motion @ placements[k + 1])
+        np.testing.assert_allclose(arm.frames(q), np.array(expected), rtol=0, atol=1e-12)
