@@ -275,13 +275,14 @@ def test_pose_task_as_a_term_gives_the_twist_task_objective_of_its_command(robot
     np.testing.assert_allclose(c, -Jf.T @ W2 @ xi, atol=1e-12)
 
 
-def test_track_toward_a_target_given_as_nested_lists_steps_as_with_an_array(robot: lq.LynxArm) -> None:
+@pytest.mark.parametrize("frame", ["base", "tool"])
+def test_track_toward_a_target_given_as_nested_lists_steps_as_with_an_array(robot: lq.LynxArm, frame: str) -> None:
     """A target that is not a float (4, 4) array goes through the checks and fast_track (not
     the all-compiled track_step): the same steps, the same solution fields."""
     q0 = np.array([0.2, -0.3, 0.6, 0.1, 0.4])
     target = robot.fk(np.array([0.35, -0.1, 0.4, 0.3, 0.2]))
     ff = [0.001, 0.0, -0.002, 0.0, 0.01, 0.0]
-    by_array, by_list = lq.QPController(robot), lq.QPController(robot)
+    by_array, by_list = lq.QPController(robot, frame=frame), lq.QPController(robot, frame=frame)
     q_array, q_list = q0.copy(), q0.copy()
     for _ in range(25):
         a = by_array.track(q_array, target, np.array(ff))
@@ -293,3 +294,30 @@ def test_track_toward_a_target_given_as_nested_lists_steps_as_with_an_array(robo
         q_array = q_array + 0.01 * a.dq
         q_list = q_list + 0.01 * b.dq
     assert np.linalg.norm(robot.fk(q_list)[:3, 3] - target[:3, 3]) < np.linalg.norm(robot.fk(q0)[:3, 3] - target[:3, 3])
+
+
+class _Witness(lq.Task):
+    """A term that adds nothing and keeps what each step's state said of the target."""
+
+    def __init__(self) -> None:
+        self.seen: list[tuple[object, object]] = []
+
+    def compute_objective(self, state: lq.StepState) -> tuple[float, np.ndarray]:
+        self.seen.append((state.target, state.twist_ff))
+        return 0.0, np.zeros(len(state.q))
+
+
+def test_a_users_term_sees_tracks_target_and_feed_forward_and_none_in_solve(robot: lq.LynxArm) -> None:
+    witness = _Witness()
+    controller = lq.QPController(robot, tasks=[witness])
+    q = np.array([0.2, -0.3, 0.6, 0.1, 0.4])
+    target = robot.fk(np.array([0.3, -0.1, 0.4, 0.3, 0.2]))
+    ff = np.array([0.001, 0.0, -0.002, 0.0, 0.01, 0.0])
+    controller.track(q, target, ff)
+    controller.track(q, target)
+    controller.solve(q, np.zeros(3))
+    (target_1, ff_1), (target_2, ff_2), (target_3, ff_3) = witness.seen
+    np.testing.assert_array_equal(target_1, target)
+    np.testing.assert_array_equal(ff_1, ff)
+    np.testing.assert_array_equal(target_2, target)
+    assert ff_2 is None and target_3 is None and ff_3 is None
