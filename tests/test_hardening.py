@@ -46,10 +46,10 @@ def test_huge_but_finite_command_never_gives_nan(robot: lq.LynxArm) -> None:
 
 
 def test_unconstrained_shortcut_rejects_a_nan_minimiser(robot: lq.LynxArm) -> None:
-    from lynx_qp.qp.controller import _damp_and_minimise
+    from lynx_qp.qp.controller import _minimise
 
     H = np.eye(5)
-    _, within = _damp_and_minimise(H, np.full(5, np.nan), 0.0, -np.ones(5), np.ones(5))
+    _, within = _minimise(H, np.full(5, np.nan), -np.ones(5), np.ones(5))
     assert not within
 
 
@@ -175,10 +175,10 @@ def test_solvers_and_mink_run_quietly(robot: lq.LynxArm, capfd: pytest.CaptureFi
 
 def test_the_minimisers_cholesky_refuses_a_matrix_singular_to_working_precision() -> None:
     """A pivot under 1e-12 of its diagonal entry (not merely <= 0) ends the shortcut: the solver decides."""
-    from lynx_qp.qp.controller import _damp_and_minimise
+    from lynx_qp.qp.controller import _minimise
 
     H = np.array([[1.0, 1.0], [1.0, 1.0 + 1e-14]])  # positive definite, but its second pivot is 1e-14
-    x, within = _damp_and_minimise(H.copy(), np.array([1.0, 0.0]), 0.0, -np.full(2, 1e20), np.full(2, 1e20))
+    x, within = _minimise(H, np.array([1.0, 0.0]), -np.full(2, 1e20), np.full(2, 1e20))
     assert not within and np.array_equal(x, np.zeros(2))
-    x, within = _damp_and_minimise(np.eye(2), np.array([1.0, 0.0]), 0.0, -np.ones(2), np.ones(2))
+    x, within = _minimise(np.eye(2), np.array([1.0, 0.0]), -np.ones(2), np.ones(2))
     assert within and np.array_equal(x, [-1.0, 0.0])

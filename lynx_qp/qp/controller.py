@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import ik  # at call time only: ik imports qp.tasks
 from .._checks import as_configuration, as_float_array, as_vector, check_finite
-from .._jit import R1, W2, f8, njit
+from .._jit import R1, R2, njit
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
 from . import fast as fast_path
@@ -606,7 +606,7 @@ class QPController:
         # xi is already the pose task's command in track: the twist task of xi is its objective
         qp = stack([self.twist_task, self.damping, *self.tasks], self.limits, state)
         H, c, lb, ub, G, h = qp.H, qp.c, qp.lb, qp.ub, qp.G, qp.h
-        minimiser, within = _damp_and_minimise(H, c, 0.0, lb, ub)
+        minimiser, within = _minimise(H, c, lb, ub)
         self.last_qp = (H, c, lb, ub)  # the step's QP (H damped), for checks and inspection
         if within and G is not None and h is not None:
             within = bool(np.all(G @ minimiser <= h + _ROW_TOL))
@@ -668,17 +668,13 @@ def _check_terms(tasks: Sequence[Task], limits: Sequence[Limit]) -> None:
             )
 
 
-def _damp_and_minimise(
-    H: FloatArray, c: FloatArray, diagonal: float, lb: FloatArray, ub: FloatArray
-) -> tuple[FloatArray, bool]:
-    """H += diagonal I in place; return x = -H^-1 c and whether lb <= x <= ub.
+def _minimise(H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -> tuple[FloatArray, bool]:
+    """x = -H^-1 c (H (n, n) as stacked, damping included) and whether lb <= x <= ub.
 
     By Cholesky; a pivot below 1e-12 of its diagonal entry (H singular to working precision,
     e.g. no damping and fewer weighted axes than joints) gives (zeros, False): the solver decides.
     """
     n = c.shape[0]
-    for i in range(n):
-        H[i, i] += diagonal
     L = np.zeros((n, n))
     x = np.zeros(n)
     if not linalg.cholesky(H, 0.0, 1e-12, L):
@@ -701,7 +697,7 @@ def _damp_and_minimise(
     return x, within
 
 
-_damp_and_minimise = njit(W2, R1, f8, R1, R1)(_damp_and_minimise)
+_minimise = njit(R2, R1, R1, R1)(_minimise)
 
 
 def _finite_sum(H: FloatArray, c: FloatArray) -> bool:

@@ -255,7 +255,7 @@ def _core(
                     low, high = lb[i], ub[i]
             lb[i], ub[i] = low, high
     flags = (OUTSIDE if outside else 0) | (RELAXED if relaxed else 0)
-    # the Cholesky shortcut (_damp_and_minimise), then the exact box QP
+    # the Cholesky shortcut (controller._minimise), then the exact box QP
     for i in range(n):
         H[i, i] += diagonal
     dq = out[0]
