@@ -384,6 +384,18 @@ def test_refine_answers_are_in_the_box_exactly(H: float, c: float, lb: float, ub
     assert x[0] == expected
 
 
+@pytest.mark.parametrize(
+    ("H", "lb", "ub"),
+    [([[1.0, 2.0], [2.0, 1.0]], [-1.0, -1.0], [1.0, 1.0]), ([[1.0, 0.0], [0.0, 1.0]], [1.0, 0.0], [0.0, 1.0])],
+)
+def test_refine_that_box_qp_cannot_end_reports_false_and_keeps_x(H: list, lb: list, ub: list) -> None:
+    """An indefinite H, or a box with lb > ub: box_qp is not OPTIMAL, _refine says so (the step
+    is then reported solver_inaccurate) and leaves the solver's x as it was."""
+    ok, x = _refine(H, [1.0, -1.0], lb, ub, [0.25, 0.5])
+    assert not ok
+    np.testing.assert_array_equal(x, [0.25, 0.5])
+
+
 # -- tasks: rotation vectors, weights, posture ---------------------------------------------------
 
 
