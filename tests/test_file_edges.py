@@ -126,6 +126,9 @@ def _mjcf(tmp_path: Path, body: str = "", joint: str = "") -> Path:
         ("", 'ref="1e300"', "joint 'h' ref: each value must be within +-1000; got 1e+300"),
         ("", 'range="-1e300 1"', "joint 'h' range: each value must be within +-1000; got [-1e+300, 1.0]"),
         ('pos="0 0 1000.000001"', "", "body 'b' pos: each value must be within +-1000; got [0.0, 0.0, 1000.000001]"),
+        # MuJoCo warns of a NaN in the XML (an error here) but normalises inf into one
+        ('quat="inf 0 0 1"', "", "body 'b' orientation (quat): must be finite; got [nan, 0.0, 0.0, 0.0]"),
+        ("", 'axis="inf 0 1"', "joint 'h' axis: must be finite; got [nan, 0.0, 0.0]"),
     ],
 )
 def test_mjcf_values_out_of_range_are_named(tmp_path: Path, body: str, joint: str, message: str) -> None:
@@ -133,6 +136,16 @@ def test_mjcf_values_out_of_range_are_named(tmp_path: Path, body: str, joint: st
     with pytest.raises(lq.ArmFileError) as caught:
         lq.load_arm(path, "b")
     assert str(caught.value) == f"{path}: {message}"
+
+
+def test_a_site_end_effectors_bad_orientation_is_named(tmp_path: Path) -> None:
+    path = _mjcf(tmp_path)
+    path.write_text(
+        path.read_text().replace('<geom size="0.1"/>', '<geom size="0.1"/><site name="tip" quat="inf 0 0 1"/>')
+    )
+    with pytest.raises(lq.ArmFileError) as caught:
+        lq.load_arm(path, "tip")
+    assert str(caught.value) == f"{path}: site 'tip' orientation (quat): must be finite; got [nan, 0.0, 0.0, 0.0]"
 
 
 def test_an_mjcf_value_of_exactly_the_limit_is_accepted(tmp_path: Path) -> None:

@@ -142,11 +142,7 @@ def load_mjcf(path: Path, end_effector: str | None = None) -> SerialArm:
             axis = np.array(model.jnt_axis[j], dtype=np.float64)
             _check(source, f"joint {brief(name)} axis", axis)
             _check(source, f"joint {brief(name)} pos", model.jnt_pos[j])
-            if np.linalg.norm(axis) < 1e-12:
-                raise ArmFileError(
-                    f"{source}: joint {brief(name)}: axis must be a non-zero vector; got {axis.tolist()}"
-                )
-            axis = axis / np.linalg.norm(axis)
+            # a unit vector: MuJoCo's compiler normalises every axis and refuses a shorter one than 1e-14
             reference = float(model.qpos0[model.jnt_qposadr[j]])
             _check(source, f"joint {brief(name)} ref", reference)
             low, high = (float(x) for x in model.jnt_range[j])
