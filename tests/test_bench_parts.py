@@ -92,6 +92,27 @@ def test_write_map_writes_the_data_it_was_given(tmp_path: Path) -> None:
         assert image.size == (770, 660)  # 7 x 6 in at 110 dpi
 
 
+def test_map_into_writes_a_folder_marked_as_the_maps_at_120_pixels_by_default(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import inspect
+
+    from lynx_qp.bench import workspace_map
+
+    defaults = inspect.signature(workspace_map.singularity_map).parameters
+    assert (defaults["resolution"].default, defaults["samples"].default) == (120, 60)  # the documented grid
+    small = bench.singularity_map(resolution=8, samples=4)
+    asked: list[int] = []
+    monkeypatch.setattr(workspace_map, "singularity_map", lambda resolution: asked.append(resolution) or small)
+    paths = workspace_map.map_into(tmp_path / "m")
+    assert asked == [120]
+    assert [p.name for p in paths] == ["singularity_map.png", "singularity_map.npz", "singularity_map.csv"]
+    marker = json.loads((tmp_path / "m" / ".lynx-qp-output.json").read_text())
+    assert (marker["command"], marker["files"]) == ("map", sorted(p.name for p in paths))
+    assert workspace_map.map_into(tmp_path / "m", resolution=9) == paths  # its own folder: replaced
+    assert asked == [120, 9]
+
+
 def test_reach_plot_draws_each_row(tmp_path: Path) -> None:
     rows = [bench.reach_run(name, 2, seed=0) for name in ("pinv", "qp")]
     path = bench.reach_plot(rows, tmp_path / "reach.png")
