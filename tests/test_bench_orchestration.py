@@ -120,3 +120,69 @@ def test_the_reach_phase_is_announced_on_a_terminal_with_progress(
     bench_run.run_all_into(_tasks(tmp_path), _fresh(tmp_path / "out"), progress=progress, plots=False)
     assert ("reachable targets ...\n" in stderr.getvalue()) is line
     assert parts["sweep"][0][3] is progress
+
+
+def _stand_in_run_all_into(monkeypatch: pytest.MonkeyPatch) -> list[dict[str, Any]]:
+    asked: list[dict[str, Any]] = []
+
+    def run_all_into(tasks: Path, staging: Path, **options: Any) -> dict[str, Any]:
+        asked.append({"tasks": tasks, **options})
+        (staging / "results.json").write_text("{}\n")
+        return {"scenarios": [tasks.name]}
+
+    monkeypatch.setattr(bench_run, "run_all_into", run_all_into)
+    return asked
+
+
+def test_run_bench_by_default_is_the_full_benchmark_into_a_folder_marked_as_the_benchs(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    asked = _stand_in_run_all_into(monkeypatch)
+    entered: list[str] = []
+    monkeypatch.setattr(bench_run, "dask_scheduler", lambda address: entered.append(address))  # never entered
+    payload = bench_run.run_bench(tmp_path / "tasks", tmp_path / "out")
+    assert payload == {"scenarios": ["tasks"]}
+    assert asked == [
+        {"tasks": tmp_path / "tasks", "quick": False, "runs": 300, "seed": 0, "n_jobs": 2, "plots": True,
+         "progress": False, "targets": None},
+    ]  # fmt: skip
+    assert entered == []
+    marker = json.loads((tmp_path / "out" / ".lynx-qp-output.json").read_text())
+    assert (marker["command"], marker["files"]) == ("bench", ["results.json"])
+
+
+def test_run_bench_passes_every_option_on_and_runs_inside_the_dask_scheduler(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import contextlib
+
+    asked = _stand_in_run_all_into(monkeypatch)
+    events: list[str] = []
+
+    @contextlib.contextmanager
+    def dask_scheduler(address: str) -> Any:
+        events.append(f"enter {address}")
+        yield
+        events.append("exit")
+
+    monkeypatch.setattr(bench_run, "dask_scheduler", dask_scheduler)
+    monkeypatch.setattr(
+        bench_run, "replace_folder", lambda folder, command, write: events.append(command) or write(tmp_path)
+    )
+    bench_run.run_bench(
+        tmp_path / "t", tmp_path / "o", quick=True, runs=3, seed=5, n_jobs=8, plots=False, targets=7,
+        scheduler="tcp://host:8786", progress=True,
+    )  # fmt: skip
+    assert events == ["enter tcp://host:8786", "bench", "exit"]
+    assert asked == [
+        {
+            "tasks": tmp_path / "t",
+            "quick": True,
+            "runs": 3,
+            "seed": 5,
+            "n_jobs": 3,
+            "plots": False,
+            "progress": True,
+            "targets": 7,
+        },
+    ]  # fmt: skip  (n_jobs: at most one job per run)
