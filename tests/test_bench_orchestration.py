@@ -1,6 +1,7 @@
 """lynx_qp.bench.run's orchestration with its parts stood in for: each scenario run, noted and
 plotted; the sweep given the run count (at most 24 when quick), seed, jobs and progress; the
-reach experiment its target count; results.json and results.md assembled in order."""
+reach experiment its target count; results.json and results.md assembled in order; run_bench's
+defaults and options handed on, inside the Dask scheduler only when one is named."""
 
 from __future__ import annotations
 
