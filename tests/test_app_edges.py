@@ -28,11 +28,18 @@ class Inner(FileModel):
     gain: float = 1.0
 
 
+class Outer(FileModel):
+    """A mapping holding a mapping (three levels below the reference)."""
+
+    inner: Inner | None = None
+
+
 class Segment(FileModel):
     """One entry of the test reference's list of mappings."""
 
     to: Vector3
     inner: Inner | None = None
+    outer: Outer | None = None
 
 
 class PathReference(ReferenceOptions):
@@ -41,6 +48,7 @@ class PathReference(ReferenceOptions):
     type: Literal["path"]
     segments: list[Segment] = Field(default_factory=list)
     named: dict[str, Inner] = Field(default_factory=dict)
+    maybe_named: dict[str, Inner] | None = None
 
     def build(self, robot: SerialArm, start: Any, duration: float, source: str) -> Reference:
         return Hold(robot.fk(start)[:3, 3])
@@ -83,6 +91,14 @@ def test_an_unknown_key_below_a_list_of_mappings_lists_that_mappings_keys(path_t
     )
 
 
+def test_an_unknown_key_three_mappings_deep_lists_the_innermost_keys(path_type: None) -> None:
+    """Field names, not a user's names, at every level: only a dict's keys are the user's."""
+    reference = {"type": "path", "segments": [{"to": [0.1, 0.0, 0.1], "outer": {"inner": {"speed": 1.0}}}]}
+    assert _error({"reference": reference}) == (
+        "t.yaml: reference.segments[0].outer.inner.speed: unknown key; accepted keys: ['gain']"
+    )
+
+
 def test_a_short_vector_in_a_list_of_mappings_must_hold_three(path_type: None) -> None:
     reference = {"type": "path", "segments": [{"to": [0.1, 0.0]}]}
     assert _error({"reference": reference}) == (
@@ -94,6 +110,9 @@ def test_an_unknown_key_in_a_mapping_of_mappings_is_reported(path_type: None) ->
     reference = {"type": "path", "named": {"first": {"speed": 1.0}}}
     message = _error({"reference": reference})  # the inner mapping's keys (it listed none)
     assert message == "t.yaml: reference.named.first.speed: unknown key; accepted keys: ['gain']"
+    reference = {"type": "path", "maybe_named": {"first": {"speed": 1.0}}}  # the mapping optional
+    message = _error({"reference": reference})
+    assert message == "t.yaml: reference.maybe_named.first.speed: unknown key; accepted keys: ['gain']"
 
 
 def test_the_pose_json_is_indented_by_two(capsys: pytest.CaptureFixture[str]) -> None:
