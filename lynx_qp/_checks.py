@@ -15,7 +15,7 @@ def _describe(value: object) -> str:
     """A one-line picture of a value for an error message (at most 120 characters)."""
     if _is_arraylike(value):
         try:
-            text = np.array2string(np.asarray(value), precision=6, threshold=12, max_line_width=10**6)
+            text = np.array2string(np.asarray(value), precision=6, threshold=12)  # lines joined below
         except (TypeError, ValueError):
             text = repr(value)
     else:

@@ -520,3 +520,21 @@ def test_a_folder_is_no_readable_text_file(tmp_path: Path) -> None:
     assert caught.value.args == (f"{tmp_path}: cannot read task file (Is a directory)",)
     (tmp_path / "t.yaml").write_bytes(b"a: \xc3\xa9\n")
     assert read_file_text(tmp_path / "t.yaml", "task file", "a task file is YAML", LookupError) == "a: é\n"
+
+
+def test_an_attributes_text_is_shown_whole_up_to_80_characters_and_its_limit_is_inclusive() -> None:
+    from lynx_qp.robots._common import numbers
+
+    eighty = "1 2 " + "x" * 76
+    with pytest.raises(lq.ArmFileError) as caught:
+        numbers("f.urdf", "<origin xyz>", eighty, 3, (0.0, 0.0, 0.0))
+    assert str(caught.value) == f"f.urdf: <origin xyz>: expected 3 numbers; got {eighty!r}"
+    longer = eighty + "y"
+    with pytest.raises(lq.ArmFileError) as caught:
+        numbers("f.urdf", "<origin xyz>", longer, 3, (0.0, 0.0, 0.0))
+    assert str(caught.value) == f"f.urdf: <origin xyz>: expected 3 numbers; got {longer[:77] + '...'!r}"
+    np.testing.assert_array_equal(numbers("f.urdf", "<origin xyz>", "1000 -1000 0", 3, (0.0, 0.0, 0.0)), [1e3, -1e3, 0])
+    with pytest.raises(lq.ArmFileError, match=r"each value must be within \+-1000; got '1000.001 0 0'$"):
+        numbers("f.urdf", "<origin xyz>", "1000.001 0 0", 3, (0.0, 0.0, 0.0))
+    absent = numbers("f.urdf", "<origin xyz>", None, 3, (0.0, 1.0, 2.0))
+    assert absent.dtype == np.float64 and absent.tolist() == [0.0, 1.0, 2.0]

@@ -296,6 +296,21 @@ URDF_CASES = {
         "joint 'j1': defined more than once; joint names must be unique",
     ),
     "duplicate link": (_urdf(GOOD_JOINT, "a b b"), "link 'b': defined more than once; link names must be unique"),
+    "duplicate joint after another": (  # the name that repeats, not the first one
+        _urdf(
+            GOOD_JOINT.replace('"j1"', '"j0"').replace('"b"', '"d"') + GOOD_JOINT + GOOD_JOINT.replace('"b"', '"c"'),
+            "a b c d",
+        ),
+        "joint 'j1': defined more than once; joint names must be unique",
+    ),
+    "a loop beside the root": (  # b and c each other's child: the walk from b never reaches a
+        _urdf(
+            '<joint name="j1" type="revolute"><parent link="c"/><child link="b"/><limit lower="-1" upper="1"/></joint>'
+            '<joint name="j2" type="revolute"><parent link="b"/><child link="c"/><limit lower="-1" upper="1"/></joint>',
+            "a b c",
+        ),
+        "joint 'j1': the joints form a loop",
+    ),
     "two origins": (
         _urdf(
             '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin/><origin/><limit lower="-1" upper="1"/></joint>',
@@ -337,7 +352,7 @@ URDF_CASES = {
         "joint 'j1': unknown type 'hinge'; URDF joint types: ['revolute', 'continuous', 'prismatic', 'fixed', 'floating', 'planar']",
     ),
 }
-END_EFFECTORS = {"unknown end effector": "tool", "not connected": "d"}
+END_EFFECTORS = {"unknown end effector": "tool", "not connected": "d", "a loop beside the root": "b"}
 
 
 @pytest.mark.parametrize("case", sorted(URDF_CASES))
