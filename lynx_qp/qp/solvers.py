@@ -74,7 +74,7 @@ class DaqpBackend:
         else:
             self._model = self._daqp.Model()
             flag, _ = self._model.setup(H, c, A, upper, lower)
-            self._rows = rows if flag >= 0 else -1
+            self._rows = rows  # reset below if the setup failed
         if flag < 0:
             self._rows = -1
             return None
