@@ -63,7 +63,6 @@ class PinkController(Controller):
         self._pin, self._pink = pinocchio, pink
         self._model = pinocchio.buildModelFromXML(urdf(robot))
         self._data = self._model.createData()
-        self._frame = self._model.getFrameId(TIP)
         self._task = FrameTask(TIP, position_cost=self.weights[:3].tolist(), orientation_cost=self.weights[3:].tolist())
         self._limits = [ConfigurationLimit(self._model), VelocityLimit(self._model)]
         self.damping = float(damping)

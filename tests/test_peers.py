@@ -3,6 +3,8 @@ twist, weights and limits as lynx-qp's controllers. Skipped where they are not i
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -21,13 +23,29 @@ def test_a_peer_step_on_an_easy_state_moves_the_hand_as_asked(kind: str) -> None
     peer = make_peer(kind, robot, 0.01, POSITION)
     target = robot.fk(Q)
     target[:3, 3] += [0.002, -0.001, 0.0015]  # 2.7 mm away: the command is gain x error
-    dq, status = peer.step(Q, target, np.zeros(6))
-    assert status == "ok"
-    hand = robot.jacobian(Q)[:3] @ dq
-    # within 1e-4 of 0.027 m/s: a wrong frame, sign or unit is off by the whole command; pink's
-    # damping and SE3-log error leave about 1e-5 m/s, Drake's answer is exact
-    np.testing.assert_allclose(hand, 10.0 * (target[:3, 3] - robot.fk(Q)[:3, 3]), atol=1e-4)
-    assert np.all(np.abs(dq) <= robot.dq_max + 1e-9)
+    feed_forward = np.array([0.01, 0.0, -0.005, 0.0, 0.0, 0.0])  # the reference's own twist, added
+    for twist_ff in (np.zeros(6), feed_forward):
+        dq, status = peer.step(Q, target, twist_ff)
+        assert status == "ok"
+        hand = robot.jacobian(Q)[:3] @ dq
+        # within 1e-4 of 0.027 m/s: a wrong frame, sign or unit is off by the whole command; pink's
+        # damping and SE3-log error leave about 1e-5 m/s, Drake's answer is exact
+        np.testing.assert_allclose(hand, twist_ff[:3] + 10.0 * (target[:3, 3] - robot.fk(Q)[:3, 3]), atol=1e-4)
+        assert np.all(np.abs(dq) <= robot.dq_max + 1e-9)
+
+
+def test_pink_takes_only_arms_of_limited_revolute_joints() -> None:
+    if "pink" not in available_peers():
+        pytest.skip("pink is not installed (the optional extra 'peers')")
+    robot = lq.lynx()
+    unlimited = robot.with_limits(q_min=np.r_[-np.inf, robot.q_min[1:]])
+    gantry = lq.load_arm(Path(__file__).parents[1] / "examples" / "arms" / "gantry.urdf", "tool")
+    gantry = gantry.with_limits(q_min=np.full(4, -1.0), q_max=np.full(4, 1.0))  # limited, joint 0 prismatic
+    assert gantry.prismatic[0]
+    for arm in (unlimited, gantry):
+        with pytest.raises(lq.InvalidInputError) as caught:
+            make_peer("pink", arm, 0.01, POSITION)
+        assert str(caught.value) == "pink peer: only arms of limited revolute joints (the exported URDF's)"
 
 
 def test_asking_for_a_missing_or_unknown_peer_is_a_clear_error() -> None:
