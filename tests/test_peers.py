@@ -4,6 +4,7 @@ twist, weights and limits as lynx-qp's controllers. Skipped where they are not i
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -51,3 +52,34 @@ def test_pink_takes_only_arms_of_limited_revolute_joints() -> None:
 def test_asking_for_a_missing_or_unknown_peer_is_a_clear_error() -> None:
     with pytest.raises(lq.InvalidInputError, match=r"^peer must be 'pink' or 'drake'; got 'pinocchio'$"):
         make_peer("pinocchio", lq.lynx(), 0.01, POSITION)
+
+
+def test_drakes_other_statuses_are_passed_on_and_no_velocities_is_a_zero_step() -> None:
+    """Drake's answer stood in for (a real kStuck or kNoSolutionFound needs a contrived state):
+    its status's own name is passed on, its velocities flattened, none at all gives zeros."""
+    if "drake" not in available_peers():
+        pytest.skip("drake is not installed (the optional extra 'peers')")
+    from types import SimpleNamespace
+
+    from pydrake.multibody.inverse_kinematics import DifferentialInverseKinematicsStatus as Status
+
+    robot = lq.lynx()
+    peer = make_peer("drake", robot, 0.01, POSITION)
+    asked: list[np.ndarray] = []
+
+    def answer(status: Any, velocities: Any) -> Any:
+        def solve(plant: Any, context: Any, twist: np.ndarray, frame: Any, parameters: Any) -> Any:
+            asked.append(twist)
+            return SimpleNamespace(status=status, joint_velocities=velocities)
+
+        return solve
+
+    peer._solve = answer(Status.kStuck, np.arange(5.0).reshape(5, 1))  # type: ignore[attr-defined]
+    dq, status = peer.step(Q, robot.fk(Q), np.zeros(6))
+    assert status == "kStuck" and dq.shape == (5,) and dq.dtype == np.float64
+    np.testing.assert_array_equal(dq, np.arange(5.0))
+    peer._solve = answer(Status.kNoSolutionFound, None)  # type: ignore[attr-defined]
+    dq, status = peer.step(Q, robot.fk(Q), np.array([0.01, 0.0, 0.0, 0.0, 0.0, 0.02]))
+    assert status == "kNoSolutionFound"
+    np.testing.assert_array_equal(dq, np.zeros(5))
+    np.testing.assert_allclose(asked[1], [0.0, 0.0, 0.02, 0.01, 0.0, 0.0], atol=1e-12)  # (omega, v), Drake's order
