@@ -74,11 +74,56 @@ def test_the_compile_notice(
     monkeypatch.setattr(numba, "njit", _Recorder(fail_cached=False))
     monkeypatch.setattr(numba.config, "DISABLE_JIT", disabled)
     monkeypatch.setattr(_jit, "from_cli", lambda: command_line)
-    monkeypatch.setattr(_jit, "_cached", lambda function: cached)
+    asked: list[Any] = []
+    monkeypatch.setattr(_jit, "_cached", lambda function: asked.append(function) or cached)
     monkeypatch.setattr(_jit, "_noticed", False)
     _jit.njit(_jit.f8)(_double)
     _jit.njit(_jit.f8)(_double)  # a second kernel: the notice is not repeated
     assert capsys.readouterr().err == (NOTICE if notice else "")
+    assert all(function is _double for function in asked)
+
+
+class _Stream:
+    """stderr's stand-in: what was written, and whether it was flushed before numba was asked."""
+
+    def __init__(self) -> None:
+        self.text = ""
+        self.flushed = ""
+
+    def write(self, text: str) -> int:
+        self.text += text
+        return len(text)
+
+    def flush(self) -> None:
+        self.flushed = self.text
+
+
+def test_the_notice_is_on_screen_before_the_compilation_starts(monkeypatch: pytest.MonkeyPatch) -> None:
+    stream = _Stream()
+    seen_by_numba: list[str] = []
+
+    def njit(signature: Any, **options: Any) -> Any:
+        seen_by_numba.append(stream.flushed)
+        return lambda function: function
+
+    monkeypatch.setattr(numba, "njit", njit)
+    monkeypatch.setattr(numba.config, "DISABLE_JIT", False)
+    monkeypatch.setattr(_jit, "from_cli", lambda: True)
+    monkeypatch.setattr(_jit, "_cached", lambda function: False)
+    monkeypatch.setattr(_jit, "_noticed", False)
+    monkeypatch.setattr(_jit.sys, "stderr", stream)
+    _jit.njit(_jit.f8)(_double)
+    assert seen_by_numba == [NOTICE]
+
+
+def test_compile_seconds_adds_up_the_time_of_every_kernel(monkeypatch: pytest.MonkeyPatch) -> None:
+    clock = iter([10.0, 12.5, 20.0, 21.25])  # two kernels: 2.5 s and 1.25 s
+    monkeypatch.setattr(numba, "njit", _Recorder(fail_cached=False))
+    monkeypatch.setattr(_jit.time, "perf_counter", lambda: next(clock))
+    monkeypatch.setattr(_jit, "compile_seconds", 100.0)
+    _jit.njit(_jit.f8)(_double)
+    _jit.njit(_jit.f8)(_double)
+    assert _jit.compile_seconds == 103.75
 
 
 def _module(folder: Path) -> Any:
