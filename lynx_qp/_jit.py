@@ -73,7 +73,8 @@ def njit(*argument_types: Any) -> Callable[[F], F]:
 
     def decorate(function: F) -> F:
         global compile_seconds, _noticed
-        if not _noticed and not numba.config.DISABLE_JIT and from_cli() and not _cached(function):
+        disabled = numba.config.DISABLE_JIT  # type: ignore[attr-defined]  # set by numba from the environment
+        if not _noticed and not disabled and from_cli() and not _cached(function):
             print(
                 "lynx-qp: compiling the numba kernels (up to half a minute, once per install)...",
                 file=sys.stderr,
