@@ -59,6 +59,18 @@ def test_the_sweep_hands_its_seeds_to_joblib(work: _Map) -> None:
     assert work.calls == [(random_sweep.sweep_run, [(0,), (1,), (2,)], 2)]
     random_sweep.sweep(2, seed=5, n_jobs=1)
     assert work.calls[1][1:] == ([(5,), (6,)], 1)
+    random_sweep.sweep(1)  # one run is a sweep
+    assert work.calls[2][1] == [(0,)]
+
+
+@pytest.mark.parametrize("runs", [0, -3, 2.0, True])
+def test_a_sweep_of_no_runs_or_of_a_non_integer_count_is_refused(runs: object, work: _Map) -> None:
+    import lynx_qp as lq
+
+    with pytest.raises(lq.InvalidInputError) as caught:
+        random_sweep.sweep(runs)  # type: ignore[arg-type]
+    assert str(caught.value) == f"runs must be an integer >= 1; got {runs!r}"
+    assert work.calls == []
 
 
 @pytest.mark.parametrize(

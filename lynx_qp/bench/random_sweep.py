@@ -12,6 +12,7 @@ import numpy as np
 
 from ..arm import SerialArm
 from ..controllers import CONTROLLER_TYPES
+from ..exceptions import InvalidInputError
 from ..lynx import lynx
 from ..rollout import ControllerSpec, Scenario, rollout, summarize
 from ..singularity import singular_values
@@ -91,7 +92,9 @@ def sweep_run(seed: int, controllers: Sequence[str] | None = None) -> list[dict[
 
 def sweep(runs: int, seed: int = 0, n_jobs: int = 2, progress: bool = False) -> list[dict[str, Any]]:
     """`runs` sweep runs (seeds seed .. seed + runs - 1) through joblib (processes by default;
-    another joblib backend spreads them elsewhere with no other change)."""
+    another joblib backend spreads them elsewhere with no other change). runs >= 1."""
+    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
+        raise InvalidInputError(f"runs must be an integer >= 1; got {runs!r}")
     seeds = range(seed, seed + runs)
     results: Any = parallel_map(sweep_run, ((s,) for s in seeds), n_jobs)
     if progress and sys.stderr.isatty():
@@ -143,8 +146,9 @@ def sweep_statistics(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def sweep_markdown(statistics: list[dict[str, Any]], seed: int) -> str:
-    """The sweep's table and its never-recovering runs."""
-    runs = statistics[0]["runs"] if statistics else 0
+    """The sweep's table and its never-recovering runs (statistics: sweep_statistics of a sweep,
+    which has at least one run)."""
+    runs = statistics[0]["runs"]
     lines = [
         "## Random sweep",
         "",
