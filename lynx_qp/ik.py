@@ -247,9 +247,7 @@ def solve_ik(
     if not isinstance(robot, SerialArm):
         raise InvalidInputError(f"robot must be a SerialArm (e.g. lynx_qp.lynx()); got {type(robot).__name__}")
     goal = _as_pose("target", target)
-    w = POSITION_ONLY if weights is None else as_weights(weights)
-    if not np.any(w > 0):
-        raise InvalidInputError("weights: at least one axis must have a weight > 0 (all 0 asks for nothing)")
+    w = POSITION_ONLY if weights is None else as_weights(weights)  # as_weights refuses all zeros
     first = None if q0 is None else as_configuration("q0", q0, robot.n, allow_batch=False)
     if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not 0 < tol < 1:
         raise InvalidInputError(f"tol must be a number in (0, 1) [m, rad]; got {tol!r}")

@@ -70,14 +70,43 @@ def test_q0_is_the_first_start_and_a_met_target_costs_one_start(robot: lq.LynxAr
         ({"weights": [0.0] * 6}, "weights: at least one axis must have a weight > 0 (all 0 asks for nothing)"),
         ({"q0": [0.0, 0.0]}, "q0 must have shape (5,) or (6,); got shape (2,)"),
         ({"tol": 0.0}, "tol must be a number in (0, 1) [m, rad]; got 0.0"),
+        ({"tol": 1.0}, "tol must be a number in (0, 1) [m, rad]; got 1.0"),
+        ({"tol": "0.5"}, "tol must be a number in (0, 1) [m, rad]; got '0.5'"),
+        ({"tol": True}, "tol must be a number in (0, 1) [m, rad]; got True"),
         ({"starts": 0}, "starts must be an integer from 1 to 10000; got 0"),
+        ({"starts": 10_001}, "starts must be an integer from 1 to 10000; got 10001"),
+        ({"starts": "3"}, "starts must be an integer from 1 to 10000; got '3'"),
+        ({"starts": True}, "starts must be an integer from 1 to 10000; got True"),
+        ({"robot": "lynx"}, "robot must be a SerialArm (e.g. lynx_qp.lynx()); got str"),
     ],
 )
 def test_bad_arguments(robot: lq.LynxArm, kwargs: dict[str, object], message: str) -> None:
-    arguments: dict[str, object] = {"target": robot.fk(np.zeros(5)), **kwargs}
+    arguments: dict[str, object] = {"robot": robot, "target": robot.fk(np.zeros(5)), **kwargs}
     with pytest.raises(lq.InvalidInputError) as caught:
-        lq.solve_ik(robot, **arguments)  # type: ignore[arg-type]
+        lq.solve_ik(**arguments)  # type: ignore[arg-type]
     assert str(caught.value).startswith(message)
+
+
+def test_one_start_and_ten_thousand_are_both_allowed_and_the_result_says_what_it_cost(robot: lq.LynxArm) -> None:
+    q = np.array([0.3, -0.4, 0.5, -0.6, 0.7])
+    target = robot.fk(q)
+    for starts in (1, 10_000):  # q0 meets the target: one start either way
+        result = lq.solve_ik(robot, target, q0=q, starts=starts)
+        assert result.starts == 1 and result.success
+        assert 0.0 <= result.seconds < 60.0
+
+
+def test_the_orientation_error_is_the_rotation_angle_whatever_the_weights(robot: lq.LynxArm) -> None:
+    from scipy.spatial.transform import Rotation
+
+    q = np.array([0.3, -0.4, 0.5, -0.6, 0.7])
+    target = robot.fk(q)
+    target[:3, :3] = Rotation.from_rotvec([0.2, -0.1, 0.25]).as_matrix() @ target[:3, :3]
+    result = lq.solve_ik(robot, target, q0=q, starts=1)  # position only: the rotation stays
+    R = robot.fk(result.q)[:3, :3]
+    angle = np.linalg.norm(Rotation.from_matrix(target[:3, :3] @ R.T).as_rotvec())
+    assert result.orientation_error_rad == pytest.approx(angle, abs=1e-9)
+    assert result.orientation_error_rad > 0.1
 
 
 def test_the_shipped_starts_are_scipys_sobol_points() -> None:
