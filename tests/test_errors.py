@@ -278,3 +278,20 @@ def test_an_arm_tables_angles_and_defaults() -> None:
     np.testing.assert_allclose(arm.dh, [[0.1, np.pi / 2, 0.2, -np.pi / 2]], rtol=1e-15)
     assert list(arm.q_min) == [-np.pi] and list(arm.q_max) == [np.pi / 2]
     assert list(arm.dq_max) == [2.0] and arm.joint_names == ("q0",) and arm.name == "arm"
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_a_pose_farther_than_1000_m_on_any_one_axis_is_refused_and_1000_is_allowed(axis: int) -> None:
+    from lynx_qp.qp.controller import _as_pose
+
+    far = np.eye(4)
+    far[axis, 3] = -1000.5
+    with pytest.raises(lq.InvalidInputError) as caught:
+        _as_pose("target", far)
+    assert str(caught.value) == (
+        f"target's position must be within 1000 m of the base on each axis; got {far[:3, 3].tolist()}"
+    )
+    edge = np.eye(4)
+    edge[:3, 3] = [1000.0, -1000.0, 1000.0]
+    assert _as_pose("target", edge) is edge
+    np.testing.assert_array_equal(_as_pose("target", edge.tolist()), edge)  # a nested list: checked the same
