@@ -404,3 +404,29 @@ def test_the_compiled_quiet_test_never_skips_a_rule_that_would_act(robot: lq.Lyn
             quiet_count += 1
             assert all(a is b or a == b for a, b in zip(before, after, strict=True)), (error, same, before, after)
     assert quiet_count > 40  # the quiet case is common, so the test saw it
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_after_reset_a_used_controller_steps_exactly_as_a_new_one(robot: lq.LynxArm, fast: bool) -> None:
+    """reset forgets everything a run leaves behind: the previous dq, the held target and its
+    search, the follow wait and the nearness to a singularity (here built up by a far target
+    at full stretch)."""
+    used = lq.QPController(robot, dt=0.01, ddq_max=np.full(5, 20.0), fast=fast)
+    q = np.zeros(5)
+    far = robot.fk(np.zeros(5))
+    far[:3, 3] = [0.6, 0.0, 0.1]  # out of reach, straight ahead: the arm stretches
+    for _ in range(120):
+        q = q + used.track(q, far).dq * 0.01
+    assert used._near_singular > 0.0 and used._searched  # what reset must forget
+    used.reset()
+    assert used._near_singular == 0.0 and not used._searched
+    new = lq.QPController(robot, dt=0.01, ddq_max=np.full(5, 20.0), fast=fast)
+    start = np.array([0.2, -0.3, 0.6, 0.1, 0.4])
+    target = robot.fk(np.array([0.5, -0.2, 0.3, 0.2, 0.1]))
+    q_used, q_new = start.copy(), start.copy()
+    for step in range(160):  # the same far target again first (held before the reset), then another
+        goal = far if step < 80 else target
+        a, b = used.track(q_used, goal), new.track(q_new, goal)
+        np.testing.assert_array_equal(a.dq, b.dq)
+        assert a.status == b.status
+        q_used, q_new = q_used + a.dq * 0.01, q_new + b.dq * 0.01
