@@ -538,3 +538,29 @@ def test_an_attributes_text_is_shown_whole_up_to_80_characters_and_its_limit_is_
         numbers("f.urdf", "<origin xyz>", "1000.001 0 0", 3, (0.0, 0.0, 0.0))
     absent = numbers("f.urdf", "<origin xyz>", None, 3, (0.0, 1.0, 2.0))
     assert absent.dtype == np.float64 and absent.tolist() == [0.0, 1.0, 2.0]
+
+
+def test_a_urdf_joint_without_an_origin_or_its_xyz_sits_at_its_parents_origin(tmp_path: Path) -> None:
+    path = tmp_path / "arm.urdf"
+    path.write_text(
+        '<robot name="r"><link name="a"/><link name="b"/><link name="c"/>'
+        '<joint name="j1" type="revolute"><parent link="a"/><child link="b"/><limit lower="-1" upper="1"/></joint>'
+        '<joint name="j2" type="revolute"><parent link="b"/><child link="c"/><origin rpy="0 0 0.5"/>'
+        '<limit lower="-1" upper="1"/></joint></robot>'
+    )
+    arm = lq.load_arm(path, "c")
+    placements = arm.chain.placements
+    np.testing.assert_array_equal(placements[0], np.eye(4))  # no origin: the identity
+    np.testing.assert_array_equal(placements[1][:3, 3], np.zeros(3))  # rpy only: no translation
+    np.testing.assert_allclose(
+        placements[1][:3, :3], [[np.cos(0.5), -np.sin(0.5), 0], [np.sin(0.5), np.cos(0.5), 0], [0, 0, 1]]
+    )
+    np.testing.assert_array_equal(arm.chain.axes, [[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]])  # URDF's default axis
+
+
+def test_a_name_is_shown_whole_up_to_60_characters() -> None:
+    from lynx_qp.robots._common import brief
+
+    assert brief("n" * 60) == repr("n" * 60)
+    assert brief("n" * 61) == repr("n" * 57 + "...")
+    assert brief("abcdef", most=5) == repr("ab...")
