@@ -6,6 +6,7 @@ from __future__ import annotations
 import io
 from typing import Any
 
+import numpy as np
 import pytest
 
 from lynx_qp.bench import random_sweep
@@ -126,3 +127,73 @@ def test_reach_targets_default_to_seed_0() -> None:
         np.testing.assert_array_equal(start, start0)
         np.testing.assert_array_equal(target, target0)
     assert not np.array_equal(reach_targets(robot, 1)[0][0], reach_targets(robot, 1, seed=1)[0][0])
+
+
+class _Scripted:
+    """A controller stand-in: per target, the joint velocities of a script (rad/s) in turn."""
+
+    def __init__(self, scripts: list[list[np.ndarray]]) -> None:
+        self.scripts = scripts
+        self.run = -1
+        self.calls: list[tuple[np.ndarray, Any]] = []
+
+    def reset(self) -> None:
+        self.run += 1
+        self.step_index = 0
+
+    def step(self, q: np.ndarray, target: np.ndarray, twist_ff: Any) -> tuple[np.ndarray, str]:
+        self.calls.append((target, twist_ff))
+        script = self.scripts[self.run]
+        dq = script[self.step_index] if self.step_index < len(script) else np.zeros(5)
+        self.step_index += 1
+        return dq, "ok"
+
+
+def test_one_reach_row_from_scripted_motions_is_computed_as_defined(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Four targets: reached at 0.1 s; never (after a step 1e-6 rad/s over a speed limit and
+    back); reached in one step that ends 0.002 rad past a position limit; reached only by the
+    last step."""
+    import inspect
+
+    import lynx_qp.controllers
+    from lynx_qp.bench import targets
+    from lynx_qp.lynx import lynx
+
+    robot = lynx()
+    q0 = np.array([0.1, -0.2, 0.3, 0.1, 0.0])
+    q1 = q0 + np.array([0.0, 0.05, 0.0, 0.0, 0.0])
+    edge = robot.q_max - np.array([0.0, 0.0, 0.0, 0.0, 0.001])
+    crossed = edge + np.array([0.0, 0.0, 0.0, 0.0, 0.003])
+    late = q0 + np.array([0.0, 0.008, 0.0, 0.0, 0.0])  # about 1.5 mm away
+    pairs = [(q0, robot.fk(q1)), (q0, robot.fk(q1)), (edge, robot.fk(crossed)), (q0, robot.fk(late))]
+    asked: list[tuple[Any, ...]] = []
+    monkeypatch.setattr(targets, "reach_targets", lambda arm, count, seed: asked.append((count, seed)) or pairs)
+    toward = np.array([0.0, 0.5, 0.0, 0.0, 0.0])  # 0.05 rad in 10 steps
+    too_fast = np.array([robot.dq_max[0] + 1e-6, 0.0, 0.0, 0.0, 0.0])
+    across = np.array([0.0, 0.0, 0.0, 0.0, 0.3])  # 0.003 rad in one step
+    last = [np.zeros(5)] * (targets.REACH_STEPS - 1) + [(late - q0) / targets.REACH_DT]
+    scripted = _Scripted([[toward] * 10, [too_fast, -too_fast], [across], last])
+    monkeypatch.setattr(lynx_qp.controllers, "make_controller", lambda *args, **kwargs: scripted)
+    assert inspect.signature(targets.reach_run).parameters["seed"].default == 0
+    row = targets.reach_run("qp", 4, seed=7)
+    assert asked == [(4, 7)]
+    assert (row["controller"], row["targets"], row["seed"]) == ("qp", 4, 7)
+    assert row["not_reached"] == [1] and row["fraction_reached"] == pytest.approx(3 / 4)
+    assert row["runs_with_a_violation"] == 2
+    assert row["max_position_overshoot_rad"] == pytest.approx(0.002, abs=1e-12)
+    stuck = float(np.linalg.norm(robot.fk(q0)[:3, 3] - robot.fk(q1)[:3, 3]))
+    assert row["final_error_max_m"] == pytest.approx(stuck, abs=1e-9)
+    assert row["final_error_median_m"] < 1e-9  # three of four at 0
+    errors = [np.linalg.norm(robot.fk(q0 + toward * 0.01 * min(k, 10))[:3, 3] - robot.fk(q1)[:3, 3]) for k in range(11)]
+    first = next(k for k in range(11) if all(e < 1e-3 for e in errors[k:]))  # under 1 mm from here on
+    third = 0 if np.linalg.norm(robot.fk(edge)[:3, 3] - robot.fk(crossed)[:3, 3]) < 1e-3 else 1  # a wrist roll
+    times = np.array([first, third, targets.REACH_STEPS]) * 0.01
+    assert row["time_to_1mm_median_s"] == pytest.approx(float(np.median(times)))
+    assert row["time_to_1mm_p95_s"] == pytest.approx(float(np.percentile(times, 95)))
+    by_time = row["reached_by_time"]
+    assert len(by_time) == targets.REACH_STEPS + 1 and by_time[-1] == pytest.approx(3 / 4)
+    assert by_time[-2] == pytest.approx(2 / 4) and by_time[0] == pytest.approx(
+        third == 0 and 1 / 4
+    )  # the wrist roll's target is under 1 mm at once
+    assert all(np.array_equal(twist_ff, np.zeros(6)) for _, twist_ff in scripted.calls)
+    assert len(scripted.calls) == 4 * targets.REACH_STEPS
