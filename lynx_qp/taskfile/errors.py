@@ -164,16 +164,16 @@ def _message(error: Any, data: dict[str, Any]) -> tuple[tuple[Any, ...], str]:
         if exact is not None:
             count, number = f"exactly {exact}", exact
         elif kind == "too_short":
-            number = context.get("min_length", 0)
+            number = context["min_length"]  # pydantic gives every context key of its error type
             count = f"at least {number}"
         else:
-            number = context.get("max_length", 0)
+            number = context["max_length"]
             count = f"at most {number}"
         text = f"must hold {count} {'entry' if number == 1 else 'entries'}"
     elif kind == "literal_error":
-        text = f"must be one of [{str(context.get('expected', '')).replace(' or ', ', ')}]"
+        text = f"must be one of [{str(context['expected']).replace(' or ', ', ')}]"
     elif kind == "value_error":
-        text = str(context.get("error", error["msg"]))
+        text = str(context["error"])
         if isinstance(given, dict) or "got" in text:
             return loc, text
     elif kind in _KIND_WORDS:
