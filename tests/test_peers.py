@@ -83,3 +83,41 @@ def test_drakes_other_statuses_are_passed_on_and_no_velocities_is_a_zero_step() 
     assert status == "kNoSolutionFound"
     np.testing.assert_array_equal(dq, np.zeros(5))
     np.testing.assert_allclose(asked[1], [0.0, 0.0, 0.02, 0.01, 0.0, 0.0], atol=1e-12)  # (omega, v), Drake's order
+
+
+def test_pink_turns_the_hand_toward_a_rotated_target_as_asked() -> None:
+    """All six axes weighted, a target 2 mrad of joint motion away: the hand's twist is the
+    gain times the pose error, rotation included (the orientation half of the wiring). Drake
+    is left out: its DiffIK keeps the twist's direction exactly and reports kStuck for one a
+    5-joint arm can make only to first order."""
+    kind = "pink"
+    if kind not in available_peers():
+        pytest.skip("pink is not installed (the optional extra 'peers')")
+    from scipy.spatial.transform import Rotation
+
+    robot = lq.lynx()
+    peer = make_peer(kind, robot, 0.01, np.ones(6))
+    target = robot.fk(Q + 0.002 * np.array([1.0, -1.0, 1.0, 1.0, -1.0]))
+    here = robot.fk(Q)
+    dq, status = peer.step(Q, target, np.zeros(6))
+    assert status == "ok"
+    turn = Rotation.from_matrix(target[:3, :3] @ here[:3, :3].T).as_rotvec()
+    wanted = 10.0 * np.concatenate([target[:3, 3] - here[:3, 3], turn])
+    np.testing.assert_allclose(robot.jacobian(Q) @ dq, wanted, atol=2e-4)  # the command is ~0.03 rad/s
+
+
+def test_pinks_failure_to_solve_is_a_zero_step_named_no_solution(monkeypatch: pytest.MonkeyPatch) -> None:
+    if "pink" not in available_peers():
+        pytest.skip("pink is not installed (the optional extra 'peers')")
+    import pink
+
+    robot = lq.lynx()
+    peer = make_peer("pink", robot, 0.01, POSITION)
+
+    def fail(*args: Any, **kwargs: Any) -> Any:
+        raise pink.exceptions.PinkError("stand-in")
+
+    monkeypatch.setattr(pink, "solve_ik", fail)
+    dq, status = peer.step(Q, robot.fk(Q), np.zeros(6))
+    assert status == "no_solution"
+    np.testing.assert_array_equal(dq, np.zeros(5))
