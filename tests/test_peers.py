@@ -121,3 +121,23 @@ def test_pinks_failure_to_solve_is_a_zero_step_named_no_solution(monkeypatch: py
     dq, status = peer.step(Q, robot.fk(Q), np.zeros(6))
     assert status == "no_solution"
     np.testing.assert_array_equal(dq, np.zeros(5))
+
+
+def test_pink_is_asked_with_lynx_qps_damping_its_limits_and_daqp(monkeypatch: pytest.MonkeyPatch) -> None:
+    if "pink" not in available_peers():
+        pytest.skip("pink is not installed (the optional extra 'peers')")
+    import pink
+
+    robot = lq.lynx()
+    peer = make_peer("pink", robot, 0.01, POSITION)
+    real, asked = pink.solve_ik, []
+
+    def recording(configuration: Any, tasks: Any, dt: float, solver: str, **options: Any) -> Any:
+        asked.append((dt, solver, options))
+        return real(configuration, tasks, dt, solver, **options)
+
+    monkeypatch.setattr(pink, "solve_ik", recording)
+    peer.step(Q, robot.fk(Q), np.zeros(6))
+    ((dt, solver, options),) = asked
+    assert (dt, solver, options["damping"]) == (0.01, "daqp", 1e-6)
+    assert [type(limit).__name__ for limit in options["limits"]] == ["ConfigurationLimit", "VelocityLimit"]
