@@ -300,3 +300,41 @@ def test_the_records_sigma_min_is_numpys_singular_value(weights: np.ndarray) -> 
         k = int(np.count_nonzero(weights))
         expected = np.linalg.svd(arm.jacobian(Q) * weights[:, None], compute_uv=False)[:, min(k, arm.n) - 1]
         np.testing.assert_allclose(out, expected, rtol=1e-9, atol=1e-10)
+
+
+@pytest.mark.parametrize(
+    "weights",
+    [
+        [1, 1, 1, 0, 0, 0],
+        [1, 1, 1, 0.5, 0, 0],
+        [0, 0, 0, 0, 0.3, 0],
+        [1, 0, 0, 0, 0, 2.0],
+        [0, 0, 0, 1, 1, 1.0],
+        [0.0] * 6,
+    ],
+)
+def test_the_records_trace_is_position_weighted_rotation_error_and_sigma_min(robot: lq.LynxArm, weights: list) -> None:
+    """sim_kernels.trace per row: the end-effector position, the norm of the rotation vector of
+    R0 R(q)^T over the weighted angular axes (weights select, they do not scale), and the
+    min(k, n)-th singular value of W J (NaN with no axis weighted), each worked out here."""
+    from scipy.spatial.transform import Rotation
+
+    from lynx_qp.sim_kernels import trace
+
+    rng = np.random.default_rng(4)
+    Q = robot.random_configurations(4, rng)
+    R0 = Rotation.from_rotvec([0.3, -0.2, 0.5]).as_matrix() @ robot.fk(Q[0])[:3, :3]
+    w = np.array(weights, dtype=float)
+    p, angle, sigma = np.empty((4, 3)), np.empty(4), np.empty(4)
+    trace(robot._table, Q, R0, w, p, angle, sigma)
+    k = int(np.count_nonzero(w))
+    for row, q in enumerate(Q):
+        T = robot.fk(q)
+        np.testing.assert_allclose(p[row], T[:3, 3], atol=1e-12)
+        rotation = Rotation.from_matrix(R0 @ T[:3, :3].T).as_rotvec()
+        np.testing.assert_allclose(angle[row], np.linalg.norm(rotation[w[3:] > 0]), atol=1e-9)
+        if k == 0:
+            assert np.isnan(sigma[row])
+        else:
+            values = np.linalg.svd(np.diag(w) @ robot.jacobian(q), compute_uv=False)
+            np.testing.assert_allclose(sigma[row], values[min(k, robot.n) - 1], rtol=1e-9, atol=1e-12)
