@@ -78,3 +78,33 @@ def test_the_plant_puts_the_users_mujoco_warning_handler_back() -> None:
         assert mujoco.get_mju_user_warning() is handler
     finally:
         mujoco.set_mju_user_warning(previous)
+
+
+def test_the_model_of_an_arm_with_points_on_few_bodies_has_exactly_their_sites() -> None:
+    """Points on the world body (two), none on the middle bodies, one at the tool: the model
+    compiles, its point sites sit where the arm's points are, and bodies without points have
+    no sites."""
+    import mujoco
+
+    from lynx_qp.mujoco_model import build_model, point_site
+
+    base = lq.lynx()
+    arm = lq.SerialArm(
+        base.dh, base.q_min, base.q_max, points=[(0, [0.0, 0.0, 0.0]), (0, [0.0, 0.0, 0.02]), (5, [0.0, 0.0, 0.01])]
+    )
+    model = build_model(arm)
+    data = mujoco.MjData(model)
+    q = np.array([0.3, -0.2, 0.4, 0.1, -0.5])
+    data.qpos[:] = q
+    mujoco.mj_forward(model, data)
+    for k, expected in enumerate(arm.joint_positions(q)):
+        np.testing.assert_allclose(data.site(point_site(k)).xpos, expected, atol=1e-12)
+    bodies_with_sites = {int(model.site_bodyid[s]) for s in range(model.nsite)}
+    assert bodies_with_sites == {0, model.nbody - 1}  # the world and the last body only
+    middle = lq.SerialArm(base.dh, base.q_min, base.q_max, points=[(2, [0.0, 0.01, 0.0])])  # body 2 only
+    model = build_model(middle)
+    data = mujoco.MjData(model)
+    data.qpos[:] = q
+    mujoco.mj_forward(model, data)
+    np.testing.assert_allclose(data.site(point_site(0)).xpos, middle.joint_positions(q)[0], atol=1e-12)
+    assert {int(model.site_bodyid[s]) for s in range(model.nsite)} == {2, model.nbody - 1}  # and the tool's site
