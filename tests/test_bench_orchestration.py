@@ -9,7 +9,7 @@ import io
 import json
 from pathlib import Path
 from types import SimpleNamespace
-from typing import Any
+from typing import Any, ClassVar
 
 import pytest
 
@@ -116,10 +116,23 @@ def test_the_reach_phase_is_announced_on_a_terminal_with_progress(
     line: bool,
     terminal_stream: type[io.StringIO],
 ) -> None:
-    stderr = terminal_stream() if terminal else io.StringIO()
+    import tqdm
+
+    class Stream(terminal_stream if terminal else io.StringIO):  # type: ignore[misc]
+        flushed_at: ClassVar[list[str]] = []
+
+        def flush(self) -> None:
+            Stream.flushed_at.append(self.getvalue())
+
+    Stream.flushed_at = []
+    stderr = Stream()
+    bars: list[dict[str, Any]] = []
+    monkeypatch.setattr(tqdm, "tqdm", lambda files, **options: bars.append(options) or files)
     monkeypatch.setattr(bench_run.sys, "stderr", stderr)
     bench_run.run_all_into(_tasks(tmp_path), _fresh(tmp_path / "out"), progress=progress, plots=False)
     assert ("reachable targets ...\n" in stderr.getvalue()) is line
+    assert any(text.endswith("reachable targets ...\n") for text in Stream.flushed_at) is line  # shown at once
+    assert bars == ([{"desc": "scenarios", "unit": "scenario", "leave": False}] if line else [])
     assert parts["sweep"][0][3] is progress
 
 

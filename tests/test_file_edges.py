@@ -564,3 +564,14 @@ def test_a_name_is_shown_whole_up_to_60_characters() -> None:
     assert brief("n" * 60) == repr("n" * 60)
     assert brief("n" * 61) == repr("n" * 57 + "...")
     assert brief("abcdef", most=5) == repr("ab...")
+
+
+def test_load_arm_names_a_missing_file_ending_and_a_non_string_end_effector(tmp_path: Path) -> None:
+    bare = tmp_path / "arm"
+    bare.write_text("")
+    with pytest.raises(lq.ArmFileError) as caught:
+        lq.load_arm(bare)
+    assert str(caught.value).startswith(f"{bare}: unknown arm file type '(no ending)'; accepted: ")
+    with pytest.raises(lq.ArmFileError) as caught:
+        lq.load_arm(Path(__file__).parents[1] / "examples" / "arms" / "panda.urdf", 5)  # type: ignore[arg-type]
+    assert str(caught.value).endswith("panda.urdf: end_effector: must be a name (a string); got 5")
