@@ -197,3 +197,46 @@ def test_one_reach_row_from_scripted_motions_is_computed_as_defined(monkeypatch:
     )  # the wrist roll's target is under 1 mm at once
     assert all(np.array_equal(twist_ff, np.zeros(6)) for _, twist_ff in scripted.calls)
     assert len(scripted.calls) == 4 * targets.REACH_STEPS
+
+
+def test_a_sweep_runs_rows_from_its_records_with_each_types_task_file_options(monkeypatch: pytest.MonkeyPatch) -> None:
+    """sweep_run's own arithmetic, its rollouts and summaries stood in for: each type runs with
+    the options a task file gives it (the QP's rest posture included), the final row of q and
+    sigma_min is read, one violation of either kind or one NaN step counts."""
+    from types import SimpleNamespace
+
+    from lynx_qp.controllers import CONTROLLER_TYPES
+
+    ran: list[Any] = []
+    summaries = {"pinv": (0, 1, 0), "dls": (1, 1, 0), "qp": (0, 0, 1), "mink": (0, 0, 0)}
+
+    def rollout(scenario: Any) -> Any:
+        ran.append(scenario.controller)
+        q = np.zeros((3, 5))
+        q[-1] = scenario.robot.q_max - 0.25  # 0.25 rad from the upper limits at the end
+        return SimpleNamespace(name=scenario.controller.type, q=q, q_min=scenario.robot.q_min,
+                               q_max=scenario.robot.q_max, sigma_min=np.array([0.5, 0.4, 0.03]))  # fmt: skip
+
+    def summarize(record: Any) -> dict[str, Any]:
+        velocity, position, nan = summaries[record.name]
+        return {"velocity_limit_violations": velocity, "position_limit_violations": position, "nan_steps": nan,
+                "final_position_error_m": 0.001, "peak_joint_speed_ratio": 0.5, "max_position_error_m": 0.002,
+                "min_singular_value": 0.03}  # fmt: skip
+
+    monkeypatch.setattr(random_sweep, "rollout", rollout)
+    monkeypatch.setattr(random_sweep, "summarize", summarize)
+    monkeypatch.setattr(random_sweep, "recovery_time", lambda record, returns_at: 0.5)
+    rows = random_sweep.sweep_run(3)
+    robot = random_sweep.lynx()
+    assert [spec.type for spec in ran] == list(CONTROLLER_TYPES)
+    for spec in ran:
+        expected = random_sweep.sweep_options(spec.type, robot)
+        assert sorted(spec.options) == sorted(expected)
+        for key, value in expected.items():
+            np.testing.assert_array_equal(spec.options[key], value)
+    assert "rest" in ran[list(CONTROLLER_TYPES).index("qp")].options
+    assert [(row["violation"], row["nan"]) for row in rows] == [
+        (bool(sum(summaries[name][:2])), bool(summaries[name][2])) for name in CONTROLLER_TYPES
+    ]
+    assert all(row["final_limit_gap_rad"] == pytest.approx(0.25) and row["final_sigma_min"] == 0.03 for row in rows)
+    assert all(row["seed"] == 3 and row["recovery_s"] == 0.5 for row in rows)
