@@ -1,6 +1,7 @@
 """Every mutant a mutation run left alive, with its change and the reason it is left, as markdown.
 
     python benchmarks/mutation_survivors.py DIR [DIR ...] > benchmarks/results/mutation_survivors.md
+    python benchmarks/mutation_survivors.py --names DIR    # their names only, one a line
 
 DIR is a copy made by benchmarks/mutation_run.sh; its mutants/ folder holds mutmut's verdicts
 (*.meta) and the mutated sources. A survivor's change is read from the mutated source (the
@@ -108,4 +109,8 @@ def main(folders: list[str]) -> int:
 if __name__ == "__main__":
     if len(sys.argv) < 2:
         sys.exit(__doc__)
+    if sys.argv[1] == "--names":
+        for folder in sys.argv[2:]:
+            print("\n".join(name for name, _ in survivors(Path(folder))))
+        sys.exit(0)
     sys.exit(main(sys.argv[1:]))
