@@ -12,9 +12,10 @@ import pytest
 import lynx_qp as lq
 from lynx_qp.exceptions import InvalidInputError
 from lynx_qp.plants import MujocoPlant
-from lynx_qp.trajectories import Hold, JointVelocity, Line
+from lynx_qp.trajectories import Circle, Hold, JointVelocity, Line, Waypoints
 
 ROBOT = lq.lynx()
+CENTER, UP, START = [0.2, 0.0, 0.2], [0.0, 0.0, 1.0], [0.25, 0.0, 0.2]
 
 CASES: list[tuple[Callable[[], object], str]] = [
     (lambda: Hold("ab"), "position must be an array of numbers; got 'ab'"),
@@ -30,6 +31,30 @@ CASES: list[tuple[Callable[[], object], str]] = [
         lambda: JointVelocity(ROBOT, np.zeros(5), [0, 0, np.nan, 0, 0]),
         "dq must be finite; entry 2 is nan (in [ 0. 0. nan 0. 0.])",
     ),
+    (lambda: Circle([0, 0], 0.05, UP, 2.0, START), "center must have shape (3,) [m]; got shape (2,)"),
+    (lambda: Circle(CENTER, 0.05, UP, 0, START), "period must be a finite number > 0 [s]; got 0"),
+    (lambda: Circle(CENTER, 0.05, [0, 0], 2.0, START), "normal must have shape (3,) (a direction); got shape (2,)"),
+    (lambda: Circle(CENTER, 0.05, [0, 0, 0], 2.0, START), "normal must be a non-zero vector; got [0. 0. 0.]"),
+    (lambda: Circle(CENTER, 0.05, UP, 2.0, [1, 2]), "start must have shape (3,) [m]; got shape (2,)"),
+    (
+        lambda: Waypoints(START, [[0, 0, 0, 1]], [1.0]),
+        "points must have shape (k, 3) with k >= 1 [m]; got shape (1, 4)",
+    ),
+    (lambda: Waypoints(START, np.zeros((0, 3)), []), "points must have shape (k, 3) with k >= 1 [m]; got shape (0, 3)"),
+    (lambda: Waypoints(START, [0, 0, 0], [1.0]), "points must have shape (k, 3) with k >= 1 [m]; got shape (3,)"),
+    (lambda: Waypoints(START, "ab", [1.0]), "points must be an array of numbers; got 'ab'"),
+    (
+        lambda: Waypoints(START, [[0, 0, np.nan]], [1.0]),
+        "points must be finite; entry (0, 2) is nan (in [[ 0. 0. nan]])",
+    ),
+    (lambda: Waypoints(START, [[0, 0, 0]], "t"), "times must be an array of numbers; got 't'"),
+    (
+        lambda: Waypoints(START, [[0, 0, 0]], [1.0, 2.0]),
+        "times must have shape (1,), one per point [s]; got shape (2,)",
+    ),
+    (lambda: Waypoints(START, [[0, 0, 0]], [np.inf]), "times must be finite; entry 0 is inf (in [inf])"),
+    (lambda: Waypoints(START, [[0, 0, 0]], [0.0]), "times must be strictly increasing and > 0 [s]; got [0.]"),
+    (lambda: Waypoints([1, 2], [[0, 0, 0]], [1.0]), "start must have shape (3,) [m]; got shape (2,)"),
 ]
 
 
@@ -38,6 +63,23 @@ def test_a_reference_refuses_bad_input_in_its_own_words(make: Callable[[], objec
     with pytest.raises(InvalidInputError) as raised:
         make()
     assert str(raised.value) == message
+
+
+def test_a_circle_started_on_its_axis_still_has_its_radius_and_plane() -> None:
+    """A start on the axis leaves the in-plane direction open: one is taken across the axis."""
+    for normal in ([0.0, 0.0, 1.0], [0.3, -0.5, 0.8], [1.0, 0.0, 0.0]):
+        axis = np.array(normal) / np.linalg.norm(normal)
+        circle = Circle(CENTER, 0.05, normal, 2.0, np.array(CENTER) + 0.1 * axis)
+        points = circle.positions(np.linspace(0.0, 2.0, 9))
+        np.testing.assert_allclose(np.linalg.norm(points - CENTER, axis=1), 0.05, atol=1e-12)
+        np.testing.assert_allclose((points - CENTER) @ axis, 0.0, atol=1e-12)
+
+
+def test_waypoints_are_linear_by_default_and_sit_at_the_ends_outside_their_times() -> None:
+    path = Waypoints(START, [[0.3, 0.0, 0.2], [0.3, 0.1, 0.2]], [1.0, 3.0])
+    assert path.interpolation == "linear"
+    np.testing.assert_allclose(path.positions(np.array([0.5, 2.0])), [[0.275, 0.0, 0.2], [0.3, 0.05, 0.2]], atol=1e-12)
+    np.testing.assert_allclose(path.positions(np.array([-1.0, 5.0])), [START, [0.3, 0.1, 0.2]], atol=1e-12)
 
 
 @pytest.mark.parametrize(("dt", "substeps"), [(0.001, 1), (0.002, 1), (0.01, 5), (0.005, 3)])
