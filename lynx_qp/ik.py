@@ -139,10 +139,14 @@ bounded_lm = njit(R2, R1, R2, R1, R1, R1, f8, i8)(bounded_lm)
 
 
 def _starts(robot: SerialArm, q0: FloatArray | None, count: int) -> FloatArray:
-    """(count, n) start configurations, all within the limits: q0, the middle, then Sobol points."""
-    lower = np.where(np.isfinite(robot.q_min), robot.q_min, -_UNLIMITED_SPAN)
-    upper = np.where(np.isfinite(robot.q_max), robot.q_max, _UNLIMITED_SPAN)
-    lower, upper = np.minimum(lower, upper - 1e-9), np.maximum(upper, lower + 1e-9)
+    """(count, n) start configurations, all within the limits: q0, the middle, then Sobol points.
+    An unlimited joint's are drawn in [-pi, pi]; a joint limited on one side only, in the 2 pi
+    next to its bound."""
+    low_finite, high_finite = np.isfinite(robot.q_min), np.isfinite(robot.q_max)
+    lower = np.where(
+        low_finite, robot.q_min, np.where(high_finite, robot.q_max - 2 * _UNLIMITED_SPAN, -_UNLIMITED_SPAN)
+    )
+    upper = np.where(high_finite, robot.q_max, np.where(low_finite, robot.q_min + 2 * _UNLIMITED_SPAN, _UNLIMITED_SPAN))
     fixed = [] if q0 is None else [np.clip(q0, robot.q_min, robot.q_max)]
     fixed.append(np.clip(0.5 * (lower + upper), robot.q_min, robot.q_max))
     samples = lower + _unit_samples(robot.n, count) * (upper - lower)

@@ -139,3 +139,28 @@ def test_no_controller_imports_scipy_stats() -> None:
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=True)
     assert result.stdout.strip() == "False"
+
+
+def test_the_starts_lie_within_the_limits_also_for_unlimited_and_one_sided_joints(robot: lq.LynxArm) -> None:
+    """q0 clipped into the limits, then the middle of each joint's range, then Sobol points;
+    an unlimited joint is drawn in [-pi, pi], a one-sided one in the 2 pi next to its bound
+    (the starts once left the limits when that bound lay beyond pi)."""
+    from lynx_qp.ik import _starts
+
+    q_min, q_max = robot.q_min.copy(), robot.q_max.copy()
+    q_min[0], q_max[0] = -np.inf, np.inf
+    q_min[1], q_max[1] = -np.inf, -5.0
+    q_min[2], q_max[2] = 4.0, np.inf
+    arm = robot.with_limits(q_min=q_min, q_max=q_max)
+    q0 = np.array([10.0, 0.0, 0.0, -10.0, 10.0])
+    starts = _starts(arm, q0, 64)
+    assert starts.shape == (64, 5)
+    assert np.all(starts >= q_min) and np.all(starts <= q_max)
+    np.testing.assert_array_equal(starts[0], np.clip(q0, q_min, q_max))
+    middle = 0.5 * (robot.q_min + robot.q_max)
+    np.testing.assert_allclose(starts[1], [0.0, -5.0 - np.pi, 4.0 + np.pi, middle[3], middle[4]], atol=1e-12)
+    for joint, (low, high) in enumerate([(-np.pi, np.pi), (-5.0 - 2 * np.pi, -5.0), (4.0, 4.0 + 2 * np.pi)]):
+        drawn = starts[2:, joint]
+        assert np.all(drawn >= low) and np.all(drawn <= high)
+        assert drawn.min() < low + 0.2 * (high - low) and drawn.max() > high - 0.2 * (high - low)  # spread over it
+    assert _starts(arm, None, 3).shape == (3, 5) and np.allclose(_starts(arm, None, 3)[0], starts[1])

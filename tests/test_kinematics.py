@@ -154,3 +154,32 @@ def test_frames_of_a_skew_chain_are_the_product_of_its_placements_and_joint_moti
                 motion[:3, :3] = Rotation.from_rotvec(q[k] * unit[k]).as_matrix()
             expected.append(expected[-1] @ motion @ placements[k + 1])
         np.testing.assert_allclose(arm.frames(q), np.array(expected), rtol=0, atol=1e-12)
+
+
+def test_a_chain_refuses_mismatched_sizes_non_finite_values_and_zero_axes_word_for_word() -> None:
+    import pytest
+
+    from lynx_qp.kinematics import Chain
+
+    P = np.tile(np.eye(4), (3, 1, 1))
+    z = [[0.0, 0.0, 1.0], [0.0, 0.0, 1.0]]
+    sizes = "a chain of n >= 1 joints needs placements (n + 1, 4, 4), axes (n, 3), flags (n,); got "
+    cases = [
+        ((P[:2], z, [False, False]), sizes + "(2, 4, 4), (2, 3), (2,)"),
+        ((P, z, [False]), sizes + "(3, 4, 4), (2, 3), (1,)"),
+        ((P, z[:1], [False]), sizes + "(3, 4, 4), (1, 3), (1,)"),
+        ((P[:1], np.zeros((0, 3)), []), sizes + "(1, 4, 4), (0, 3), (0,)"),
+        ((P * np.nan, z, [False, False]), "a chain's placements and axes must be finite"),
+        ((P, [[0.0, 0.0, np.inf], [0.0, 0.0, 1.0]], [False, False]), "a chain's placements and axes must be finite"),
+        (
+            (P, [[0.0, 0.0, 1.0], [0.0, 1e-13, 0.0]], [False, False]),
+            "joint axes must be non-zero; axis 1 is [0.0, 1e-13, 0.0]",
+        ),
+    ]
+    for arguments, message in cases:
+        with pytest.raises(lq.InvalidInputError) as caught:
+            Chain.make(*arguments)
+        assert str(caught.value) == message
+    chain = Chain.make(P.tolist(), [[0, 0, 2], [3, 0, 0]], [0, 1])  # lists and integers taken as floats and flags
+    np.testing.assert_array_equal(chain.axes, [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
+    assert chain.prismatic.tolist() == [False, True] and chain.placements.dtype == np.float64
