@@ -181,7 +181,7 @@ def _map_case(kept: list[Any]) -> None:
 def _reach_case(kept: list[Any], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     from matplotlib.figure import Figure
 
-    monkeypatch.setattr(Figure, "savefig", lambda fig, *args, **kwargs: kept.append(fig))
+    monkeypatch.setattr(Figure, "savefig", lambda fig, *args, **kwargs: kept.append((fig, kwargs)))
     rows = [
         {"controller": "qp", "targets": 7, "runs_with_a_violation": 0, "reached_by_time": [0.0, 0.5, 1.0]},
         {"controller": "pinv", "targets": 7, "runs_with_a_violation": 3, "reached_by_time": [0.0, 0.25, 0.75, 1.0]},
@@ -224,7 +224,8 @@ def _describe_all(kept: list[Any], tmp_path: Path, monkeypatch: pytest.MonkeyPat
     described["map"] = _figure(kept[0])
     kept.clear()
     _reach_case(kept, tmp_path, monkeypatch)
-    described["reach"] = _figure(kept[0])
+    fig, saved_with = kept[0]
+    described["reach"] = {**_figure(fig), "saved_with": saved_with}
     return json.loads(json.dumps(described))  # tuples as lists, as the file holds them
 
 

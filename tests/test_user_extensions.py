@@ -321,3 +321,19 @@ def test_a_users_term_sees_tracks_target_and_feed_forward_and_none_in_solve(robo
     np.testing.assert_array_equal(ff_1, ff)
     np.testing.assert_array_equal(target_2, target)
     assert ff_2 is None and target_3 is None and ff_3 is None
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_a_steps_solve_time_is_the_time_it_took(robot: lq.LynxArm, fast: bool, monkeypatch: pytest.MonkeyPatch) -> None:
+    """solve_time_s is the step's own duration [s] on either path: with the clock stood in for
+    (0.25 s from the call's start to its end), exactly that."""
+    from lynx_qp.qp import controller as controller_module
+
+    controller = lq.QPController(robot, fast=fast)
+    q = np.full(5, 0.1)
+    controller.solve(q, np.zeros(3))  # any first-call work done
+    ticks = iter([100.0, 100.25, 100.25, 100.25])
+    monkeypatch.setattr(controller_module, "_clock", lambda: next(ticks))
+    monkeypatch.setattr(controller_module.time, "perf_counter", lambda: next(ticks))
+    solution = controller.solve(q, np.array([0.01, 0.0, 0.0]))
+    assert solution.solve_time_s == pytest.approx(0.25)
