@@ -96,7 +96,7 @@ def test_the_sweep_section() -> None:
         _sweep_row("pinv", 5, 0.2, peak_joint_speed_ratio=3.0),
         _sweep_row("qp", 4, "never", final_limit_gap_rad=1e-4),
         _sweep_row("qp", 5, "never", final_sigma_min=0.01234, final_error_m=0.0021),
-        _sweep_row("qp", 6, 0.5, max_position_error_m=0.01, final_limit_gap_rad=2e-3),
+        _sweep_row("qp", 6, 0.5, max_position_error_m=0.01, final_limit_gap_rad=2e-3, peak_joint_speed_ratio=0.9),
     ]  # fmt: skip
     assert sweep_markdown(sweep_statistics(rows), 4) == _expected("sweep.md")
 
