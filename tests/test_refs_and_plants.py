@@ -24,6 +24,7 @@ CASES: list[tuple[Callable[[], object], str]] = [
     (lambda: Line.to([0, 0, 0], [1, 2, 3], True), "duration must be a finite number > 0 [s]; got True"),
     (lambda: Line.to([0, 0, 0], [1, 2], 1.0), "to must have shape (3,) [m]; got shape (2,)"),
     (lambda: Line.to([0, 0], [1, 2, 3], 1.0), "start must have shape (3,) [m]; got shape (2,)"),
+    (lambda: Line([0, 0], [1, 2, 3]), "start must have shape (3,) [m]; got shape (2,)"),
     (lambda: JointVelocity(ROBOT, "x", np.zeros(5)), "start must be an array of numbers; got 'x'"),
     (lambda: JointVelocity(ROBOT, np.zeros(5), "x"), "dq must be an array of numbers; got 'x'"),
     (lambda: JointVelocity(ROBOT, np.zeros(5), np.zeros(4)), "dq must have shape (5,) [rad/s]; got shape (4,)"),

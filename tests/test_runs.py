@@ -56,3 +56,35 @@ def test_on_a_terminal_with_a_bar_the_writing_is_announced(
     assert said == ([NOTE] if line is None else [NOTE, line])
     written = sorted(p.name for p in out.iterdir())
     assert ("path.png" in written) is plots and "animation.gif" not in written
+
+
+@pytest.mark.parametrize("progress", [None, False, True])
+def test_the_rollout_shows_its_bar_only_when_asked(
+    progress: bool | None, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    asked: list[object] = []
+    rollout = runs.rollout
+    monkeypatch.setattr(runs, "rollout", lambda scenario, progress: asked.append(progress) or rollout(scenario))
+    (tmp_path / "t.yaml").write_text(TASK)
+    options = {} if progress is None else {"progress": progress}
+    runs.run_task_file(
+        tmp_path / "t.yaml", tmp_path / "out", plots=False, animation=False, say=lambda line: None, **options
+    )
+    assert asked == [bool(progress)]  # off by default
+
+
+def test_run_all_into_runs_every_benchmark_file_with_its_defaults(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from lynx_qp.bench import run as bench_run
+    from lynx_qp.bench.run import REACH_FULL, REACH_QUICK
+
+    asked: list[tuple[object, ...]] = []
+    monkeypatch.setattr(bench_run, "benchmark_files", lambda tasks: [tasks / "a.yaml"])
+    monkeypatch.setattr(bench_run, "_run_all_into", lambda *arguments: asked.append(arguments) or {})
+    bench_run.run_all_into(tmp_path, tmp_path / "out")
+    bench_run.run_all_into(tmp_path, tmp_path / "out", quick=True)
+    assert asked == [
+        ([tmp_path / "a.yaml"], tmp_path / "out", False, 300, 0, 2, True, False, REACH_FULL),
+        ([tmp_path / "a.yaml"], tmp_path / "out", True, 300, 0, 2, True, False, REACH_QUICK),
+    ]

@@ -5,6 +5,7 @@ commands, NaN kept out of the figures that would hide it, joints named or number
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -74,3 +75,15 @@ def test_a_run_with_no_orientation_error_and_no_finite_sigma() -> None:
     record = _record()
     summary = summarize(replace(record, orientation_error=np.full(5, NAN), sigma_min=np.full(5, NAN)))
     assert summary["max_orientation_error_rad"] == 0.0 and summary["min_singular_value"] is None
+
+
+def test_write_record_writes_summary_json_indented_by_two_and_the_csv(tmp_path: Path) -> None:
+    import json
+
+    from lynx_qp.rollout import csv_text, write_record
+
+    record = _record()
+    summary = {"scenario": "hand", "steps": 4, "nested": {"a": [1, 2]}}
+    write_record(record, summary, tmp_path)
+    assert (tmp_path / "summary.json").read_text() == json.dumps(summary, indent=2) + "\n"
+    assert (tmp_path / "trajectory.csv").read_text() == csv_text(record)

@@ -59,7 +59,8 @@ class LineReference(ReferenceOptions):
         p0 = _start_position(robot, start)
         if self.to is not None:
             return Line.to(p0, self.to, duration)
-        return Line(p0, self.velocity or [0.0, 0.0, 0.0])
+        assert self.velocity is not None  # exactly one of velocity and to (checked on reading)
+        return Line(p0, self.velocity)
 
 
 class CircleReference(ReferenceOptions):
