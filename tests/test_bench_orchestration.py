@@ -200,3 +200,19 @@ def test_run_bench_passes_every_option_on_and_runs_inside_the_dask_scheduler(
             "targets": 7,
         },
     ]  # fmt: skip  (n_jobs: at most one job per run)
+
+
+def test_run_all_into_runs_every_benchmark_file_with_its_defaults(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from lynx_qp.bench.run import REACH_FULL, REACH_QUICK
+
+    asked: list[tuple[object, ...]] = []
+    monkeypatch.setattr(bench_run, "benchmark_files", lambda tasks: [tasks / "a.yaml"])
+    monkeypatch.setattr(bench_run, "_run_all_into", lambda *arguments: asked.append(arguments) or {})
+    bench_run.run_all_into(tmp_path, tmp_path / "out")
+    bench_run.run_all_into(tmp_path, tmp_path / "out", quick=True)
+    assert asked == [
+        ([tmp_path / "a.yaml"], tmp_path / "out", False, 300, 0, 2, True, False, REACH_FULL),
+        ([tmp_path / "a.yaml"], tmp_path / "out", True, 300, 0, 2, True, False, REACH_QUICK),
+    ]

@@ -71,20 +71,3 @@ def test_the_rollout_shows_its_bar_only_when_asked(
         tmp_path / "t.yaml", tmp_path / "out", plots=False, animation=False, say=lambda line: None, **options
     )
     assert asked == [bool(progress)]  # off by default
-
-
-def test_run_all_into_runs_every_benchmark_file_with_its_defaults(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    from lynx_qp.bench import run as bench_run
-    from lynx_qp.bench.run import REACH_FULL, REACH_QUICK
-
-    asked: list[tuple[object, ...]] = []
-    monkeypatch.setattr(bench_run, "benchmark_files", lambda tasks: [tasks / "a.yaml"])
-    monkeypatch.setattr(bench_run, "_run_all_into", lambda *arguments: asked.append(arguments) or {})
-    bench_run.run_all_into(tmp_path, tmp_path / "out")
-    bench_run.run_all_into(tmp_path, tmp_path / "out", quick=True)
-    assert asked == [
-        ([tmp_path / "a.yaml"], tmp_path / "out", False, 300, 0, 2, True, False, REACH_FULL),
-        ([tmp_path / "a.yaml"], tmp_path / "out", True, 300, 0, 2, True, False, REACH_QUICK),
-    ]
