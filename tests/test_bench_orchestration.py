@@ -216,3 +216,30 @@ def test_run_all_into_runs_every_benchmark_file_with_its_defaults(
         ([tmp_path / "a.yaml"], tmp_path / "out", False, 300, 0, 2, True, False, REACH_FULL),
         ([tmp_path / "a.yaml"], tmp_path / "out", True, 300, 0, 2, True, False, REACH_QUICK),
     ]
+
+
+def test_a_benchmark_scenario_runs_closed_loop_on_the_kinematic_plant(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Whatever the task file says (open loop, MuJoCo), the benchmark compares controllers
+    closed loop on the kinematic plant; the rest of the controller's spec is the file's."""
+    from lynx_qp.bench import scenarios
+
+    text = (Path(__file__).resolve().parents[1] / "tasks" / "circle_open_loop.yaml").read_text()
+    text = text.replace("plant: kinematic", "plant: mujoco") + "benchmark: {singular: false}\n"
+    (tmp_path / "t.yaml").write_text(text)
+    ran: list[Any] = []
+
+    def rollout(scenario: Any) -> Any:
+        ran.append(scenario)
+        return SimpleNamespace()
+
+    monkeypatch.setattr(scenarios, "rollout", rollout)
+    monkeypatch.setattr(scenarios, "summarize", lambda record: {"metric": 1})
+    monkeypatch.setattr(scenarios, "recovery_time", lambda record, returns_at: None)
+    rows, _ = scenarios.run_scenario(tmp_path / "t.yaml", controllers=("qp", "pinv"))
+    assert [(s.controller.type, s.controller.closed_loop, s.plant) for s in ran] == [
+        ("qp", True, "kinematic"), ("pinv", True, "kinematic"),
+    ]  # fmt: skip
+    assert all(s.controller.gain == 10 for s in ran)
+    assert [row["scenario"] for row in rows] == ["circle_open_loop", "circle_open_loop"]

@@ -295,3 +295,14 @@ def test_a_pose_farther_than_1000_m_on_any_one_axis_is_refused_and_1000_is_allow
     edge[:3, 3] = [1000.0, -1000.0, 1000.0]
     assert _as_pose("target", edge) is edge
     np.testing.assert_array_equal(_as_pose("target", edge.tolist()), edge)  # a nested list: checked the same
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_solve_refuses_a_batch_of_configurations_on_either_path(robot: lq.LynxArm, fast: bool) -> None:
+    controller = lq.QPController(robot, fast=fast)
+    with pytest.raises(lq.InvalidInputError) as caught:
+        controller.solve(np.zeros((2, 5)), np.zeros(3))
+    assert str(caught.value) == "q must have shape (5,) or (6,); got shape (2, 5)"
+    with pytest.raises(lq.InvalidInputError) as caught:
+        controller.solve(np.zeros((2, 5)).tolist(), np.zeros(3))
+    assert str(caught.value) == "q must have shape (5,) or (6,); got shape (2, 5)"

@@ -22,6 +22,7 @@ CASES: list[tuple[Callable[[], object], str]] = [
     (lambda: Hold([1, 2]), "position must have shape (3,) [m]; got shape (2,)"),
     (lambda: Line.to([0, 0, 0], [1, 2, 3], 0), "duration must be a finite number > 0 [s]; got 0"),
     (lambda: Line.to([0, 0, 0], [1, 2, 3], True), "duration must be a finite number > 0 [s]; got True"),
+    (lambda: Line.to([0, 0, 0], [1, 2, 3], "1"), "duration must be a finite number > 0 [s]; got '1'"),
     (lambda: Line.to([0, 0, 0], [1, 2], 1.0), "to must have shape (3,) [m]; got shape (2,)"),
     (lambda: Line.to([0, 0], [1, 2, 3], 1.0), "start must have shape (3,) [m]; got shape (2,)"),
     (lambda: Line([0, 0], [1, 2, 3]), "start must have shape (3,) [m]; got shape (2,)"),
