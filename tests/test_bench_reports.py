@@ -119,3 +119,8 @@ def test_the_scenario_tables() -> None:
         },
     ]  # fmt: skip
     assert markdown(rows, {"stretch": "  From full\n   stretch.  ", "circle": ""}) == _expected("scenarios.md")
+
+
+def test_the_reach_section_of_one_row_names_its_count_and_seed() -> None:
+    text = reach_markdown([_reach_row("qp", 1.0, [], timing=None)])
+    assert "12 targets (seed 3): start and target from two random in-limit " in text

@@ -97,6 +97,8 @@ def test_the_sweep_shows_a_bar_on_a_terminal_only(
     monkeypatch.setattr(random_sweep.sys, "stderr", terminal_stream() if terminal else io.StringIO())
     assert random_sweep.sweep(2, progress=progress) == [{"seed": 0}, {"seed": 1}]
     assert bars == ([{"total": 2, "desc": "sweep", "unit": "run", "leave": False}] if bar else [])
+    random_sweep.sweep(2)  # no bar unless asked
+    assert bars == ([{"total": 2, "desc": "sweep", "unit": "run", "leave": False}] if bar else [])
 
 
 def test_the_reach_experiment_hands_every_row_to_joblib(monkeypatch: pytest.MonkeyPatch) -> None:
