@@ -164,3 +164,20 @@ def test_the_starts_lie_within_the_limits_also_for_unlimited_and_one_sided_joint
         assert np.all(drawn >= low) and np.all(drawn <= high)
         assert drawn.min() < low + 0.2 * (high - low) and drawn.max() > high - 0.2 * (high - low)  # spread over it
     assert _starts(arm, None, 3).shape == (3, 5) and np.allclose(_starts(arm, None, 3)[0], starts[1])
+
+
+def test_bounded_lm_reports_the_starts_error_with_no_iteration_and_nearly_solves_in_one(robot: lq.LynxArm) -> None:
+    """No iteration: the start and its weighted error as they are. One iteration from 2 mrad
+    of joint motion away: the Levenberg-Marquardt step (light damping at first) removes nearly
+    all of the error."""
+    from lynx_qp.ik import POSITION_ONLY, bounded_lm
+
+    q_goal = np.array([0.3, -0.4, 0.5, -0.6, 0.7])
+    goal = robot.fk(q_goal)
+    start = q_goal + 0.002 * np.array([1.0, -1.0, 1.0, 1.0, -1.0])
+    error = np.linalg.norm(robot.fk(start)[:3, 3] - goal[:3, 3])
+    q, residual = bounded_lm(robot._table, start, goal, POSITION_ONLY, robot.q_min, robot.q_max, 1e-12, 0)
+    np.testing.assert_array_equal(q, start)
+    assert residual == pytest.approx(error, rel=1e-12)
+    _, residual = bounded_lm(robot._table, start, goal, POSITION_ONLY, robot.q_min, robot.q_max, 1e-12, 1)
+    assert residual < 0.1 * error
