@@ -8,8 +8,11 @@
 #   bash benchmarks/mutation_run.sh sync DIR          # bring DIR's code and tests up to HEAD: mutmut
 #                                                     # re-tests the mutants of changed functions
 #   bash benchmarks/mutation_run.sh run DIR           # mutmut run (resumes where it stopped)
-#   bash benchmarks/mutation_run.sh rerun DIR         # re-test every survivor (after new tests)
-#                                                     # and whatever else is untested
+#   bash benchmarks/mutation_run.sh fast DIR SECONDS  # stage 1: test with the tests under SECONDS
+#                                                     # each only (mutmut's test map is cut)
+#   bash benchmarks/mutation_run.sh whole DIR         # stage 2: the whole test map back
+#   bash benchmarks/mutation_run.sh rerun DIR [REGEX] # re-test every survivor (or those whose
+#                                                     # name matches REGEX) and all untested
 #   bash benchmarks/mutation_run.sh results DIR       # every mutant and its status (raw output)
 #
 # mutmut keeps each verdict in DIR/mutants/, so a stopped run resumes; DIR/TREE_COMMIT names
@@ -82,7 +85,7 @@ sync)
     # read "no tests"): collect the stats afresh, and re-test what that verdict was given to.
     # Without the stats file mutmut has no configuration to compare with, so B's table (its test
     # selection may have grown) is rewritten without resetting the verdicts kept.
-    rm -f "$dir/mutants/mutmut-stats.json"
+    rm -f "$dir/mutants/mutmut-stats.json" "$dir/mutants/mutmut-stats.whole.json"
     [ "$(kind_of "$dir")" = A ] || write_b_config "$dir"
     python3 - "$dir/mutants" <<'EOF'
 import json, pathlib, sys
@@ -98,17 +101,60 @@ run)
     dir="$2"
     cd "$dir" && env $(environment "$dir") "$mutmut" run --max-children 2
     ;;
-rerun)
+fast)
+    dir="$2" seconds="$3"
+    # A killed mutant costs the tests run until the first failure, a survivor all its tests; as
+    # plain Python (run B) a few dozen scenario tests take 0.5-10 s each. Stage 1 tests each
+    # mutant with the quick tests only; after `whole`, `rerun` tests its survivors with all of
+    # them. A stage-1 verdict can be "survived" wrongly, never "killed". The map is kept beside.
+    python3 - "$dir/mutants" "$seconds" <<'EOF'
+import json, pathlib, sys
+folder, limit = pathlib.Path(sys.argv[1]), float(sys.argv[2])
+stats, whole = folder / "mutmut-stats.json", folder / "mutmut-stats.whole.json"
+if not whole.exists():
+    whole.write_text(stats.read_text())
+data, full = json.loads(stats.read_text()), json.loads(whole.read_text())
+durations = data["duration_by_test"]
+data["tests_by_mangled_function_name"] = {
+    name: [test for test in tests if durations.get(test, 0.0) < limit]
+    for name, tests in full["tests_by_mangled_function_name"].items()
+}
+stats.write_text(json.dumps(data))
+slow = sorted(test for test, seconds in durations.items() if seconds >= limit)
+(folder / "slow_tests.txt").write_text("".join(f"{durations[test]:.2f} s  {test}\n" for test in slow))
+print(f"fast: {len(slow)} of {len(durations)} tests take {limit} s or more; stage 1 leaves them out")
+EOF
+    ;;
+whole)
     dir="$2"
-    # survivors (and "no tests") back to untested, then one run: they are tested against the
-    # current tests together with anything a sync left untested, after a single stats phase
+    # stage 2: the whole test map back, merged with what stats phases since `fast` have added
     python3 - "$dir/mutants" <<'EOF'
 import json, pathlib, sys
-for meta in pathlib.Path(sys.argv[1]).rglob("*.meta"):
+folder = pathlib.Path(sys.argv[1])
+stats, whole = folder / "mutmut-stats.json", folder / "mutmut-stats.whole.json"
+data = json.loads(stats.read_text())
+cut, full = data["tests_by_mangled_function_name"], json.loads(whole.read_text())["tests_by_mangled_function_name"]
+data["tests_by_mangled_function_name"] = {
+    name: sorted(set(full.get(name, [])) | set(cut.get(name, []))) for name in full.keys() | cut.keys()
+}
+stats.write_text(json.dumps(data))
+whole.unlink()
+EOF
+    ;;
+rerun)
+    dir="$2" pattern="${3:-.}"
+    # survivors (and "no tests") whose name matches PATTERN back to untested; then one run tests
+    # them against the current tests (and the map in place: see fast/whole), together with
+    # anything a sync left untested, after a single stats phase
+    python3 - "$dir/mutants" "$pattern" <<'EOF'
+import json, pathlib, re, sys
+folder, pattern = pathlib.Path(sys.argv[1]), re.compile(sys.argv[2])
+for meta in folder.rglob("*.meta"):
     data = json.loads(meta.read_text())
     codes = data["exit_code_by_key"]
-    if 0 in codes.values() or 33 in codes.values():  # 0: survived, 33: no tests
-        data["exit_code_by_key"] = {key: (None if code in (0, 33) else code) for key, code in codes.items()}
+    again = {key for key, code in codes.items() if code in (0, 33) and pattern.search(key)}
+    if again:  # 0: survived, 33: no tests
+        data["exit_code_by_key"] = {key: (None if key in again else code) for key, code in codes.items()}
         meta.write_text(json.dumps(data, indent=4))
 EOF
     cd "$dir" && env $(environment "$dir") "$mutmut" run --max-children 2
@@ -117,7 +163,7 @@ results)
     cd "$2" && "$mutmut" results --all true
     ;;
 *)
-    sed -n '2,14p' "$0" >&2
+    sed -n '2,18p' "$0" >&2
     exit 2
     ;;
 esac
