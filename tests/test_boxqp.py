@@ -124,6 +124,28 @@ def test_degenerate_integer_problems_with_ties_everywhere() -> None:
         np.testing.assert_allclose(x, expected, rtol=0, atol=1e-12)
 
 
+def test_a_quick_sample_ends_at_the_enumerated_optimum() -> None:
+    """The two families above in small (under half a second as plain Python, so a mutation run
+    tries it on every mutant first): 120 random problems of n = 1..4 and 120 tie-heavy integer
+    ones, each against the optimum found by trying every active set."""
+    rng = np.random.default_rng(11)
+    for k in range(240):
+        if k % 2:
+            n = int(rng.integers(1, 5))
+            A = rng.integers(-2, 3, size=(n, n)).astype(float)
+            H, c = A @ A.T + np.eye(n), rng.integers(-3, 4, size=n).astype(float)
+            lb = rng.integers(-2, 1, size=n).astype(float)
+            ub, x = lb + rng.integers(0, 3, size=n), rng.integers(-2, 3, size=n).astype(float)
+        else:
+            H, c, lb, ub, x = _random_problem(rng)
+            if len(c) > 4 or not (np.isfinite(lb).all() and np.isfinite(ub).all()):
+                continue
+        assert box_qp(H, c, lb, ub, x) == OPTIMAL
+        assert np.all(x >= lb) and np.all(x <= ub)
+        expected = _enumerated(H, c, lb, ub)
+        np.testing.assert_allclose(x, expected, rtol=0, atol=1e-9 * (1.0 + np.abs(expected).max()))
+
+
 def test_status_codes_for_what_it_cannot_solve() -> None:
     x = np.array([0.3, 0.1])
     assert box_qp(np.eye(2), np.zeros(2), np.array([0.0, 1.0]), np.array([1.0, 0.5]), x) == INFEASIBLE
