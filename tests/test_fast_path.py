@@ -64,13 +64,14 @@ def _command(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray | None, n
     return v, (None if rng.random() < 0.3 else omega), weights
 
 
-@pytest.mark.parametrize("seed", range(4))
-def test_the_compiled_path_equals_the_general_path_over_every_option(seed: int) -> None:
+def _compare_paths(seed: int, draws: int) -> tuple[dict[str, int], dict[str, int]]:
+    """`draws` random option sets, 3 steps each, on both paths; asserts they agree. Returns
+    (who solved how many steps, how many steps saw each case)."""
     robot = lq.lynx()
     rng = np.random.default_rng(seed)
     solved_by = {"box_qp": 0, "unconstrained": 0, "daqp": 0}
     seen = {"outside": 0, "relaxed": 0, "tool": 0, "track": 0, "handed_over": 0}
-    for _ in range(150):
+    for _ in range(draws):
         options = _options(rng, robot.n)
         if options["guide"] and rng.random() < 0.3:
             options["guide"] = lq.GuideTask(gain=100.0)  # above 0.5 / dt: the cap binds
@@ -134,8 +135,22 @@ def test_the_compiled_path_equals_the_general_path_over_every_option(seed: int) 
                     tolerance = 1e-9 if cond < 1e5 else 1e-13 * cond * scale
                     np.testing.assert_allclose(a.dq, reference, rtol=0, atol=tolerance)
             q = q + a.dq * 0.01
+    return solved_by, seen
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_compiled_path_equals_the_general_path_over_every_option(seed: int) -> None:
+    solved_by, seen = _compare_paths(seed, 150)
     assert solved_by["box_qp"] > 100 and solved_by["unconstrained"] > 30  # both kinds were compared
     assert min(seen.values()) > 0 and seen["outside"] > 20 and seen["relaxed"] > 5, seen
+
+
+@pytest.mark.parametrize("seed", range(10, 18))
+def test_the_paths_agree_in_quick_pieces(seed: int) -> None:
+    """The comparison above in pieces of 20 draws (each under half a second as plain Python, so
+    a mutation run tries them on every mutant first)."""
+    solved_by, seen = _compare_paths(seed, 20)
+    assert solved_by["box_qp"] + solved_by["unconstrained"] > 0 and seen["track"] > 0
 
 
 def test_inf_in_a_command_is_refused_on_both_paths_even_on_an_unweighted_axis() -> None:
