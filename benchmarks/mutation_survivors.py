@@ -15,6 +15,7 @@ explained.
 from __future__ import annotations
 
 import ast
+import collections
 import difflib
 import functools
 import json
@@ -83,10 +84,18 @@ def explanations(path: Path = EXPLAINED) -> dict[tuple[str, str], str]:
     return table
 
 
+def _kind(reason: str) -> str:
+    """A reason's kind: its words before the first colon ("equivalent", "slow test", ...)."""
+    head = reason.split(":", 1)[0] if ":" in reason else reason
+    head = re.sub(r" \(.*", "", head).strip("* ")
+    return re.sub(r"^killed by .*", "killed by a test written after the verdict", head)
+
+
 def main(folders: list[str]) -> int:
     reasons = explanations() if EXPLAINED.exists() else {}
     unexplained = 0
     rows: dict[str, list[str]] = {}
+    kinds: collections.Counter[str] = collections.Counter()
     count = 0
     for folder in map(Path, folders):
         for name, code in survivors(folder):
@@ -95,11 +104,15 @@ def main(folders: list[str]) -> int:
             if reason is None:
                 unexplained += 1
                 reason = "**not explained**"
+            kinds[_kind(reason)] += 1
             verdict = "no tests" if code == NO_TESTS else "survived"
             number = name.rsplit("_", 1)[-1]
             rows.setdefault(function, []).append(f"- {number} ({verdict}): `{text}`: {reason}")
             count += 1
     print(f"# Surviving mutants: {count}, {unexplained} not explained\n")
+    if kinds:
+        print("| reason | survivors |\n|---|---|")
+        print("\n".join(f"| {kind} | {number} |" for kind, number in kinds.most_common()) + "\n")
     for function in sorted(rows):
         print(f"## {function}\n")
         print("\n".join(rows[function]) + "\n")
