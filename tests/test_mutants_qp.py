@@ -1,6 +1,12 @@
 """Tests written to kill mutmut's surviving mutants in lynx_qp.qp (controller, tasks, limits,
-damping, solvers). Each pins one exact, observable behaviour that a mutant changes: an error
-message naming the right argument, a boundary value accepted, a kernel's exact output.
+damping, solvers) and the other kernel modules. Each pins one exact, observable behaviour that
+a mutant changes: an error message naming the right argument, a boundary value accepted, a
+kernel's exact output. The second part (from INF on): box_qp's optimality tolerance (1e-12
+relative, the scale its docstring names) on problems built to sit just inside or just outside
+it and its status for a zero or a tiny pivot; the compiled step against the general path where
+the damping ramp, the rest posture or a hand-over decide; Chain.make's conversions and
+refusals; trace against FK and numpy; solve_ik's residual and success. It lives here because
+run B of the mutation test (benchmarks/mutation_run.sh) selects this module.
 See benchmarks/results/mutation.md.
 """
 
@@ -8,17 +14,23 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
 
 import numpy as np
 import pytest
 
 import lynx_qp as lq
 from lynx_qp.exceptions import InvalidInputError
+from lynx_qp.kinematics import Chain, frame_pose_jacobian_into, frames_into
 from lynx_qp.qp import controller as qc
 from lynx_qp.qp import solvers as qs
 from lynx_qp.qp import tasks as qt
+from lynx_qp.qp.boxqp import NOT_POSITIVE_DEFINITE, OPTIMAL, box_qp
 from lynx_qp.qp.controller import QPController
 from lynx_qp.qp.limits import JointLimits
+from lynx_qp.qp.linalg import kth_singular_value
+from lynx_qp.qp.tasks import PoseTask, RestPostureTask, _twist_objective
+from lynx_qp.sim_kernels import trace
 
 Q = np.array([0.3, -0.4, 0.7, 0.2, -0.5])
 
@@ -775,3 +787,482 @@ def test_controller_refuses_a_robot_that_is_not_an_arm() -> None:
 def test_controller_refuses_a_bad_dt(robot: lq.LynxArm, dt: object) -> None:
     with pytest.raises(InvalidInputError, match=r"^dt must be a number > 0 and at most 1 \[s\]; got "):
         QPController(robot, dt)  # type: ignore[arg-type]
+
+
+INF = math.inf
+Q_ROWS = ([0.3, -0.4, 0.7, 0.2, -0.5], [-1.0, 0.8, -1.2, 1.1, 1.3], [0.2, 0.3, -1.55, 0.0, 0.3])
+
+# (H diagonal, c, lb, ub, start, the minimiser) for a diagonal H. The multiplier of a variable at a
+# bound is its gradient entry c_i + H_ii x_i; box_qp frees it when it has the wrong sign by more
+# than 1e-12 max(1, |c_j|, |H_jj|, |finite lb_j|, |finite ub_j|) over every j.
+TOLERANCE_CASES = {
+    "a wrong-signed multiplier of 1.5e-12 at scale 1 frees the variable": (
+        [1.0], [-1.5e-12], [0.0], [1.0], [0.0], [1.5e-12],
+    ),
+    "a multiplier of -7e-13 at scale 1 (H_ii = ub = 0.5) is within the tolerance": (
+        [0.5], [-7e-13], [0.0], [0.5], [0.0], [0.0],
+    ),
+    "a multiplier of -1e-12 exactly at the tolerance stays at the lower bound": (
+        [1.0], [-1e-12], [0.0], [1.0], [0.0], [0.0],
+    ),
+    "a multiplier of +1e-12 exactly at the tolerance stays at the upper bound": (
+        [1.0], [1e-12], [-1.0], [0.0], [0.0], [0.0],
+    ),
+    "|c| = 10 sets the scale: -5e-12 is within it": (
+        [1.0, 1.0], [-10.0, -5e-12], [-1.0, 0.0], [1.0, 1.0], [0.0, 0.0], [1.0, 0.0],
+    ),
+    "H_ii = 10 sets the scale: -5e-12 is within it": (
+        [10.0, 1.0], [0.0, -5e-12], [-1.0, 0.0], [1.0, 1.0], [0.0, 0.0], [0.0, 0.0],
+    ),
+    "a lower bound of -10 sets the scale: -5e-12 is within it": (
+        [1.0, 1.0], [0.0, -5e-12], [-10.0, 0.0], [1.0, 1.0], [0.0, 0.0], [0.0, 0.0],
+    ),
+    "an upper bound of 10 sets the scale: -5e-12 is within it": (
+        [1.0, 1.0], [0.0, -5e-12], [-1.0, 0.0], [10.0, 1.0], [0.0, 0.0], [0.0, 0.0],
+    ),
+    "an infinite lower bound does not set the scale": (
+        [1.0, 1.0], [0.0, -0.5], [-INF, 0.0], [1.0, 1.0], [0.0, 0.0], [0.0, 0.5],
+    ),
+    "an infinite upper bound does not set the scale": (
+        [1.0, 1.0], [0.0, -0.5], [-1.0, 0.0], [INF, 1.0], [0.0, 0.0], [0.0, 0.5],
+    ),
+    "a full step of exactly 1 reaches the minimiser": (
+        [1.0], [-1.0], [-5.0], [5.0], [0.0], [1.0],
+    ),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("case", list(TOLERANCE_CASES), ids=list(TOLERANCE_CASES))
+def test_box_qp_frees_a_bound_exactly_when_its_multiplier_is_outside_the_tolerance(case: str) -> None:
+    diagonal, c, lb, ub, start, expected = TOLERANCE_CASES[case]
+    x = np.array(start)
+    status = box_qp(np.diag(diagonal), np.array(c), np.array(lb), np.array(ub), x)
+    assert status == OPTIMAL
+    assert x.tolist() == expected
+
+
+def test_box_qp_refuses_a_free_variable_whose_h_diagonal_is_zero() -> None:
+    """A zero pivot is not above 1e-12 of a zero diagonal entry: no answer made of 0 / 0."""
+    x = np.array([0.5])
+    assert box_qp(np.zeros((1, 1)), np.zeros(1), np.array([-1.0]), np.array([1.0]), x) == NOT_POSITIVE_DEFINITE
+
+
+def test_box_qp_solves_a_tiny_but_well_conditioned_h() -> None:
+    """The pivot test is relative to the diagonal: H = 1e-8 is a fine H, whatever its size."""
+    x = np.array([0.0])
+    assert box_qp(np.array([[1e-8]]), np.array([-1e-9]), np.array([-1.0]), np.array([1.0]), x) == OPTIMAL
+    assert x[0] == pytest.approx(0.1, rel=1e-14)
+
+
+# (weights, q, damping options): sigma_min of W J below the adaptive threshold, where a wrong
+# "no damping needed" test would leave the damping at its floor.
+NEAR_THRESHOLD_CASES = {
+    "one weighted axis (z) whose Jacobian row is short": (
+        [0, 0, 1, 0, 0, 0], [-0.44, -0.08, 1.58, 0.12, -1.09], {},
+    ),
+    "position weights of 0.5: sigma_min of 0.5 J_p under 0.02, of J_p over it": (
+        [0.5, 0.5, 0.5, 0, 0, 0], [0.53, -0.19, -1.33, 0.7, -0.16], {},
+    ),
+    "a threshold above 1: sigma_min 1.66 under it": (
+        [0, 0, 0, 2, 2, 2], [-0.91, 1.04, 0.1, -0.82, -0.52], {"threshold": 5.0, "lambda_max": 0.5},
+    ),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("case", list(NEAR_THRESHOLD_CASES), ids=list(NEAR_THRESHOLD_CASES))
+def test_the_compiled_path_damps_where_sigma_min_is_under_the_threshold(robot: lq.LynxArm, case: str) -> None:
+    weights, q, options = NEAR_THRESHOLD_CASES[case]
+    damping = lq.AdaptiveDamping(**options)
+    fast = lq.QPController(robot, weights=weights, damping=damping, guide=False)
+    general = lq.QPController(robot, weights=weights, damping=damping, guide=False, fast=False)
+    assert fast._fast is not None
+    v, omega = np.array([0.0, 0.0, 0.01]), np.array([0.01, 0.0, 0.0])
+    a, b = fast.solve(np.array(q), v, omega), general.solve(np.array(q), v, omega)
+    assert b.sigma_min < damping.threshold and b.damping > 1.01 * damping.floor  # the damping ramp is on
+    assert a.sigma_min == pytest.approx(b.sigma_min, rel=1e-12)
+    assert a.damping == pytest.approx(b.damping, rel=1e-12)
+    np.testing.assert_allclose(a.dq, b.dq, rtol=1e-9, atol=1e-12)
+
+
+def test_a_singular_track_step_handed_to_the_general_path_is_the_general_paths_step(robot: lq.LynxArm) -> None:
+    """No damping and 3 weighted axes of 5 joints: H is singular, the compiled step hands over."""
+    options = {"damping": 0.0, "weights": [1, 1, 1, 0, 0, 0], "guide": False}
+    fast = lq.QPController(robot, **options)  # type: ignore[arg-type]
+    general = lq.QPController(robot, fast=False, **options)  # type: ignore[arg-type]
+    assert fast._fast is not None
+    target = robot.fk(Q + np.array([0.05, -0.04, 0.03, 0.02, 0.01]))
+    ff = np.array([0.01, -0.02, 0.005, 0.1, 0.0, -0.1])
+    a, b = fast.track(Q, target, ff), general.track(Q, target, ff)
+    assert a.solver == b.solver == "daqp"
+    assert a.status == b.status == "optimal"
+    np.testing.assert_allclose(a.dq, b.dq, rtol=1e-12, atol=1e-15)
+    assert a.sigma_min == pytest.approx(b.sigma_min, rel=1e-12)
+    assert a.damping == b.damping == 0.0
+    assert isinstance(a.solve_time_s, float) and 0.0 < a.solve_time_s < 10.0
+    np.testing.assert_array_equal(fast._dq_prev, a.dq)
+
+
+@pytest.mark.parametrize("shape", [(5, 4), (4, 5)])
+def test_track_refuses_a_float_array_target_of_another_shape(robot: lq.LynxArm, shape: tuple[int, int]) -> None:
+    target = np.zeros(shape)
+    target[:4, :4] = robot.fk(Q)
+    controller = lq.QPController(robot, guide=False)
+    with pytest.raises(InvalidInputError, match=re.escape(f"target must be a (4, 4) pose; got shape {shape}")):
+        controller.track(Q, target)
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_track_on_the_general_path_names_q_and_twist_ff_in_its_errors(robot: lq.LynxArm, fast: bool) -> None:
+    """A target given as a list (or fast=False) takes the general path's checks and their words."""
+    controller = lq.QPController(robot, guide=False, fast=fast)
+    target = robot.fk(Q).tolist()
+    with pytest.raises(InvalidInputError, match=r"^q must have shape \(5,\) or \(6,\); got shape \(2, 5\)$"):
+        controller.track(np.zeros((2, 5)), target)
+    with pytest.raises(InvalidInputError, match=r"^twist_ff must have shape \(6,\); got shape \(2,\)$"):
+        controller.track(Q, target, [0.0, 0.0])
+    with pytest.raises(InvalidInputError, match=r"^twist_ff"):
+        controller.track(Q, target, [0.0, 0.0, 0.0, 0.0, 0.0, math.inf])
+
+
+STRETCH = np.array([0.2, 0.3, -np.pi / 2, 0.0, 0.3])
+"""The Lynx at full stretch (elbow straight): sigma_min exactly 0."""
+
+
+@pytest.mark.parametrize("elbow", [0.0, 0.01, 0.03], ids=["at the stretch", "1 cm off", "3 cm off"])
+@pytest.mark.parametrize("v", [[0.02, 0.0, 0.01], [0.2, -0.1, 0.1]], ids=["slower than the rest speed", "faster"])
+@pytest.mark.parametrize("weights", [None, [1, 1, 1, 0, 0, 0]], ids=["six axes", "position"])
+def test_near_the_stretch_the_compiled_path_damps_and_rests_as_the_general_path(
+    robot: lq.LynxArm, elbow: float, v: list[float], weights: list[float] | None
+) -> None:
+    """The adaptive damping and the rest posture (its weight p^4 min(1, |v| / 0.1)^2) at and near
+    a singularity, sigma_min 0 included, on both paths."""
+    q = STRETCH + np.array([0.0, 0.0, elbow, 0.0, 0.0])
+    options = {"weights": weights, "guide": False, "rest": np.array([0.0, 0.2, -1.0, 0.5, 0.0])}
+    fast = lq.QPController(robot, **options)  # type: ignore[arg-type]
+    general = lq.QPController(robot, fast=False, **options)  # type: ignore[arg-type]
+    omega = None if weights else np.zeros(3)
+    a, b = fast.solve(q, v, omega), general.solve(q, v, omega)
+    assert b.sigma_min < 0.01 and (b.sigma_min == 0.0) == (elbow == 0.0)
+    assert a.sigma_min == pytest.approx(b.sigma_min, rel=1e-12, abs=1e-15)
+    assert a.damping == pytest.approx(b.damping, rel=1e-12)
+    np.testing.assert_allclose(a.dq, b.dq, rtol=1e-12, atol=1e-15)
+    assert fast._near_singular == pytest.approx(general._near_singular, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("H", "expected"),
+    [
+        ([[2.0, 1.0], [1.0, 2.0]], [math.sqrt(3.0), 1.0]),  # an off-diagonal entry of exactly 1
+        ([[1.0, 0.0, 0.5], [0.0, 2.0, 0.0], [0.5, 0.0, 3.0]], None),  # exact zeros before a non-zero
+        ([[100.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 5e-13]], [10.0, 1.0, 0.0]),  # 5e-15 of the largest: 0
+        ([[1.0, 0.0], [0.0, 0.0]], [1.0, 0.0]),
+        ([[4.0, 0.0], [0.0, 2e-11]], [2.0, math.sqrt(2e-11)]),  # 5e-12 of the largest: kept
+    ],
+)
+def test_kth_singular_value_is_numpys_with_rounding_noise_cut_at_1e_13_of_the_largest(
+    H: list[list[float]], expected: list[float] | None
+) -> None:
+    A = np.array(H)
+    if expected is None:
+        expected = np.sqrt(np.linalg.eigvalsh(A)[::-1]).tolist()
+    for k, value in enumerate(expected, start=1):
+        assert kth_singular_value(A, k) == pytest.approx(value, rel=1e-13, abs=0.0)
+
+
+def test_kth_singular_value_of_a_tiny_h_is_scaled_not_cut() -> None:
+    """The Jacobi stop and the zero cut are relative: 1e-16 H gives 1e-8 times H's values."""
+    H = np.array([[2.0, 1.0, 0.0], [1.0, 2.0, 0.3], [0.0, 0.3, 1.0]])
+    for k in (1, 2, 3):
+        assert kth_singular_value(1e-16 * H, k) == pytest.approx(1e-8 * kth_singular_value(H, k), rel=1e-12)
+
+
+def test_the_general_path_takes_the_unconstrained_minimiser_with_a_joint_damped_only_by_the_floor(
+    robot: lq.LynxArm,
+) -> None:
+    """Position weights: the wrist roll does not move the tool point, its H entry is the damping
+    floor^2 (1e-6) alone, a fine pivot; the Cholesky shortcut holds and no solver is called."""
+    general = lq.QPController(robot, weights=[1, 1, 1, 0, 0, 0], guide=False, fast=False)
+    fast = lq.QPController(robot, weights=[1, 1, 1, 0, 0, 0], guide=False)
+    a, b = fast.solve(Q, [0.01, 0.0, 0.0]), general.solve(Q, [0.01, 0.0, 0.0])
+    assert general.last_qp[0][4, 4] == pytest.approx(1e-6, rel=1e-9)
+    assert a.solver == b.solver == "unconstrained"
+    np.testing.assert_allclose(a.dq, b.dq, rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
+def test_a_finite_q_whose_sum_overflows_is_tracked_as_on_the_general_path(robot: lq.LynxArm) -> None:
+    """The compiled step's finiteness test is a float sum: 2e308 overflows it though every entry
+    is finite. The Python checks then pass and the general path takes the step, from the pose of
+    this q (not a stale one)."""
+    q = np.array([1e308, 1e308, 0.7, 0.2, -0.5])
+    target = robot.fk(Q)
+    a = lq.QPController(robot, guide=False).track(q, target)
+    b = lq.QPController(robot, guide=False, fast=False).track(q, target)
+    assert a.status == b.status == "outside_limits"
+    np.testing.assert_allclose(a.dq, b.dq, rtol=1e-12, atol=1e-12)  # box_qp against daqp
+    assert a.sigma_min == pytest.approx(b.sigma_min, rel=1e-12) and a.damping == pytest.approx(b.damping, rel=1e-12)
+
+
+def test_track_refuses_a_twist_ff_of_seven_entries_on_the_compiled_path(robot: lq.LynxArm) -> None:
+    controller = lq.QPController(robot, guide=False)
+    with pytest.raises(InvalidInputError, match=r"^twist_ff must have shape \(6,\); got shape \(7,\)$"):
+        controller.track(Q, robot.fk(Q), np.zeros(7))
+
+
+def test_track_takes_float32_inputs_as_their_float64_values(robot: lq.LynxArm) -> None:
+    """q, target and twist_ff as float32 arrays: converted, then the same step as in float64."""
+    q32 = (Q + 0.01).astype(np.float32)
+    target32 = robot.fk(Q).astype(np.float32)
+    ff32 = np.array([0.01, -0.02, 0.03, 0.1, -0.1, 0.05], dtype=np.float32)
+    a = lq.QPController(robot, guide=False).track(q32, target32, ff32)
+    b = lq.QPController(robot, guide=False).track(q32.astype(float), target32.astype(float), ff32.astype(float))
+    np.testing.assert_array_equal(a.dq, b.dq)
+    assert a.dq.dtype == np.float64
+
+
+def test_after_a_clean_compiled_step_the_limits_flags_are_false(robot: lq.LynxArm) -> None:
+    controller = lq.QPController(robot, guide=False)
+    controller.solve(robot.q_max + 0.1, [0.0, 0.0, 0.0])  # outside: both flags may be set
+    controller.solve(Q, [0.01, 0.0, 0.0])
+    assert controller.joint_limits.outside is False
+    assert controller.joint_limits.relaxed is False
+
+
+def _placements(count: int) -> np.ndarray:
+    """count placements as integers: identities with the joints 1 m apart along z."""
+    P = np.tile(np.eye(4, dtype=np.int64), (count, 1, 1))
+    P[:, 2, 3] = 1
+    return P
+
+
+def test_chain_make_stores_float_placements_bool_flags_flattened_and_read_only() -> None:
+    chain = Chain.make(_placements(3), [[0, 0, 2], [0, 3, 0]], [[0], [1]])
+    assert chain.placements.dtype == np.float64 and chain.placements[1, 2, 3] == 1.0
+    assert chain.axes.tolist() == [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0]]
+    assert chain.prismatic.dtype == np.bool_ and chain.prismatic.tolist() == [False, True]
+    for array in (chain.placements, chain.axes, chain.prismatic, chain.table):
+        assert not array.flags.writeable
+
+
+@pytest.mark.parametrize(
+    ("placements", "axes", "prismatic", "message"),
+    [
+        (2, [[0, 0, 1], [0, 0, 1]], [0, 0], "got (2, 4, 4), (2, 3), (2,)"),
+        (3, [[0, 0, 1], [0, 0, 1]], [0], "got (3, 4, 4), (2, 3), (1,)"),
+        (3, [[0, 0, 1], [0, 0, math.nan]], [0, 0], "a chain's placements and axes must be finite"),
+        (3, [[0, 0, 1], [0, 0, 0]], [0, 0], "joint axes must be non-zero; axis 1 is [0.0, 0.0, 0.0]"),
+        (3, [[0, 0, 1], [1e-12, 0, 0]], [0, 0], "joint axes must be non-zero; axis 1 is [1e-12, 0.0, 0.0]"),
+    ],
+    ids=["one placement short", "one flag short", "a NaN axis", "a zero axis", "an axis of length 1e-12"],
+)
+def test_chain_make_refuses_what_is_not_a_chain_in_its_words(
+    placements: int, axes: list[list[float]], prismatic: list[int], message: str
+) -> None:
+    with pytest.raises(InvalidInputError) as raised:
+        Chain.make(_placements(placements), axes, prismatic)
+    text = str(raised.value)
+    if message.startswith("got"):
+        expected = "a chain of n >= 1 joints needs placements (n + 1, 4, 4), axes (n, 3), flags (n,); " + message
+        assert text == expected
+    else:
+        assert text == message
+
+
+def _rotation_vector(R: np.ndarray) -> np.ndarray:
+    """log(R) as a rotation vector (angle under pi), by Rodrigues' formula."""
+    angle = math.acos(max(-1.0, min(1.0, (np.trace(R) - 1.0) / 2.0)))
+    skew = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    return skew * (0.5 if angle < 1e-12 else angle / (2.0 * math.sin(angle)))
+
+
+@pytest.mark.parametrize(
+    "weights",
+    [
+        [1, 1, 1, 0, 0, 0],
+        [2, 1, 1, 0.5, 0.5, 1],
+        [1, 1, 1, 0.5, 0, 0],
+        [1, 0, 0, 0, 0.5, 0],
+        [0, 0, 1, 0, 0, 0.5],
+        [0, 0, 0, 0, 2, 0],
+    ],
+)
+def test_trace_gives_positions_weighted_orientation_errors_and_numpys_sigma_min(
+    robot: lq.LynxArm, weights: list[float]
+) -> None:
+    Q = np.array([Q_ROWS[0], Q_ROWS[1], Q_ROWS[2]])
+    R0 = robot.fk(np.array([0.1, 0.2, -0.3, 0.4, 0.5]))[:3, :3].copy()
+    w = np.array(weights, dtype=float)
+    p, angle, sigma = np.empty((3, 3)), np.empty(3), np.empty(3)
+    trace(robot._table, Q, R0, w, p, angle, sigma)
+    for row, q in enumerate(Q):
+        T = robot.fk(q)
+        np.testing.assert_allclose(p[row], T[:3, 3], rtol=0, atol=1e-15)
+        rotation = _rotation_vector(R0 @ T[:3, :3].T)
+        assert angle[row] == pytest.approx(float(np.linalg.norm(rotation[w[3:] > 0])), rel=1e-9, abs=1e-15)
+        k = int(np.count_nonzero(w))
+        WJ = w[:, None] * robot.jacobian(q)
+        assert sigma[row] == pytest.approx(np.linalg.svd(WJ, compute_uv=False)[min(k, 5) - 1], rel=1e-10)
+
+
+def test_frames_after_a_prismatic_joint_on_a_skew_axis_end_at_the_forward_kinematics() -> None:
+    """A prismatic joint along (1, 2, 3) / |.|, then a revolute one: frames_into's last frame is
+    the pose frame_pose_jacobian_into computes (another kernel, the same chain)."""
+    placements = np.tile(np.eye(4), (3, 1, 1))
+    placements[0, :3, 3] = [0.05, 0.1, -0.02]  # the joint's origin off the base, x != y != z
+    placements[1, :3, 3] = [0.1, -0.2, 0.3]
+    placements[2, :3, 3] = [0.0, 0.05, 0.2]
+    chain = Chain.make(placements, [[1.0, 2.0, 3.0], [0.0, 0.0, 1.0]], [True, False])
+    q = np.array([0.4, 0.7])
+    F = np.empty((3, 4, 4))
+    frames_into(chain.table, q, F)
+    T, J = np.empty((4, 4)), np.empty((6, 2))
+    frame_pose_jacobian_into(chain.table, q, 2, np.zeros(3), T, J, np.empty((8, 3)))
+    np.testing.assert_allclose(F[2], T, rtol=0, atol=1e-15)
+    expected = np.array([0.15, -0.1, 0.28]) + 0.4 * np.array([1.0, 2.0, 3.0]) / math.sqrt(14.0)
+    np.testing.assert_allclose(F[1, :3, 3], expected, rtol=0, atol=1e-15)
+
+
+def test_solve_ik_from_the_answer_reports_a_zero_residual_after_one_start(robot: lq.LynxArm) -> None:
+    result = lq.solve_ik(robot, robot.fk(Q), q0=Q)
+    assert result.success and result.starts == 1
+    assert isinstance(result.residual, float) and result.residual == 0.0
+    np.testing.assert_array_equal(result.q, Q)
+
+
+class _FixedPoseTask(lq.Task):
+    """A PoseTask's objective toward a target and feed-forward fixed here, not read from the step."""
+
+    def __init__(self, target: np.ndarray, ff: np.ndarray) -> None:
+        self.target, self.ff = target, ff
+
+    def compute_objective(self, state: lq.StepState) -> tuple[np.ndarray, np.ndarray]:
+        xi = PoseTask(10.0).command_at(state.T, self.target, self.ff)
+        assert state.weights is not None
+        H, c, _ = _twist_objective(state.J, state.T, xi, state.weights, "base")
+        return H, c
+
+
+def test_a_user_pose_task_gets_the_calls_target_and_feed_forward(robot: lq.LynxArm) -> None:
+    """A user PoseTask reads the call's target and twist_ff from the step (the general path)."""
+    target = robot.fk(Q + 0.05)
+    ff = np.array([0.02, -0.01, 0.03, 0.2, -0.1, 0.1])
+    a = lq.QPController(robot, guide=False, tasks=[PoseTask(10.0)]).track(Q, target, ff)
+    b = lq.QPController(robot, guide=False, tasks=[_FixedPoseTask(target, ff)]).track(Q, target, ff)
+    np.testing.assert_allclose(a.dq, b.dq, rtol=1e-12, atol=1e-15)
+    assert isinstance(a.solve_time_s, float)
+
+
+def test_track_with_a_list_target_in_the_tool_frame_is_the_same_step(robot: lq.LynxArm) -> None:
+    """A list target takes the Python checks, then the same compiled core, with the pose T."""
+    target = robot.fk(Q + 0.05)
+    a = lq.QPController(robot, guide=False, frame="tool").track(Q, target.tolist())
+    b = lq.QPController(robot, guide=False, frame="tool").track(Q, target)
+    np.testing.assert_allclose(a.dq, b.dq, rtol=1e-12, atol=1e-15)  # the command rotated in another order
+
+
+def test_solve_on_the_general_path_checks_the_command_in_its_words(robot: lq.LynxArm) -> None:
+    controller = lq.QPController(robot, guide=False, fast=False)
+    with pytest.raises(InvalidInputError, match=r"^v must have shape \(3,\); got shape \(2,\)$"):
+        controller.solve(Q, [0.1, 0.2])
+    with pytest.raises(InvalidInputError, match=r"^omega must have shape \(3,\); got shape \(2,\)$"):
+        controller.solve(Q, [0.0, 0.0, 0.0], [0.1, 0.2])
+    message = "v must be within 1000 m/s of 0 on each axis (as task files); entry 2 is 1000.5"
+    with pytest.raises(InvalidInputError, match=f"^{re.escape(message)}$"):
+        controller.solve(Q, [1000.0, 0.0, 1000.5])  # 1000 itself is allowed: the entry named is 2
+    message = "omega must be within 1000 rad/s of 0 on each axis (as task files); entry 0 is 1000.5"
+    with pytest.raises(InvalidInputError, match=f"^{re.escape(message)}$"):
+        controller.solve(Q, [0.0, 0.0, 0.0], [1000.5, 0.0, 0.0])
+    solution = controller.solve(Q, [1000.0, 0.0, -1000.0], [0.0, 0.0, 1000.0])
+    assert np.all(np.isfinite(solution.dq))
+    assert isinstance(solution.solve_time_s, float) and 0.0 < solution.solve_time_s < 10.0
+    with pytest.raises(InvalidInputError, match=r"^q must have shape \(5,\) or \(6,\); got shape \(2, 5\)$"):
+        controller.solve(np.zeros((2, 5)), [0.0, 0.0, 0.0])
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+@pytest.mark.parametrize("as_list", [False, True], ids=["array (compiled checks)", "list (Python checks)"])
+def test_track_refuses_a_target_over_1000_m_away_on_any_axis(robot: lq.LynxArm, axis: int, as_list: bool) -> None:
+    target = robot.fk(Q)
+    target[axis, 3] = 1000.5
+    controller = lq.QPController(robot, guide=False)
+    position = target[:3, 3].tolist()
+    message = f"target's position must be within 1000 m of the base on each axis; got {position}"
+    with pytest.raises(InvalidInputError, match=f"^{re.escape(message)}$"):
+        controller.track(Q, target.tolist() if as_list else target)
+    target[axis, 3] = 1000.0  # at the bound: a target (far out of reach, but a pose)
+    assert np.all(np.isfinite(controller.track(Q, target.tolist() if as_list else target).dq))
+
+
+def test_a_held_target_the_arm_is_far_from_starts_the_guides_search(robot: lq.LynxArm) -> None:
+    """The second call with the same target (held, over engage off): one IK start is run."""
+    controller = lq.QPController(robot)
+    target = robot.fk(Q + np.array([0.4, -0.3, 0.3, 0.2, 0.1]))
+    controller.track(Q, target)
+    assert not controller._searched
+    controller.track(Q, target)
+    assert controller._searched
+    assert controller.guide is not None and controller.guide.q_guide is not None
+
+
+def test_solve_ik_counts_a_residual_equal_to_tol_as_reached(robot: lq.LynxArm) -> None:
+    """success is residual <= tol: a tol set to the closest point's own residual is met."""
+    q0 = np.array([0.0, 0.3, -1.5, 0.0, 0.0])
+    target = robot.fk(q0)
+    target[0, 3] += 0.2  # out of reach
+    closest = lq.solve_ik(robot, target, q0=q0)  # every start run: the best is returned
+    assert not closest.success and 0.0 < closest.residual < 1.0
+    again = lq.solve_ik(robot, target, q0=q0, tol=closest.residual)  # stops at the first that meets it
+    assert again.residual == closest.residual  # the same descents: the best start, stopped at the same point
+    assert again.success
+
+
+def test_a_rest_posture_keeps_its_configuration_read_only() -> None:
+    rest = RestPostureTask(np.array([0.0, 0.2, -1.0, 0.5, 0.0]))
+    assert not rest.q_rest.flags.writeable
+    with pytest.raises(ValueError, match="read-only"):
+        rest.q_rest[0] = 1.0
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_a_qp_that_is_not_finite_never_reaches_the_solver(robot: lq.LynxArm) -> None:
+    """A q of 1e308 with a posture of weight and gain 1e6 overflows c: the step falls back without
+    calling OSQP, whose warm-started workspace would not solve again after such data."""
+    posture = lq.PostureTask(np.zeros(5), 1e6, 1e6)
+    controller = lq.QPController(robot, solver="osqp", posture=posture, guide=False, try_unconstrained=False)
+    first = controller.solve(np.array([1e308, -0.4, 0.7, 0.2, -0.5]), [0.01, 0.0, 0.0])
+    assert first.solver == "fallback" and "solver_fallback" in first.status
+    second = controller.solve(Q, [0.01, 0.0, 0.0])
+    assert second.solver == "osqp" and np.all(np.isfinite(second.dq))
+
+
+def test_a_moving_guide_is_stilled_when_the_target_is_held(robot: lq.LynxArm) -> None:
+    """A guide set with a velocity (as the follow rule does) and then a held target: the search
+    starts, the guide stays where it is (nothing found is nearer than q itself) without velocity."""
+    controller = lq.QPController(robot)
+    target = robot.fk(Q + np.array([0.4, -0.3, 0.3, 0.2, 0.1]))
+    controller.track(Q, target)
+    guide = controller.guide
+    assert guide is not None
+    guide.set_guide(Q.copy(), np.full(5, 0.1))
+    controller.track(Q, target)
+    assert controller._searched
+    assert guide.q_guide is not None and guide.q_guide.tolist() == Q.tolist()
+    assert guide.velocity is None
+
+
+def test_an_iterative_answer_that_box_qp_cannot_refine_is_reported_inaccurate(robot: lq.LynxArm) -> None:
+    """No damping and 3 weighted axes of 5 joints: H is singular, box_qp refuses it, and OSQP's
+    answer is used as it came: the status says so."""
+    controller = lq.QPController(robot, solver="osqp", damping=0.0, weights=[1, 1, 1, 0, 0, 0], guide=False)
+    solution = controller.solve(Q, [0.01, 0.0, 0.0])
+    assert solution.solver == "osqp"
+    assert solution.status == "solver_inaccurate"
+
+
+def test_trace_with_no_axis_weighted_still_gives_every_rows_position(robot: lq.LynxArm) -> None:
+    """A joint-velocity Scenario built in Python needs no weights: sigma_min is NaN, angle 0."""
+    Q = np.array([Q_ROWS[0], Q_ROWS[1]])
+    p, angle, sigma = np.full((2, 3), -1.0), np.full(2, -1.0), np.full(2, -1.0)
+    trace(robot._table, Q, np.eye(3), np.zeros(6), p, angle, sigma)
+    np.testing.assert_allclose(p, [robot.fk(q)[:3, 3] for q in Q], rtol=0, atol=1e-15)
+    assert angle.tolist() == [0.0, 0.0] and np.isnan(sigma).all()
