@@ -343,3 +343,11 @@ def test_the_singularity_map_grids_60_values_per_pitch_joint_into_120_pixels(
     data = workspace_map.singularity_map()
     assert sum(counted) == 60**3
     assert data["x"].shape == data["z"].shape == (120,) and data["sigma"].shape == (120, 120)
+
+
+def test_a_reach_row_is_seeded_0_by_default() -> None:
+    from lynx_qp import bench
+
+    row = bench.reach_run("pinv", 1)
+    assert row["seed"] == 0
+    assert row["final_error_max_m"] == bench.reach_run("pinv", 1, seed=0)["final_error_max_m"]
