@@ -1266,3 +1266,36 @@ def test_trace_with_no_axis_weighted_still_gives_every_rows_position(robot: lq.L
     trace(robot._table, Q, np.eye(3), np.zeros(6), p, angle, sigma)
     np.testing.assert_allclose(p, [robot.fk(q)[:3, 3] for q in Q], rtol=0, atol=1e-15)
     assert angle.tolist() == [0.0, 0.0] and np.isnan(sigma).all()
+
+
+@pytest.mark.parametrize("angle", [0.5, 1.5, 2.6, 2.7, 3.0, 3.1, math.pi - 1e-7])
+def test_rotation_vector_is_the_log_of_a_rotation_up_to_a_half_turn(angle: float) -> None:
+    """log(exp([v]x)) = v for |v| below pi, on both sides of the half-turn branch (cos < -0.9)
+    and about axes whose largest component is x, y or z (the column the branch picks)."""
+    from scipy.spatial.transform import Rotation
+
+    for axis in ([0.9, 0.3, -0.3], [0.2, -0.95, 0.25], [-0.1, 0.3, 0.95], [0.6, 0.6, 0.52]):
+        v = angle * np.array(axis) / np.linalg.norm(axis)
+        E = Rotation.from_rotvec(v).as_matrix()
+        np.testing.assert_allclose(qt._rotation_vector(E), v, rtol=0, atol=1e-6 if angle > 3.14 else 1e-12)
+
+
+def test_a_guide_tasks_options_are_named_with_their_units_and_bounds() -> None:
+    for options, message in [
+        ({"gain": -1.0}, "guide gain must be a finite number from 0 to 1e+06 [1/s]; got -1.0"),
+        ({"engage": 1.5}, "guide engage must be a finite number from 0 to 1 [m]; got 1.5"),
+        ({"follow": 1}, "guide follow must be True or False; got 1"),
+    ]:
+        with pytest.raises(InvalidInputError) as caught:
+            lq.GuideTask(**options)  # type: ignore[arg-type]
+        assert str(caught.value) == message
+    assert lq.GuideTask().gain == 40.0 and lq.GuideTask(engage=1.0).engage == 1.0
+    assert lq.GuideTask(release=1e-3, engage=1e-3).release == 1e-3  # release may equal engage
+
+
+def test_tasks_or_limits_that_are_not_a_list_are_named() -> None:
+    robot = lq.lynx()
+    for name in ("tasks", "limits"):
+        with pytest.raises(InvalidInputError) as caught:
+            QPController(robot, **{name: 5})  # type: ignore[arg-type]
+        assert str(caught.value) == f"{name} must be a list of objects; got 5 (write {name}=[...])"
