@@ -1299,3 +1299,9 @@ def test_tasks_or_limits_that_are_not_a_list_are_named() -> None:
         with pytest.raises(InvalidInputError) as caught:
             QPController(robot, **{name: 5})  # type: ignore[arg-type]
         assert str(caught.value) == f"{name} must be a list of objects; got 5 (write {name}=[...])"
+
+
+def test_a_pose_task_names_a_bad_frame() -> None:
+    with pytest.raises(InvalidInputError) as caught:
+        qt.PoseTask(frame="world")
+    assert str(caught.value) == "frame must be one of ['base', 'tool']; got 'world'"
