@@ -43,6 +43,11 @@ pytest_add_cli_args_test_selection = [
 
 kind_of() { cat "$1/RUN_KIND"; }
 
+a_copy() {  # $1 $2: the command and DIR; DIR must be a copy made by `prepare` whose run has begun
+    [ -f "$2/RUN_KIND" ] && [ -d "$2/mutants" ] \
+        || { echo "$1: $2 is not a copy made by 'prepare' that has run (no RUN_KIND or mutants/)" >&2; exit 2; }
+}
+
 write_b_config() {  # DIR's pyproject.toml with run B's [tool.mutmut] table in place of A's
     python3 - "$1/pyproject.toml" "$B_CONFIG" <<'EOF'
 import re, sys
@@ -102,7 +107,11 @@ run)
     cd "$dir" && env $(environment "$dir") "$mutmut" run --max-children 2
     ;;
 fast)
-    dir="$2" seconds="$3"
+    dir="$2" seconds="${3:-}"
+    a_copy fast "$dir"
+    [ -f "$dir/mutants/mutmut-stats.json" ] || { echo "fast: $dir has no test map yet; run it first" >&2; exit 2; }
+    python3 -c 'import math, sys; x = float(sys.argv[1]); sys.exit(not (math.isfinite(x) and x > 0))' "$seconds" 2>/dev/null \
+        || { echo "fast: SECONDS must be a number of seconds above 0; got '$seconds'" >&2; exit 2; }
     # A killed mutant costs the tests run until the first failure, a survivor all its tests; as
     # plain Python (run B) a few dozen scenario tests take 0.5-10 s each. Stage 1 tests each
     # mutant with the quick tests only; after `whole`, `rerun` tests its survivors with all of
@@ -127,6 +136,8 @@ EOF
     ;;
 whole)
     dir="$2"
+    a_copy whole "$dir"
+    [ -f "$dir/mutants/mutmut-stats.whole.json" ] || { echo "whole: $dir's test map was not cut by 'fast'; nothing to put back" >&2; exit 2; }
     # stage 2: the whole test map back, merged with what stats phases since `fast` have added
     python3 - "$dir/mutants" <<'EOF'
 import json, pathlib, sys
@@ -143,6 +154,9 @@ EOF
     ;;
 rerun)
     dir="$2" pattern="${3:-.}"
+    a_copy rerun "$dir"
+    python3 -c 'import re, sys; re.compile(sys.argv[1])' "$pattern" 2>/dev/null \
+        || { echo "rerun: REGEX is not a Python regular expression: '${pattern:0:80}'" >&2; exit 2; }
     # survivors (and "no tests") whose name matches PATTERN back to untested; then one run tests
     # them against the current tests (and the map in place: see fast/whole), together with
     # anything a sync left untested, after a single stats phase
