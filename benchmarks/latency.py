@@ -7,9 +7,9 @@ the position twist it commanded there [m/s]. Every method then computes dq for t
 states and the same rows, the position rows vx vy vz (orientation free):
 
 - the QP step (`QPController.solve(q, v)`: checks, FK and Jacobian, the QP, the limits), by
-  default (the compiled whole-step path: the unconstrained minimiser first, else the exact
-  box QP), through the general path (fast=False: tasks and limits as objects, daqp), the
-  general path with daqp on every step, and with OSQP;
+  default (the compiled step: the unconstrained minimiser first, else the exact box QP), with
+  the weights passed per call, with a user's Limit of 3 rows (evaluated in Python, solved in
+  the compiled step by its dual active-set QP), with daqp on every step, and with OSQP;
 - pinv: `np.linalg.pinv(J_p) @ v` with the Jacobian computed in the call, and the course's
   `ik_velocity` (its checks, its Jacobian, NaN rows deleted);
 - DLS: plain numpy `J_p^T (J_p J_p^T + lambda^2 I)^-1 v` (lambda 0.05, Jacobian in the call),
@@ -155,31 +155,44 @@ def mink_step_factory(robot: lq.LynxArm, Q: np.ndarray, V: np.ndarray) -> Callab
     return step
 
 
+class ThreeRows(lq.Limit):
+    """A user's Limit of 3 rows (|dq_0 + dq_1| and dq_2 below 1.5 rad/s): loose, so it changes
+    no answer, but its rows go through the compiled solve on every step."""
+
+    G = np.array([[1.0, 1.0, 0.0, 0.0, 0.0], [-1.0, -1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0, 0.0]])
+    h = np.full(3, 1.5)
+
+    def compute_inequalities(self, state: lq.StepState) -> tuple[np.ndarray, np.ndarray]:
+        return self.G, self.h
+
+
 def methods_for(robot: lq.LynxArm, Q: np.ndarray, V: np.ndarray) -> dict[str, Callable[[int], object]]:
     default = lq.QPController(robot, DT)
-    general = lq.QPController(robot, DT, fast=False)
-    every = lq.QPController(robot, DT, try_unconstrained=False, fast=False)
+    weights = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+    with_rows = lq.QPController(robot, DT, limits=[ThreeRows()])
+    every = lq.QPController(robot, DT, solver="daqp", try_unconstrained=False)
     osqp = lq.QPController(robot, DT, solver="osqp", try_unconstrained=False)
     damping2 = np.eye(3) * 0.05**2
 
     def pinv(k: int) -> object:
-        J = robot.fk_jacobian(Q[k])[1][:3]
+        J = robot.jacobian(Q[k])[:3]
         return np.linalg.pinv(J) @ V[k]
 
     def dls(k: int) -> object:
-        J = robot.fk_jacobian(Q[k])[1][:3]
+        J = robot.jacobian(Q[k])[:3]
         return J.T @ np.linalg.solve(J @ J.T + damping2, V[k])
 
     return {
-        "QP step, default (solve: compiled path, box_qp; unconstrained minimiser first)": lambda k: default.solve(
+        "QP step, default (solve: the compiled step; unconstrained minimiser first)": lambda k: default.solve(
             Q[k], V[k]
         ),
-        "QP step, general path (fast=False: tasks and limits as objects, daqp)": lambda k: general.solve(Q[k], V[k]),
-        "QP step, general path, daqp on every step": lambda k: every.solve(Q[k], V[k]),
+        "QP step, weights per call (solve(q, v, weights=W))": lambda k: default.solve(Q[k], V[k], weights=weights),
+        "QP step, a user Limit of 3 rows (compiled dual active set)": lambda k: with_rows.solve(Q[k], V[k]),
+        "QP step, daqp on every step": lambda k: every.solve(Q[k], V[k]),
         "QP step, OSQP (persistent, refined)": lambda k: osqp.solve(Q[k], V[k]),
-        "pinv(J_p) @ v (Jacobian in the call)": pinv,
+        "pinv(J_p) @ v (robot.jacobian in the call)": pinv,
         "course ik_velocity (checks, Jacobian, pinv)": lambda k: lq.ik_velocity(robot, Q[k], V[k], NAN3),
-        "DLS, plain numpy solve (Jacobian in the call)": dls,
+        "DLS, plain numpy solve (robot.jacobian in the call)": dls,
         "dls_velocity (checks, Jacobian, SVD)": lambda k: lq.dls_velocity(robot, Q[k], V[k], NAN3, damping=0.05),
         "mink step (update, target, solve_ik daqp)": mink_step_factory(robot, Q, V),
     }
@@ -236,7 +249,9 @@ def main() -> None:
         label: {
             "qp_default_over_pinv": median(label, "QP step, default") / median(label, "pinv(J_p)"),
             "qp_default_over_numpy_dls": median(label, "QP step, default") / median(label, "DLS, plain"),
-            "qp_general_over_numpy_dls": median(label, "QP step, general path") / median(label, "DLS, plain"),
+            "qp_weights_per_call_over_numpy_dls": median(label, "QP step, weights per call")
+            / median(label, "DLS, plain"),
+            "qp_three_rows_over_numpy_dls": median(label, "QP step, a user Limit") / median(label, "DLS, plain"),
             "mink_over_qp_default": median(label, "mink step") / median(label, "QP step, default"),
         }
         for label in classes
@@ -270,8 +285,8 @@ def main() -> None:
         lines.append(
             f"- {label} ({len(classes[label][0])} states): default QP step / pinv "
             f"{values['qp_default_over_pinv']:.2f}, / numpy DLS {values['qp_default_over_numpy_dls']:.2f}; "
-            "general path / numpy DLS "
-            f"{values['qp_general_over_numpy_dls']:.2f}; "
+            f"weights per call / numpy DLS {values['qp_weights_per_call_over_numpy_dls']:.2f}; "
+            f"a user Limit of 3 rows / numpy DLS {values['qp_three_rows_over_numpy_dls']:.2f}; "
             f"mink step / default QP step {values['mink_over_qp_default']:.1f}."
         )
     steps = sum(len(sequence[0]) for sequence in sequences)

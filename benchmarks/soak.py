@@ -6,7 +6,7 @@ mix: adaptive or constant damping, base or tool frame, an acceleration limit or 
 posture task, a rest configuration, the guide on or off, position-only, full or random
 weights, solve (a random twist command, some axes NaN) or track (a target held still, a moving
 target, or one out of reach, with or without feed-forward), and one episode in 20 on the
-general path (fast=False) with daqp or OSQP. Every step is checked: dq finite, |dq| <= dq_max,
+daqp or OSQP as the solver. Every step is checked: dq finite, |dq| <= dq_max,
 q within its limits, and with an acceleration limit |dq - dq_prev| <= ddq_max dt (all to 1e-9);
 the resident memory (VmRSS) is read every 50,000 steps (a tenth of a shorter run) and
 compared from the 100,000th step (a fifth of a shorter run) to the end. Results go to
@@ -58,7 +58,6 @@ def option_mix(robot: lq.SerialArm, rng: np.random.Generator) -> dict[str, objec
     if rng.random() < 0.4:
         options["rest"] = (robot.q_min + robot.q_max) / 2 + rng.uniform(-0.2, 0.2, n)
     if rng.random() < 0.05:
-        options["fast"] = False
         options["solver"] = "daqp" if rng.random() < 0.5 else "osqp"
     return options
 
@@ -112,7 +111,7 @@ def episode(
         if np.any(q < robot.q_min - TOLERANCE) or np.any(q > robot.q_max + TOLERANCE):
             failures.append(f"episode {index} step {k}: q outside its limits")
         dq_prev = dq
-    return {"mode": mode, "fast": options.get("fast", True)}
+    return {"mode": mode, "solver": options.get("solver", "compiled")}
 
 
 def main() -> None:
@@ -139,7 +138,7 @@ def main() -> None:
     next_mark = stride
     while done < steps:
         info = episode(robots[index % 2], rng, failures, statuses, index)
-        modes[f"{info['mode']}{'' if info['fast'] else ' (general path)'}"] += 1
+        modes[f"{info['mode']}{'' if info['solver'] == 'compiled' else ' (' + str(info['solver']) + ')'}"] += 1
         done += EPISODE
         index += 1
         if done >= next_mark or done >= steps:

@@ -2,8 +2,10 @@
 
 from . import _interrupt  # first: a Ctrl-C while the command starts is one line too  # noqa: F401
 from .arm import DEFAULT_DQ_MAX, ArmSource, SerialArm
+from .configuration import Configuration
 from .exceptions import (
     ArmFileError,
+    InfeasibleError,
     InvalidInputError,
     LynxQPError,
     SolverNotFoundError,
@@ -16,16 +18,21 @@ from .qp import (
     AdaptiveDamping,
     ConstantDamping,
     Constraints,
+    FrameTask,
     GuideTask,
+    JointLimits,
     Limit,
     PostureTask,
     QPController,
+    RestPostureTask,
     Solution,
     StackedQP,
+    Status,
     StepState,
     Task,
     available_solvers,
     stack,
+    step,
 )
 from .robots import arm_from_dict, load_arm
 from .singularity import condition_number, manipulability, numerical_rank, select_rows, singular_values
@@ -39,20 +46,26 @@ __all__ = [
     "ArmFileError",
     "ArmSource",
     "Chain",
+    "Configuration",
     "ConstantDamping",
     "Constraints",
+    "FrameTask",
     "GuideTask",
     "IKResult",
+    "InfeasibleError",
     "InvalidInputError",
+    "JointLimits",
     "Limit",
     "LynxArm",
     "LynxQPError",
     "PostureTask",
     "QPController",
+    "RestPostureTask",
     "SerialArm",
     "Solution",
     "SolverNotFoundError",
     "StackedQP",
+    "Status",
     "StepState",
     "Task",
     "TaskFileError",
@@ -70,4 +83,5 @@ __all__ = [
     "singular_values",
     "solve_ik",
     "stack",
+    "step",
 ]

@@ -108,3 +108,46 @@ def as_bounded(name: str, value: object, upper: float, unit: str = "") -> float:
     ):
         raise InvalidInputError(f"{name} must be a finite number from 0 to {upper:g}{unit}; got {value!r}")
     return float(value)
+
+
+MAX_WEIGHT = 1e6
+"""Largest task or posture weight accepted: far beyond any use, far from overflowing the QP."""
+MAX_POSITION = 1e3
+"""[m]: the largest target coordinate accepted (as for arm and task files)."""
+
+
+def as_weights(value: ArrayLike, name: str = "weights") -> NDArray[np.float64]:
+    """6 per-axis weights (vx vy vz wx wy wz), finite, from 0 (unconstrained axis) to MAX_WEIGHT."""
+    weights = as_vector(name, value, 6)
+    if np.any(weights < 0):
+        raise InvalidInputError(f"{name} must be >= 0 (0 = unconstrained); got {weights}")
+    if np.any(weights > MAX_WEIGHT):
+        raise InvalidInputError(f"{name} must be finite, from 0 (unconstrained) to {MAX_WEIGHT:g}; got {weights}")
+    if not np.any(weights > 0):
+        raise InvalidInputError(
+            f"{name}: at least one axis must have a weight > 0 (all 0 asks for nothing); got {weights}"
+        )
+    return weights
+
+
+def as_pose(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    """A (4, 4) homogeneous pose (finite, last row [0 0 0 1], a rotation), or InvalidInputError."""
+    T = as_float_array(name, value)
+    if T.shape != (4, 4):
+        raise InvalidInputError(f"{name} must be a (4, 4) pose; got shape {T.shape}")
+    check_finite(name, T)
+    if np.max(np.abs(T[:3, 3])) > MAX_POSITION:
+        raise InvalidInputError(
+            f"{name}'s position must be within {MAX_POSITION:g} m of the base on each axis; got {T[:3, 3].tolist()}"
+        )
+    if np.max(np.abs(T[3] - np.array([0.0, 0.0, 0.0, 1.0]))) > 1e-9:
+        raise InvalidInputError(f"{name}'s last row must be [0, 0, 0, 1]; got {T[3].tolist()}")
+    R = T[:3, :3]
+    orthonormality = float(np.max(np.abs(R.T @ R - np.eye(3))))
+    determinant = float(np.linalg.det(R))
+    if orthonormality > 1e-6 or determinant < 0.0:
+        raise InvalidInputError(
+            f"{name}'s rotation is not a rotation: max |R^T R - I| = {orthonormality:.3g}, det R = "
+            f"{determinant:.6g} (allowed: 1e-6 and > 0); orthonormalise it"
+        )
+    return T

@@ -15,17 +15,74 @@ tester (mutmut) leaves decorated functions alone, and these are the ones it most
 
 from __future__ import annotations
 
+import hashlib
 import inspect
+import os
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TypeVar, cast
 
-import numba
-from numba import types
-
 from ._interrupt import from_cli
+
+PACKAGE = Path(__file__).resolve().parent
+
+
+def source_hash(package: Path = PACKAGE) -> str:
+    """A short hash of every .py file of the package (names and contents): the key of the
+    compiled-code cache, so that an edit of any module (a helper a kernel inlines from another
+    file included) compiles anew instead of loading a kernel built against the old code."""
+    digest = hashlib.sha256()
+    for path in sorted(package.rglob("*.py")):
+        digest.update(str(path.relative_to(package)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def cache_folder(key: str) -> Path | None:
+    """Where compiled kernels of sources `key` are cached: beside the package when writable,
+    else in the user's cache, else the temporary folder; None when nothing is writable."""
+    home = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    for base in (PACKAGE / "__pycache__", Path(home) / "lynx-qp", Path(tempfile.gettempdir()) / "lynx-qp"):
+        folder = base / f"numba-{key}"
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            probe = folder / ".probe"
+            probe.write_bytes(b"")
+            probe.unlink()
+        except OSError:
+            continue
+        _prune(folder)
+        return folder
+    return None
+
+
+def _prune(folder: Path, age: float = 600.0) -> None:
+    """Remove the caches of older sources beside `folder` (untouched for `age` seconds: not one
+    another process of an older version is filling now), so edits do not pile them up."""
+    import shutil
+
+    now = time.time()
+    for sibling in folder.parent.glob("numba-*"):
+        try:
+            if sibling != folder and now - sibling.stat().st_mtime > age:
+                shutil.rmtree(sibling, ignore_errors=True)
+        except OSError:
+            continue
+
+
+_folder = None if os.environ.get("NUMBA_CACHE_DIR") else cache_folder(source_hash())
+if _folder is not None:
+    os.environ["NUMBA_CACHE_DIR"] = str(_folder)
+
+import numba  # noqa: E402  (after NUMBA_CACHE_DIR is set)
+from numba import types  # noqa: E402
+
+if _folder is not None:
+    numba.config.CACHE_DIR = str(_folder)  # type: ignore[attr-defined]  # numba imported earlier by someone
+
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -35,6 +92,10 @@ boolean = types.boolean
 R1 = types.Array(f8, 1, "A", readonly=True)
 """A read-only float64 vector of any layout (accepts writable ones too)."""
 R2 = types.Array(f8, 2, "A", readonly=True)
+R3 = types.Array(f8, 3, "A", readonly=True)
+I1 = types.Array(i8, 1, "A", readonly=True)
+I2 = types.Array(i8, 2, "A", readonly=True)
+"""A read-only int64 vector of any layout."""
 W1 = types.Array(f8, 1, "A")
 """A writable float64 vector of any layout."""
 W2 = types.Array(f8, 2, "A")
@@ -66,6 +127,13 @@ def _cached(function: Callable[..., Any]) -> bool:
     except (AttributeError, ImportError, OSError):  # another numba's internals: guess beside the source
         pass
     return (Path(source).parent / "__pycache__" / name).exists()
+
+
+def helper(function: F) -> F:
+    """Compile a helper that only kernels call (its types come from the callers; cached with them)."""
+    if numba.config.DISABLE_JIT:  # type: ignore[attr-defined]
+        return function
+    return cast(F, numba.njit(cache=True, nogil=True)(function))
 
 
 def njit(*argument_types: Any) -> Callable[[F], F]:

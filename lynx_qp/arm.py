@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import copy
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,6 +23,8 @@ DEFAULT_DQ_MAX = 2.0
 
 _NO_OFFSET = np.zeros(3)
 _NO_OFFSET.flags.writeable = False
+_IDENTITY = np.eye(4)
+_IDENTITY.flags.writeable = False
 
 
 def _frozen(array: ArrayLike) -> FloatArray:
@@ -103,13 +105,48 @@ class SerialArm:
         joint_names: Sequence[str] | None = None,
         points: Sequence[tuple[int, ArrayLike]] | None = None,
         source: ArmSource | None = None,
+        frames: Mapping[str, tuple[int, ArrayLike]] | None = None,
     ) -> SerialArm:
-        """An arm of any chain (limits and points as in the class docstring)."""
+        """An arm of any chain (limits and points as in the class docstring). frames: the named
+        frames on the chain, name -> (chain frame index k in 0..n, X (4, 4) fixed in chain frame
+        k); default: "frame0".."frame{n}", the chain frames themselves."""
         arm = cls.__new__(cls)
         arm.dh = None
         arm.source = source
         arm._setup(chain, q_min, q_max, dq_max, name, joint_names, points, base_point=True)
+        if frames is not None:
+            arm._set_frames(frames)
         return arm
+
+    def _set_frames(self, frames: Mapping[str, tuple[int, ArrayLike]]) -> None:
+        names = []
+        index = np.empty(len(frames), dtype=np.int64)
+        offsets = np.empty((len(frames), 4, 4))
+        for k, (frame_name, (chain_frame, X)) in enumerate(frames.items()):
+            names.append(str(frame_name))
+            index[k] = as_index(f"frames[{frame_name!r}] chain frame", chain_frame, self.n + 1)
+            offsets[k] = as_float_array(f"frames[{frame_name!r}] offset", X).reshape(4, 4)
+        index.flags.writeable = False
+        offsets.flags.writeable = False
+        self.frame_names: tuple[str, ...] = tuple(names)
+        self._frame_index = index
+        self._frame_offsets = offsets
+        self._frame_lookup = {name: k for k, name in enumerate(names)}
+
+    def frame_ref(self, frame: str | int | None) -> tuple[int, FloatArray]:
+        """(chain frame index k, X (4, 4)) of a frame: None the end effector, a name of
+        `frame_names`, or a chain frame index 0..n (X the identity)."""
+        if frame is None:
+            return self.n, _IDENTITY
+        if isinstance(frame, str):
+            k = self._frame_lookup.get(frame)
+            if k is None:
+                raise InvalidInputError(
+                    f"frame {frame!r} is not a frame of {self.name}; its frames: {list(self.frame_names)} "
+                    f"(or None for the end effector, or a chain frame index 0..{self.n})"
+                )
+            return int(self._frame_index[k]), self._frame_offsets[k]
+        return as_index("frame", frame, self.n + 1), _IDENTITY
 
     def _setup(
         self,
@@ -145,6 +182,7 @@ class SerialArm:
         self.point_frames.flags.writeable = False
         self.point_offsets = _frozen(offsets)
         self.n_points = len(frames)
+        self._set_frames({f"frame{k}": (k, _IDENTITY) for k in range(n + 1)})
         self._set_limits(q_min, q_max, DEFAULT_DQ_MAX if dq_max is None else dq_max)
 
     def _set_limits(self, q_min: ArrayLike, q_max: ArrayLike, dq_max: ArrayLike) -> None:
@@ -208,6 +246,13 @@ class SerialArm:
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r}, n={self.n})"
+
+    @property
+    def reach(self) -> float:
+        """[m]: the sum of the chain's fixed offsets (its placements' lengths), an upper bound of
+        the end effector's distance from the first joint: the scale of the defaults that depend
+        on the arm's size (0.477575 m for the Lynx, its stretched-up height)."""
+        return float(np.sum(np.linalg.norm(self.chain.placements[:, :3, 3], axis=1)))
 
     # -- boundary helpers -------------------------------------------------------------------
 

@@ -21,3 +21,7 @@ class SolverNotFoundError(LynxQPError, ValueError):
 
 class TaskFileError(LynxQPError, ValueError):
     """A task file is missing, unreadable or malformed."""
+
+
+class InfeasibleError(LynxQPError, RuntimeError):
+    """A step with strict=True whose rows cannot all hold within the joint limits."""

@@ -20,16 +20,18 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import kinematics
-from ._checks import as_configuration
-from ._jit import R1, R2, W2, f8, i8, njit
+from ._checks import as_configuration, as_pose, as_weights
+from ._jit import R1, R2, W2, boolean, f8, i8, njit
 from .arm import SerialArm
 from .exceptions import InvalidInputError
-from .qp.tasks import _pose_twist, as_weights
+from .lie import pose_error
 
 FloatArray = NDArray[np.float64]
 
 POSITION_ONLY = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
-"""solve_ik's default weights: the position rows (vx vy vz), orientation free."""
+"""The position rows (vx vy vz), orientation free."""
+FULL_POSE = np.ones(6)
+"""solve_ik's default weights: the full pose, as QPController.track's and FrameTask's."""
 STARTS = 16
 """Starts tried at most by default (q0 and the middle of the limits among them)."""
 ITERATIONS = 200
@@ -58,31 +60,47 @@ class IKResult:
 
 
 def _weighted_error(
-    table: FloatArray, q: FloatArray, goal: FloatArray, w: FloatArray, T: FloatArray, J: FloatArray, work: FloatArray
-) -> FloatArray:
-    """r = W [p - p*; -log(R* R^T)] (6,) at q, with T (4, 4) and J (6, n) written in place."""
+    table: FloatArray, q: FloatArray, goal: FloatArray, w: FloatArray, T: FloatArray, J: FloatArray, work: FloatArray,
+    local: bool,
+) -> FloatArray:  # fmt: skip
+    """r = W [p - p*; -log(R* R^T)] (6,) at q, with T (4, 4) and J (6, n) written in place; with
+    `local`, the error and J's rows in the end effector's own axes (R^T) before weighting."""
     n = q.shape[0]
     kinematics.frame_pose_jacobian_into(table, q, n, np.zeros(3), T, J, work)
-    error = _pose_twist(T, goal, -1.0)
+    error = pose_error(T, goal, -1.0)
+    if local:
+        rotated = np.empty(6)
+        column = np.empty(6)
+        for r in range(3):
+            rotated[r] = T[0, r] * error[0] + T[1, r] * error[1] + T[2, r] * error[2]
+            rotated[3 + r] = T[0, r] * error[3] + T[1, r] * error[4] + T[2, r] * error[5]
+        for j in range(n):
+            for r in range(3):
+                column[r] = T[0, r] * J[0, j] + T[1, r] * J[1, j] + T[2, r] * J[2, j]
+                column[3 + r] = T[0, r] * J[3, j] + T[1, r] * J[4, j] + T[2, r] * J[5, j]
+            for r in range(6):
+                J[r, j] = column[r]
+        error = rotated
     for i in range(6):
         error[i] *= w[i]
     return error
 
 
-_weighted_error = njit(R2, R1, R2, R1, W2, W2, W2)(_weighted_error)
+_weighted_error = njit(R2, R1, R2, R1, W2, W2, W2, boolean)(_weighted_error)
 
 
 def bounded_lm(
     table: FloatArray, start: FloatArray, goal: FloatArray, w: FloatArray, lower: FloatArray, upper: FloatArray,
-    tol: float, iterations: int,
+    tol: float, iterations: int, local: bool = False,
 ) -> tuple[FloatArray, float]:  # fmt: skip
-    """(q, |W e(q)|) after at most `iterations` bounded Levenberg-Marquardt steps from `start`."""
+    """(q, |W e(q)|) after at most `iterations` bounded Levenberg-Marquardt steps from `start`
+    (local: the weights apply in the end effector's own axes)."""
     n = start.shape[0]
     q = start.copy()
     T = np.empty((4, 4))
     J = np.empty((6, n))
     work = np.empty((8, 3))
-    r = _weighted_error(table, q, goal, w, T, J, work)
+    r = _weighted_error(table, q, goal, w, T, J, work, local)
     cost = 0.0
     for i in range(6):
         cost += r[i] * r[i]
@@ -115,7 +133,7 @@ def bounded_lm(
             trial[a] = min(max(q[a] + step[a], lower[a]), upper[a])
         T_trial = np.empty((4, 4))
         J_trial = np.empty((6, n))
-        r_trial = _weighted_error(table, trial, goal, w, T_trial, J_trial, work)
+        r_trial = _weighted_error(table, trial, goal, w, T_trial, J_trial, work, local)
         trial_cost = 0.0
         for i in range(6):
             trial_cost += r_trial[i] * r_trial[i]
@@ -135,7 +153,7 @@ def bounded_lm(
     return q, np.sqrt(cost)
 
 
-bounded_lm = njit(R2, R1, R2, R1, R1, R1, f8, i8)(bounded_lm)
+bounded_lm = njit(R2, R1, R2, R1, R1, R1, f8, i8, boolean)(bounded_lm)
 
 
 def _starts(robot: SerialArm, q0: FloatArray | None, count: int) -> FloatArray:
@@ -198,8 +216,10 @@ class IKSearch:
         starts: int,
         *,
         first: bool = True,
+        local: bool = False,
     ) -> None:
         self.robot = robot
+        self.local = local
         self.target = target
         self.w = w
         self.tol = float(tol)
@@ -220,7 +240,9 @@ class IKSearch:
                 break
             start = self._starts[self.tried]
             self.tried += 1
-            q, cost = bounded_lm(table, start, self.target, self.w, robot.q_min, robot.q_max, self.tol, ITERATIONS)
+            q, cost = bounded_lm(
+                table, start, self.target, self.w, robot.q_min, robot.q_max, self.tol, ITERATIONS, self.local
+            )
             self.last_q, self.last_residual = q, cost
             if cost < self.best_residual:
                 self.best_q, self.best_residual = q, cost
@@ -231,27 +253,26 @@ class IKSearch:
 def solve_ik(
     robot: SerialArm,
     target: ArrayLike,
+    *,
     weights: ArrayLike | None = None,
     q0: ArrayLike | None = None,
-    *,
     tol: float = 1e-9,
     starts: int = STARTS,
 ) -> IKResult:
     """A configuration within `robot`'s limits whose end effector reaches `target` (4, 4).
 
-    weights: 6 per-axis weights (vx vy vz wx wy wz, base frame) as in QPController.solve;
-    default position only. q0: (n,) the first start (clipped into the limits), e.g. the
+    weights: 6 per-axis weights (vx vy vz wx wy wz, base frame) as in QPController.track;
+    default all 1, the full pose (as track and FrameTask); weight 0 leaves an axis free.
+    q0: (n,) the first start (clipped into the limits), e.g. the
     current configuration. tol: the weighted error [m, rad] that counts as reached (default
     1e-9). starts: at most this many starts (>= 1). Deterministic: the same inputs give the
     same q. When no start reaches the target, the best is returned with success False.
     """
     begin = time.perf_counter()
-    from .qp.controller import _as_pose  # track's checks, the same words
-
     if not isinstance(robot, SerialArm):
         raise InvalidInputError(f"robot must be a SerialArm (e.g. lynx_qp.lynx()); got {type(robot).__name__}")
-    goal = _as_pose("target", target)
-    w = POSITION_ONLY if weights is None else as_weights(weights)  # as_weights refuses all zeros
+    goal = as_pose("target", target)
+    w = FULL_POSE if weights is None else as_weights(weights)  # as_weights refuses all zeros
     first = None if q0 is None else as_configuration("q0", q0, robot.n, allow_batch=False)
     if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not 0 < tol < 1:
         raise InvalidInputError(f"tol must be a number in (0, 1) [m, rad]; got {tol!r}")
@@ -261,7 +282,7 @@ def solve_ik(
     search.advance(int(starts))
     assert search.best_q is not None
     T = robot.fk(search.best_q)
-    error = _pose_twist(T, goal, 1.0)
+    error = pose_error(T, goal, 1.0)
     return IKResult(
         q=search.best_q,
         error_m=float(np.linalg.norm(error[:3])),

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._jit import R1, R2, W2, W3, W4, i8, njit
+from ._jit import R1, R2, R3, W2, W3, W4, i8, njit
 from .exceptions import InvalidInputError
 
 FloatArray = NDArray[np.float64]
@@ -268,3 +268,43 @@ def batch_frames(table: FloatArray, Q: FloatArray, F: FloatArray) -> None:
 
 
 batch_frames = njit(R2, R2, W4)(batch_frames)
+
+
+def frame_from_frames(
+    table: FloatArray, F: FloatArray, frame: int, X: FloatArray, T: FloatArray, J: FloatArray
+) -> None:
+    """Pose T (4, 4) = F[frame] X of a frame fixed at X (4, 4) in chain frame `frame` (0..n), and
+    the geometric Jacobian J (6, n) of its origin, from the chain frames F (n + 1, 4, 4) of one q
+    (`frames_into`); written in place.
+
+    Column i < frame: revolute [w_i x (p - o_i); w_i], prismatic [w_i; 0], w_i the world axis
+    of joint i and o_i the origin of chain frame i; columns i >= frame are zero. Rows vx vy vz,
+    wx wy wz, base frame.
+    """
+    n = table.shape[0] - 1
+    Ff = F[frame]
+    for r in range(3):
+        for c in range(4):
+            T[r, c] = Ff[r, 0] * X[0, c] + Ff[r, 1] * X[1, c] + Ff[r, 2] * X[2, c] + (Ff[r, 3] if c == 3 else 0.0)
+    T[3, 0], T[3, 1], T[3, 2], T[3, 3] = 0.0, 0.0, 0.0, 1.0
+    px, py, pz = T[0, 3], T[1, 3], T[2, 3]
+    for i in range(frame):
+        Fi = F[i]
+        ax, ay, az = table[i, 12], table[i, 13], table[i, 14]
+        wx = Fi[0, 0] * ax + Fi[0, 1] * ay + Fi[0, 2] * az
+        wy = Fi[1, 0] * ax + Fi[1, 1] * ay + Fi[1, 2] * az
+        wz = Fi[2, 0] * ax + Fi[2, 1] * ay + Fi[2, 2] * az
+        if table[i, 15] != 0.0:
+            J[0, i], J[1, i], J[2, i], J[3, i], J[4, i], J[5, i] = wx, wy, wz, 0.0, 0.0, 0.0
+        else:
+            rx, ry, rz = px - Fi[0, 3], py - Fi[1, 3], pz - Fi[2, 3]
+            J[0, i] = wy * rz - wz * ry
+            J[1, i] = wz * rx - wx * rz
+            J[2, i] = wx * ry - wy * rx
+            J[3, i], J[4, i], J[5, i] = wx, wy, wz
+    for i in range(frame, n):
+        for r in range(6):
+            J[r, i] = 0.0
+
+
+frame_from_frames = njit(R2, R3, i8, R2, W2, W2)(frame_from_frames)

@@ -12,8 +12,8 @@ from numpy.typing import NDArray
 
 from ._jit import R1, R2, W1, W2, f8, i8, njit
 from .kinematics import frame_pose_jacobian_into
+from .lie import pose_error
 from .qp.linalg import kth_singular_value
-from .qp.tasks import _pose_twist
 
 FloatArray = NDArray[np.float64]
 
@@ -73,7 +73,7 @@ def trace(
             p[index, i] = T[i, 3]
         total = 0.0
         if w[3] > 0.0 or w[4] > 0.0 or w[5] > 0.0:
-            rotation = _pose_twist(T, target, 1.0)
+            rotation = pose_error(T, target, 1.0)
             for i in range(3):
                 if w[3 + i] > 0.0:
                     total += rotation[3 + i] * rotation[3 + i]

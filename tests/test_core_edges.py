@@ -391,12 +391,12 @@ def test_stack_checks_a_users_terms_each_step_and_trusts_the_packages_own(
         checked.append(type(limit).__name__)
         original_constraints(limit, constraints, n)
 
-    original_objective, original_constraints = qp_base._checked_objective, qp_base._check_constraints
-    monkeypatch.setattr(qp_base, "_checked_objective", record_objective)
-    monkeypatch.setattr(qp_base, "_check_constraints", record_constraints)
+    original_objective, original_constraints = qp_base.check_objective, qp_base.check_constraints
+    monkeypatch.setattr(qp_base, "check_objective", record_objective)
+    monkeypatch.setattr(qp_base, "check_constraints", record_constraints)
     state = StepState(np.full(N, 0.1), np.eye(4), robot.jacobian(np.full(N, 0.1)), 0.01, np.zeros(N))
     tasks = [lq.ConstantDamping(0.1), lq.PostureTask(np.zeros(N)), ExactFractions()]
-    qp = stack(tasks, [JointLimits(robot, 0.01), BoundsOnly()], state)  # type: ignore[list-item]
+    qp = stack(tasks, [JointLimits(robot), BoundsOnly()], state)  # type: ignore[list-item]
     assert checked == ["ExactFractions", "BoundsOnly"]
     assert np.all(qp.ub <= 0.25)
 
@@ -547,7 +547,7 @@ def test_available_solvers_lists_the_persistent_ones_first_then_qpsolvers() -> N
     import qpsolvers
 
     others = sorted(qpsolvers.available_solvers)
-    expected = ["daqp", "osqp", *[s for s in others if s not in ("daqp", "osqp")]]
+    expected = ["compiled", "daqp", "osqp", *[s for s in others if s not in ("daqp", "osqp")]]
     expected += [f"qpsolvers:{s}" for s in ("daqp", "osqp") if s in others]
     assert qs.available_solvers() == expected
 

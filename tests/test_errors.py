@@ -195,19 +195,19 @@ def test_the_compiled_checks_say_what_the_checks_say(robot: lq.LynxArm, bad: flo
     far[2, 3] = 2e3
     with pytest.raises(lq.InvalidInputError, match=re.escape("target's position must be within 1000 m")):
         controller.track(np.zeros(5), far)
-    assert np.isnan(controller._held_target).all()  # no bad target was remembered
-    controller._near_singular = 0.3
+    assert np.isnan(controller._guide.state[11:27]).all()  # no bad target was remembered
+    controller._guide.state[6] = 0.3
     with pytest.raises(lq.InvalidInputError):
         controller.solve(q, np.zeros(3))
-    assert controller._near_singular == 0.3  # a refused call leaves the step's state as it was
+    assert controller._guide.state[6] == 0.3  # a refused call leaves the step's state as it was
 
 
 def test_solve_refuses_a_command_beyond_what_task_files_accept(robot: lq.LynxArm) -> None:
     """|v|, |omega| over 1000 m/s, rad/s (the task files' bound) is refused on both paths, in the
     same words; 999 m/s is taken (and limited by the joint speeds)."""
     q = np.full(5, 0.1)
-    for fast in (True, False):
-        controller = lq.QPController(robot, fast=fast)
+    for solver in ("compiled", "daqp"):
+        controller = lq.QPController(robot, solver=solver)
         with pytest.raises(lq.InvalidInputError, match=re.escape("v must be within 1000 m/s of 0 on each axis")):
             controller.solve(q, np.array([1e300, 0.0, 0.0]))
         with pytest.raises(lq.InvalidInputError, match=re.escape("omega must be within 1000 rad/s of 0 on each")):
@@ -215,11 +215,11 @@ def test_solve_refuses_a_command_beyond_what_task_files_accept(robot: lq.LynxArm
         assert np.all(np.abs(controller.solve(q, np.array([999.0, 0.0, 0.0])).dq) <= robot.dq_max)
 
 
-@pytest.mark.parametrize("fast", [True, False])
-def test_solve_names_the_command_and_its_unit_on_either_path(robot: lq.LynxArm, fast: bool) -> None:
+@pytest.mark.parametrize("solver", ["compiled", "daqp"])
+def test_solve_names_the_command_and_its_unit_on_either_path(robot: lq.LynxArm, solver: str) -> None:
     """The general path (fast=False) checks v and omega itself: the same words as the compiled
     path's boundary; exactly 1000 is within the bound; omega's entry 0 is in rad/s."""
-    controller = lq.QPController(robot, fast=fast)
+    controller = lq.QPController(robot, solver=solver)
     q = np.full(5, 0.1)
     with pytest.raises(lq.InvalidInputError) as info:
         controller.solve(q, [0.0, 0.0])
@@ -282,7 +282,7 @@ def test_an_arm_tables_angles_and_defaults() -> None:
 
 @pytest.mark.parametrize("axis", [0, 1, 2])
 def test_a_pose_farther_than_1000_m_on_any_one_axis_is_refused_and_1000_is_allowed(axis: int) -> None:
-    from lynx_qp.qp.controller import _as_pose
+    from lynx_qp._checks import as_pose as _as_pose
 
     far = np.eye(4)
     far[axis, 3] = -1000.5
@@ -297,9 +297,9 @@ def test_a_pose_farther_than_1000_m_on_any_one_axis_is_refused_and_1000_is_allow
     np.testing.assert_array_equal(_as_pose("target", edge.tolist()), edge)  # a nested list: checked the same
 
 
-@pytest.mark.parametrize("fast", [True, False])
-def test_solve_refuses_a_batch_of_configurations_on_either_path(robot: lq.LynxArm, fast: bool) -> None:
-    controller = lq.QPController(robot, fast=fast)
+@pytest.mark.parametrize("solver", ["compiled", "daqp"])
+def test_solve_refuses_a_batch_of_configurations_on_either_path(robot: lq.LynxArm, solver: str) -> None:
+    controller = lq.QPController(robot, solver=solver)
     with pytest.raises(lq.InvalidInputError) as caught:
         controller.solve(np.zeros((2, 5)), np.zeros(3))
     assert str(caught.value) == "q must have shape (5,) or (6,); got shape (2, 5)"

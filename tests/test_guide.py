@@ -127,7 +127,7 @@ def test_out_of_reach_the_guide_ends_within_0_05_mm_of_the_closest_point(robot: 
         direction[2] = abs(direction[2])
         target = np.eye(4)
         target[:3, 3] = np.array([0.0, 0.0, 0.0762]) + 0.5 * direction
-        closest = lq.solve_ik(robot, target)
+        closest = lq.solve_ik(robot, target, weights=POSITION)
         assert not closest.success
         for guide in (True, False):
             for rest in (None, np.zeros(5)):  # the task files' rest pull, which held the QP off
@@ -153,7 +153,7 @@ def test_guide_argument() -> None:
     own = lq.QPController(robot, guide=task).guide
     assert own is not task and isinstance(own, lq.GuideTask)  # each controller's own copy
     assert (own.weight, own.gain, own.release, own.engage, own.follow) == (2.0, 5.0, 2e-4, 3e-3, False)
-    with pytest.raises(AttributeError):
+    with pytest.raises(lq.InvalidInputError, match=r"GuideTask\.gain cannot be assigned"):
         task.gain = float("nan")  # type: ignore[misc]
     for bad, message in (
         ({"gain": 0.0}, r"^guide gain must be > 0 \(QPController\(guide=False\) turns the guide off\)$"),
@@ -266,7 +266,11 @@ def test_a_slowly_drifting_target_is_reached_and_followed(robot: lq.LynxArm) -> 
 
 
 def test_axis_error_counts_an_angle_at_0_1_m_per_rad() -> None:
-    from lynx_qp.qp.fast import ANGLE_LENGTH, _axis_error
+    from lynx_qp.qp.guide import ANGLE_LENGTH
+    from lynx_qp.qp.guide import axis_error as _axis
+
+    def _axis_error(T: np.ndarray, target: np.ndarray, weights: np.ndarray) -> float:
+        return _axis(T, target, weights, False)
 
     assert ANGLE_LENGTH == 0.1
     T = np.eye(4)
@@ -282,9 +286,17 @@ POSITION_ARRAY = np.array(POSITION)
 
 
 def test_remember_is_tolerant_in_position_and_rotation_and_exact_in_weights() -> None:
-    from lynx_qp.qp.fast import _remember
+    from lynx_qp.qp import guide as g
 
-    held, held_w = np.full((4, 4), np.nan), np.zeros(6)
+    state = np.zeros(g.STATE_SIZE)
+    state[g.HELD_TARGET : g.HELD_TARGET + 16] = np.nan
+    held = state[g.HELD_TARGET : g.HELD_TARGET + 16].reshape(4, 4)
+
+    def _remember(target: np.ndarray, w: np.ndarray, held: object, held_w: object, tolerance: float) -> bool:
+        state[g.TOLERANCE] = tolerance
+        return g.remember(target, w, state)
+
+    held_w = None
     target = np.eye(4)
     assert not _remember(target, POSITION_ARRAY, held, held_w, 1e-4)  # NaN held: new, copied in
     moved = target.copy()
@@ -316,8 +328,8 @@ def test_travel_is_the_slowest_joints_time_at_its_speed_limit(robot: lq.LynxArm)
     controller = lq.QPController(robot, 0.01)
     q = np.zeros(5)
     goal = np.array([0.2, -0.8, 0.1, 0.0, 0.5])
-    assert controller._travel(q, goal) == pytest.approx(0.8 / robot.dq_max[1])
-    assert controller._travel(q, goal) == pytest.approx(0.4)  # the Lynx: 2 rad/s everywhere
+    assert controller._guide._travel(q, goal) == pytest.approx(0.8 / robot.dq_max[1])
+    assert controller._guide._travel(q, goal) == pytest.approx(0.4)  # the Lynx: 2 rad/s everywhere
 
 
 def test_reset_forgets_the_held_target_the_search_and_the_wait(
@@ -337,9 +349,10 @@ def test_reset_forgets_the_held_target_the_search_and_the_wait(
     for _ in range(3):
         controller.track(q, target)  # q never moves: the error stays large
     assert searches == [1]
-    controller._follow_wait = 7
+    guide = controller._guide
+    guide.follow_wait = 7
     controller.reset()
-    assert controller._search is None and controller._follow_wait == 0 and np.isnan(controller._held_target).all()
+    assert guide.search is None and guide.follow_wait == 0 and np.isnan(guide.state[11:27]).all()
     for _ in range(3):
         controller.track(q, target)
     assert searches == [1, 1]  # the same target after a reset: searched again
@@ -361,7 +374,7 @@ def test_a_failed_follow_waits_ten_calls_before_trying_again(
     far = np.eye(4)
     calls = []
     for k in range(25):
-        controller._near_singular = 1.0  # stay "near a singularity" whatever the step did
+        controller._guide.state[6] = 1.0  # stay "near a singularity" whatever the step did
         far[:3, 3] = [2.0 + 0.01 * k, 0.0, 0.5]  # out of reach and moving: every follow run fails
         before = len(runs)
         controller.track(q, far)
@@ -373,7 +386,7 @@ def test_the_compiled_quiet_test_never_skips_a_rule_that_would_act(robot: lq.Lyn
     """track skips the Python guide rules when the compiled _guide_quiet says they would change
     nothing: over random guide states and calls, whenever it says so, running the rules indeed
     changes nothing (guide, velocity, search, searched flag, wait)."""
-    from lynx_qp.qp import fast
+    from lynx_qp.qp import guide as g
 
     rng = np.random.default_rng(5)
     q = np.array([0.1, 0.2, -0.3, 0.2, 0.0])
@@ -382,45 +395,45 @@ def test_the_compiled_quiet_test_never_skips_a_rule_that_would_act(robot: lq.Lyn
     quiet_count = 0
     for _ in range(400):
         controller = lq.QPController(robot, 0.01)
-        guide = controller.guide
-        assert guide is not None
+        rules = controller._guide
+        task = rules.task
         if rng.random() < 0.3:
-            guide.set_guide(rng.uniform(robot.q_min, robot.q_max))
+            task.set_guide(rng.uniform(robot.q_min, robot.q_max))
         if rng.random() < 0.2:
-            controller._search = ik.IKSearch(robot, target, w, q, 1e-9, ik.STARTS, first=False)
-        controller._searched = bool(rng.random() < 0.3)
-        controller._follow_wait = int(rng.choice([0, 0, 3]))
-        controller._near_singular = float(rng.choice([0.0, 0.5]))
-        controller._held_target[:] = target  # as track's held-target test leaves it
-        controller._held_weights[:] = w
-        controller._pack_guide()
+            rules.search = ik.IKSearch(robot, target, w, q, 1e-9, ik.STARTS, first=False)
+        rules.searched = bool(rng.random() < 0.3)
+        rules.follow_wait = int(rng.choice([0, 0, 3]))
+        rules.state[g.NEAR] = float(rng.choice([0.0, 0.5]))
+        rules.state[g.HELD_TARGET : g.HELD_TARGET + 16] = target.reshape(16)  # as track's held-target test leaves it
+        rules.state[g.HELD_WEIGHTS : g.HELD_WEIGHTS + 6] = w
+        rules._publish()
         error = float(rng.choice([0.0, 5e-5, 5e-4, 0.01]))
         same = bool(rng.random() < 0.5)
-        quiet = fast._guide_quiet(controller._state.scalars, error, same)
-        before = (guide.q_guide, guide.velocity, controller._search, controller._searched, controller._follow_wait)
-        controller._guide_rules(q, target, w, error, same)
-        after = (guide.q_guide, guide.velocity, controller._search, controller._searched, controller._follow_wait)
+        quiet = g.quiet(rules.state, error, same)
+        before = (task.q_guide, task.velocity, rules.search, rules.searched, rules.follow_wait)
+        rules._rules(q, target, w, error, same)
+        after = (task.q_guide, task.velocity, rules.search, rules.searched, rules.follow_wait)
         if quiet:
             quiet_count += 1
             assert all(a is b or a == b for a, b in zip(before, after, strict=True)), (error, same, before, after)
     assert quiet_count > 40  # the quiet case is common, so the test saw it
 
 
-@pytest.mark.parametrize("fast", [True, False])
-def test_after_reset_a_used_controller_steps_exactly_as_a_new_one(robot: lq.LynxArm, fast: bool) -> None:
+@pytest.mark.parametrize("solver", ["compiled", "daqp"])
+def test_after_reset_a_used_controller_steps_exactly_as_a_new_one(robot: lq.LynxArm, solver: str) -> None:
     """reset forgets everything a run leaves behind: the previous dq, the held target and its
     search, the follow wait and the nearness to a singularity (here built up by a far target
     at full stretch)."""
-    used = lq.QPController(robot, dt=0.01, ddq_max=np.full(5, 20.0), fast=fast)
+    used = lq.QPController(robot, dt=0.01, ddq_max=np.full(5, 20.0), solver=solver)
     q = np.zeros(5)
     far = robot.fk(np.zeros(5))
     far[:3, 3] = [0.6, 0.0, 0.1]  # out of reach, straight ahead: the arm stretches
     for _ in range(120):
         q = q + used.track(q, far).dq * 0.01
-    assert used._near_singular > 0.0 and used._searched  # what reset must forget
+    assert used._guide.state[6] > 0.0 and used._guide.searched  # what reset must forget
     used.reset()
-    assert used._near_singular == 0.0 and not used._searched
-    new = lq.QPController(robot, dt=0.01, ddq_max=np.full(5, 20.0), fast=fast)
+    assert used._guide.state[6] == 0.0 and not used._guide.searched
+    new = lq.QPController(robot, dt=0.01, ddq_max=np.full(5, 20.0), solver=solver)
     start = np.array([0.2, -0.3, 0.6, 0.1, 0.4])
     target = robot.fk(np.array([0.5, -0.2, 0.3, 0.2, 0.1]))
     q_used, q_new = start.copy(), start.copy()

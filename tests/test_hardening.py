@@ -45,14 +45,6 @@ def test_huge_but_finite_command_never_gives_nan(robot: lq.LynxArm) -> None:
             controller.solve(Q, [1e300, 0, 0])
 
 
-def test_unconstrained_shortcut_rejects_a_nan_minimiser(robot: lq.LynxArm) -> None:
-    from lynx_qp.qp.controller import _minimise
-
-    H = np.eye(5)
-    _, within = _minimise(H, np.full(5, np.nan), -np.ones(5), np.ones(5))
-    assert not within
-
-
 def test_daqp_answer_is_checked(robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch) -> None:
     class NanModel:  # daqp reporting "optimal" with a NaN answer
         def setup(self, *args: object) -> tuple[int, float]:
@@ -64,7 +56,7 @@ def test_daqp_answer_is_checked(robot: lq.LynxArm, monkeypatch: pytest.MonkeyPat
         def solve(self) -> tuple[np.ndarray, float, int, dict[str, float]]:
             return np.full(5, np.nan), 0.0, 1, {}
 
-    controller = lq.QPController(robot, try_unconstrained=False, fast=False)  # the daqp backend's path
+    controller = lq.QPController(robot, try_unconstrained=False, solver="daqp")  # the daqp backend's path
     monkeypatch.setattr(controller._backend, "_daqp", type("daqp", (), {"Model": NanModel}), raising=False)
     monkeypatch.setattr(controller._backend, "_model", NanModel())
     sol = controller.solve(Q, [0.01, 0, 0])
@@ -171,14 +163,3 @@ def test_solvers_and_mink_run_quietly(robot: lq.LynxArm, capfd: pytest.CaptureFi
     assert shown == [], [str(w.message) for w in shown]
     out, err = capfd.readouterr()
     assert out == "" and err == ""
-
-
-def test_the_minimisers_cholesky_refuses_a_matrix_singular_to_working_precision() -> None:
-    """A pivot under 1e-12 of its diagonal entry (not merely <= 0) ends the shortcut: the solver decides."""
-    from lynx_qp.qp.controller import _minimise
-
-    H = np.array([[1.0, 1.0], [1.0, 1.0 + 1e-14]])  # positive definite, but its second pivot is 1e-14
-    x, within = _minimise(H, np.array([1.0, 0.0]), -np.full(2, 1e20), np.full(2, 1e20))
-    assert not within and np.array_equal(x, np.zeros(2))
-    x, within = _minimise(np.eye(2), np.array([1.0, 0.0]), -np.ones(2), np.ones(2))
-    assert within and np.array_equal(x, [-1.0, 0.0])

@@ -10,6 +10,8 @@ import pytest
 import lynx_qp as lq
 from lynx_qp.lynx import L1, L2, L3, L4, L5
 
+POSITION = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]
+
 ARMS = Path(__file__).resolve().parents[1] / "examples" / "arms"
 
 
@@ -18,7 +20,7 @@ def test_reaches_199_of_200_random_reachable_lynx_targets_within_the_limits(robo
     reached = 0
     for _ in range(200):
         goal, start = robot.random_configurations(2, rng)
-        result = lq.solve_ik(robot, robot.fk(goal), q0=start)
+        result = lq.solve_ik(robot, robot.fk(goal), q0=start, weights=POSITION)
         assert robot.within_limits(result.q)
         assert result.residual == pytest.approx(result.error_m, abs=1e-15)  # position only: the same
         reached += result.success and result.error_m <= 1e-9
@@ -50,7 +52,7 @@ def test_a_target_out_of_reach_gives_the_closest_point_within_the_limits(robot: 
     direction = np.array([np.sin(np.pi / 4), 0.0, np.cos(np.pi / 4)])  # 45 degrees up: within the limits
     target = np.eye(4)
     target[:3, 3] = shoulder + 1.0 * direction
-    result = lq.solve_ik(robot, target)
+    result = lq.solve_ik(robot, target, weights=POSITION)
     assert not result.success and robot.within_limits(result.q)
     assert result.error_m == pytest.approx(1.0 - reach, abs=1e-7)
 
@@ -102,7 +104,7 @@ def test_the_orientation_error_is_the_rotation_angle_whatever_the_weights(robot:
     q = np.array([0.3, -0.4, 0.5, -0.6, 0.7])
     target = robot.fk(q)
     target[:3, :3] = Rotation.from_rotvec([0.2, -0.1, 0.25]).as_matrix() @ target[:3, :3]
-    result = lq.solve_ik(robot, target, q0=q, starts=1)  # position only: the rotation stays
+    result = lq.solve_ik(robot, target, q0=q, starts=1, weights=POSITION)  # the rotation stays
     R = robot.fk(result.q)[:3, :3]
     angle = np.linalg.norm(Rotation.from_matrix(target[:3, :3] @ R.T).as_rotvec())
     assert result.orientation_error_rad == pytest.approx(angle, abs=1e-9)
@@ -176,8 +178,24 @@ def test_bounded_lm_reports_the_starts_error_with_no_iteration_and_nearly_solves
     goal = robot.fk(q_goal)
     start = q_goal + 0.002 * np.array([1.0, -1.0, 1.0, 1.0, -1.0])
     error = np.linalg.norm(robot.fk(start)[:3, 3] - goal[:3, 3])
-    q, residual = bounded_lm(robot._table, start, goal, POSITION_ONLY, robot.q_min, robot.q_max, 1e-12, 0)
+    q, residual = bounded_lm(robot._table, start, goal, POSITION_ONLY, robot.q_min, robot.q_max, 1e-12, 0, False)
     np.testing.assert_array_equal(q, start)
     assert residual == pytest.approx(error, rel=1e-12)
-    _, residual = bounded_lm(robot._table, start, goal, POSITION_ONLY, robot.q_min, robot.q_max, 1e-12, 1)
+    _, residual = bounded_lm(robot._table, start, goal, POSITION_ONLY, robot.q_min, robot.q_max, 1e-12, 1, False)
     assert residual < 0.1 * error
+
+
+def test_the_default_is_the_full_pose_and_success_means_every_weighted_axis_met(robot: lq.LynxArm) -> None:
+    """The Lynx (5 joints) cannot turn its tool about every axis: a target turned off what it can
+    reach is met in position only when asked for the position, and fails by default (the full
+    pose, as track's and FrameTask's default)."""
+    from scipy.spatial.transform import Rotation
+
+    q = np.array([0.3, -0.4, 0.5, -0.6, 0.7])
+    target = robot.fk(q)
+    target[:3, :3] = Rotation.from_rotvec([0.0, 0.0, 0.5]).as_matrix() @ target[:3, :3]
+    position = lq.solve_ik(robot, target, q0=q, weights=POSITION)
+    assert position.success and position.error_m < 1e-9
+    full = lq.solve_ik(robot, target, q0=q)
+    assert not full.success and full.residual > 1e-3
+    assert full.orientation_error_rad > 1e-3 or full.error_m > 1e-3  # the errors say what was missed

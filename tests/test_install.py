@@ -1,4 +1,5 @@
-"""The package in a read-only install with no writable HOME, and a mixed call loop with no stall."""
+"""The package in a read-only install with no writable HOME, a mixed call loop that compiles nothing,
+and the compiled-code cache keyed by the package's sources."""
 
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ PACKAGE = Path(lynx_qp.__file__).resolve().parent
 # Every public call pattern, with arrays of every layout and kind a user may pass; the first
 # pass through the loop is excluded from the timing.
 MIXED_LOOP = r"""
-import sys, time
+import sys
 import numpy as np
 import lynx_qp as lq
 assert lq.__file__.startswith(sys.argv[1]), lq.__file__
@@ -52,18 +53,27 @@ calls = [
     lambda x: lq.dls_velocity(robot, x, [0.01, 0, 0], [np.nan] * 3),
     lambda x: lq.singular_values(robot.jacobian(x)),
 ]
-worst, first = 0.0, True
-for step in range(1000):
+import numba
+
+
+def signatures():  # compiled versions of every kernel of the package: a compile in the loop adds one
+    total = 0
+    for name, module in list(sys.modules.items()):
+        if name.startswith("lynx_qp"):
+            for value in vars(module).values():
+                if isinstance(value, numba.core.dispatcher.Dispatcher):
+                    total += len(value.overloads)
+    return total
+
+
+before = signatures()
+for step in range(200):
     x = views[step % len(views)]
-    start = time.perf_counter()
     for call in calls:
         result = call(x)
-    elapsed = time.perf_counter() - start
-    if step >= len(views):
-        worst = max(worst, elapsed)
 sol = controller.solve(q, [0.01, 0, 0])
 assert np.isfinite(sol.dq).all() and sol.status == "optimal", sol
-print(f"worst step {worst * 1e3:.2f} ms")
+print(f"kernels {before}, compiled in the loop {signatures() - before}")
 """
 
 
@@ -91,15 +101,15 @@ def _can_mount_read_only() -> bool:
 
 
 @pytest.mark.skipif(not _can_mount_read_only(), reason="needs unshare -m (root) for a read-only bind mount")
-def test_read_only_install_without_home_imports_and_steps_with_no_stall(tmp_path: Path) -> None:
+def test_read_only_install_without_home_imports_and_steps_without_compiling(tmp_path: Path) -> None:
     source, mount = tmp_path / "source", tmp_path / "mount"
     shutil.copytree(PACKAGE, source / "lynx_qp", ignore=shutil.ignore_patterns("__pycache__"))
     mount.mkdir()
     result = _run_read_only(source, mount, MIXED_LOOP)
     assert result.returncode == 0, result.stderr[-3000:]
     assert "Read-only file system" not in result.stderr
-    worst_ms = float(result.stdout.split("worst step ")[1].split(" ms")[0])
-    assert worst_ms < 50.0, result.stdout
+    kernels, compiled = (int(part.split()[-1]) for part in result.stdout.strip().split(", "))
+    assert kernels > 20 and compiled == 0, result.stdout  # no call pattern compiles on the step path
     assert not list(source.rglob("__pycache__")), "something was written into the read-only install"
 
 
@@ -125,3 +135,55 @@ def test_the_compile_notice_looks_where_numba_caches(tmp_path: Path, monkeypatch
     tag = f"py{sys.version_info.major}{sys.version_info.minor}"
     (folder / f"{Path(__file__).stem}._kernel_like-{line}.{tag}.nbi").write_bytes(b"")
     assert _jit._cached(_kernel_like)
+
+
+def test_the_kernel_cache_is_keyed_by_every_source_file(tmp_path: Path) -> None:
+    """An edit of any module (a helper that a kernel in another file inlines) changes the cache
+    key, so the next run compiles against the new code instead of loading a stale kernel."""
+    from lynx_qp import _jit
+
+    copy = tmp_path / "lynx_qp"
+    shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    before = _jit.source_hash(copy)
+    assert before == _jit.source_hash(PACKAGE)  # the key depends on the sources alone
+    helper = copy / "qp" / "linalg.py"
+    helper.write_text(helper.read_text() + "\n# an edit\n")
+    assert _jit.source_hash(copy) != before
+    import numba
+
+    assert Path(numba.config.CACHE_DIR).name == f"numba-{_jit.source_hash(PACKAGE)}"
+
+
+def test_a_helper_edited_in_another_file_is_compiled_anew(tmp_path: Path) -> None:
+    """Two runs of a copied package in fresh processes: a kernel that inlines a helper of another
+    module (step_core -> qp/linalg.py's kth_singular_value) gives the new helper's answer after the
+    helper is edited, with the first run's cache on disk."""
+    copy = tmp_path / "pkg"
+    shutil.copytree(PACKAGE, copy / "lynx_qp", ignore=shutil.ignore_patterns("__pycache__"))
+    code = (
+        "import numpy as np, lynx_qp as lq; r = lq.lynx();"
+        "s = lq.QPController(r, guide=False).solve(np.array([0.0, 0.1, -1.55, 0.1, 0.0]), [0.01, 0, 0]);"
+        "print(s.damping)"
+    )
+    environment = {**os.environ, "PYTHONPATH": str(copy), "XDG_CACHE_HOME": str(tmp_path / "cache")}
+    environment.pop("NUMBA_CACHE_DIR", None)
+
+    def run() -> float:
+        result = subprocess.run(
+            [sys.executable, "-c", code], env=environment, cwd=tmp_path, capture_output=True, text=True, timeout=900,
+            check=False,
+        )  # fmt: skip
+        assert result.returncode == 0, result.stderr[-2000:]
+        return float(result.stdout.split()[-1])
+
+    first = run()
+    damping = copy / "lynx_qp" / "qp" / "damping.py"
+    text = damping.read_text()
+    edited = text.replace(
+        "    return math.sqrt(floor * floor + p[1] * p[1] * (1.0 - ratio * ratio))",
+        "    return 2.0 * math.sqrt(floor * floor + p[1] * p[1] * (1.0 - ratio * ratio))",
+    )
+    assert edited != text
+    damping.write_text(edited)
+    second = run()
+    assert second == pytest.approx(2.0 * first, rel=1e-12) and first > 1e-3

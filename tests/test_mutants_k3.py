@@ -37,7 +37,6 @@ def test_the_qp_step_controller_keeps_its_robot_and_passes_dt_on(robot: lq.LynxA
     controller = QPStepController(robot, 0.02, WEIGHTS, True, 10.0)
     assert controller.robot is robot
     assert controller.qp.dt == 0.02
-    assert controller.qp.joint_limits.dt == 0.02
 
 
 def test_the_open_loop_qp_step_asks_for_the_linear_and_the_angular_twist(robot: lq.LynxArm) -> None:

@@ -157,9 +157,12 @@ def test_start_outside_the_limits_moves_back_inside(robot: lq.LynxArm) -> None:
 def test_undamped_rank_deficient_qp_goes_to_the_solver(robot: lq.LynxArm) -> None:
     # No damping, 3 weighted axes, 5 joints: H is singular, so the Cholesky shortcut must refuse
     # and the solver (with its own regularisation) must still give a dq that achieves v.
-    controller = lq.QPController(robot, dt=0.01, damping=0.0)
     q = np.array([0.2, 0.3, -0.5, 0.4, 0.1])
     v = np.array([0.02, -0.01, 0.03])
+    compiled = lq.QPController(robot, dt=0.01, damping=0.0).solve(q, v)  # a touch of damping, 1e-10 of H's scale
+    assert compiled.solver == "compiled" and compiled.status == "optimal"
+    np.testing.assert_allclose(robot.jacobian(q)[:3] @ compiled.dq, v, atol=1e-8)
+    controller = lq.QPController(robot, dt=0.01, damping=0.0, solver="daqp")
     sol = controller.solve(q, v)
     assert sol.solver == "daqp" and sol.status == "optimal"
     # daqp regularises a singular H itself (proximal term ~1e-6): v is met to a few um/s.

@@ -12,8 +12,8 @@ import lynx_qp
 import lynx_qp as lq
 from lynx_qp import rollout as rollout_module
 from lynx_qp.controllers import Controller, make_controller
+from lynx_qp.lie import orientation_error, pose_error
 from lynx_qp.plants import MujocoPlant
-from lynx_qp.qp.tasks import PoseTask, orientation_error
 from lynx_qp.rollout import ControllerSpec, Scenario, rollout, summarize
 from lynx_qp.taskfile import load_task
 from lynx_qp.trajectories import Circle, JointVelocity, Line, Waypoints
@@ -38,7 +38,7 @@ def test_pose_task_gain_scales_rotation():
     T = np.eye(4)
     Tt = np.eye(4)
     Tt[:3, :3] = R
-    np.testing.assert_allclose(PoseTask(4.0).compute_twist(T, Tt, None)[3:], [0, 0.8, 0], atol=1e-12)
+    np.testing.assert_allclose(pose_error(T, Tt, 4.0)[3:], [0, 0.8, 0], atol=1e-12)
 
 
 def test_steps_round_to_nearest():

@@ -446,15 +446,15 @@ def test_every_qp_option_has_a_task_file_key_that_reaches_the_controller(tmp_pat
     )
     qp, notes = _qp_of(path)
     assert notes == []
-    assert qp.twist_task.frame == "tool" and qp.pose_task.frame == "tool"
-    assert qp.solver == "osqp" and qp.joint_limits.gain == 0.3 and qp.pose_task.gain == 7.0
+    assert qp.frame == "tool"
+    assert qp.solver == "osqp" and qp.position_gain == 0.3 and qp.tracking_gain == 7.0
     np.testing.assert_array_equal(qp.rest.q_rest, [0.1, 0, 0, 0, 0])  # type: ignore[union-attr]
     assert qp.posture is not None and (qp.posture.weight, qp.posture.gain) == (0.002, 3.0)
     np.testing.assert_array_equal(qp.posture.q_rest, [0.1, 0.2, 0.3, 0.4, 0.5])
     guide = qp.guide
     assert guide is not None
     assert (guide.weight, guide.gain, guide.release, guide.engage, guide.follow) == (0.5, 20.0, 2e-4, 2e-3, False)
-    np.testing.assert_array_equal(qp.joint_limits.ddq_max, [10, 20, 30, 40, 50])
+    np.testing.assert_array_equal(qp.ddq_max, [10, 20, 30, 40, 50])
     assert isinstance(qp.damping, lq.AdaptiveDamping) and qp.damping.threshold == 0.03
 
 
@@ -483,7 +483,7 @@ def test_left_out_keys_take_the_librarys_one_default(tmp_path: Path) -> None:
     assert (qp.guide.weight, qp.guide.release, qp.guide.engage) == (
         guide_default.weight, guide_default.release, guide_default.engage
     )  # fmt: skip
-    np.testing.assert_array_equal(qp.joint_limits.ddq_max, np.full(5, 25.0))
+    np.testing.assert_array_equal(qp.ddq_max, np.full(5, 25.0))
 
 
 def test_notes_say_what_a_file_asks_for_that_will_not_happen(tmp_path: Path) -> None:

@@ -97,19 +97,20 @@ class SlowZoneLimit(lq.Limit):
 
 def test_the_controllers_own_terms_are_tasks_and_limits_like_a_users(robot: lq.LynxArm) -> None:
     controller = lq.QPController(robot, 0.01, posture=lq.PostureTask(np.zeros(5)), rest=np.zeros(5))
-    for term in (controller.twist_task, controller.pose_task, controller.damping, controller.posture, controller.rest):
+    for term in (lq.FrameTask(), controller.damping, controller.posture, controller.rest, controller.guide):
         assert isinstance(term, lq.Task), term
-    assert isinstance(controller.joint_limits, lq.Limit)
+    assert isinstance(lq.JointLimits(robot), lq.Limit)
     assert isinstance(lq.QPController(robot, damping=0.05).damping, lq.Task)
-    state = lq.StepState(np.zeros(5), robot.fk(np.zeros(5)), robot.jacobian(np.zeros(5)), 0.01, np.zeros(5))
-    state.xi, state.weights, state.sigma_min = np.full(6, 0.01), np.ones(6), 0.01
-    H, c = controller.twist_task.compute_objective(state)
+    q = np.zeros(5)
+    state = _state_at(robot, q)
+    state.xi, state.sigma_min = np.full(6, 0.01), 0.01
+    H, c = lq.FrameTask(None, None, twist_ff=state.xi).compute_objective(state)
     J = state.J
     np.testing.assert_allclose(H, J.T @ J, atol=1e-15)
     np.testing.assert_allclose(c, -J.T @ state.xi, atol=1e-15)
     damping_H, _ = controller.damping.compute_objective(state)
     assert damping_H == pytest.approx(controller.damping.compute(0.01) ** 2)
-    constraints = controller.joint_limits.compute_constraints(state)
+    constraints = lq.JointLimits(robot).compute_constraints(state)
     assert constraints.flags == () and constraints.lb is not None and constraints.G is None
 
 
@@ -121,19 +122,19 @@ def test_a_limit_with_its_own_status_flag_runs_without_touching_the_controller(r
         sol = controller.solve(q, [0.0, 0.0, -0.1])
         z = robot.fk(q)[2, 3]
         if z < 0.25:
-            assert "slow_zone" in sol.status
+            assert "slow_zone" in sol.notes and sol.label == "slow_zone"
             assert np.all(np.abs(sol.dq) <= 0.1 + 1e-12)
             flagged += 1
         else:
-            assert "slow_zone" not in sol.status
+            assert "slow_zone" not in sol.notes
         q = q + sol.dq * 0.01
     assert flagged > 20
-    stacked = lq.stack([controller.twist_task], [SlowZoneLimit(1.0, 0.1)], _state_at(robot, q))
+    stacked = lq.stack([lq.FrameTask()], [SlowZoneLimit(1.0, 0.1)], _state_at(robot, q))
     assert stacked.flags == ("slow_zone",) and np.all(stacked.ub == 0.1)
 
 
 def _state_at(robot: lq.LynxArm, q: np.ndarray) -> lq.StepState:
-    state = lq.StepState(q, robot.fk(q), robot.jacobian(q), 0.01, np.zeros(5))
+    state = lq.StepState(q, robot.fk(q), robot.jacobian(q), 0.01, np.zeros(5), configuration=lq.Configuration(robot, q))
     state.xi, state.weights = np.zeros(6), np.ones(6)
     return state
 
@@ -231,25 +232,26 @@ def test_rows_and_flags_of_several_limits_are_all_kept_in_order(robot: lq.LynxAr
     assert stacked.flags == ("first", "second")
     controller = lq.QPController(robot, 0.01, limits=[first, second])
     sol = controller.solve(np.full(5, 0.1), [0.5, 0.5, 0.5])
-    assert sol.status == "first+second"
+    assert sol.label == "first+second" and sol.notes == ("first", "second") and sol.status == "optimal"
     assert sol.dq[0] <= 0.1 + 1e-9 and sol.dq[1] <= 0.2 + 1e-9  # both rows held
 
 
-def test_the_status_lists_limit_flags_before_the_solvers(robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch) -> None:
-    controller = lq.QPController(robot, 0.01, limits=[_Flagged(np.eye(5)[0], 0.1, "mine")], try_unconstrained=False)
+def test_the_label_lists_the_status_then_the_limits_flags(robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch) -> None:
+    controller = lq.QPController(
+        robot, 0.01, limits=[_Flagged(np.eye(5)[0], 0.1, "mine")], try_unconstrained=False, solver="daqp"
+    )
     monkeypatch.setattr(controller._backend, "solve", lambda *args: None)  # the solver fails
     sol = controller.solve(np.full(5, 0.1), [0.5, 0.5, 0.5])
-    assert sol.status == "mine+solver_fallback" and sol.solver == "fallback"
+    assert sol.label == "solver_fallback+mine" and sol.solver == "fallback"
+    assert sol.dq[0] <= 0.1 + 1e-12  # the fallback keeps the row
 
 
-@pytest.mark.parametrize("frame", ["base", "tool"])
-def test_pose_task_as_a_term_gives_the_twist_task_objective_of_its_command(robot: lq.LynxArm, frame: str) -> None:
-    """PoseTask.command / compute_objective, the Task protocol a user composes with: xi* =
-    xi_ff + K [p* - p; log(R* R^T)] (in the tool's axes for frame="tool"), and the (H, c) of
-    1/2 ||W (J' dq - xi*)||^2, worked out here independently."""
+@pytest.mark.parametrize("axes", ["base", "local"])
+def test_a_frame_task_as_a_term_gives_the_weighted_objective_of_its_command(robot: lq.LynxArm, axes: str) -> None:
+    """FrameTask.compute_objective, the Task protocol a user composes with: xi* = xi_ff + K [p* -
+    p; log(R* R^T)] (in the frame's own axes for axes="local"), and the (H, c) of 1/2 ||W (J' dq -
+    xi*)||^2, worked out here independently."""
     from scipy.spatial.transform import Rotation
-
-    from lynx_qp.qp.tasks import PoseTask
 
     q = np.array([0.3, -0.4, 0.5, 0.2, -0.6])
     T, J = robot.fk_jacobian(q)
@@ -258,17 +260,16 @@ def test_pose_task_as_a_term_gives_the_twist_task_objective_of_its_command(robot
     target[:3, :3] = Rotation.from_rotvec([0.05, -0.1, 0.08]).as_matrix() @ T[:3, :3]
     ff = np.array([0.001, 0.002, -0.003, 0.01, 0.0, -0.02])
     weights = np.array([1.0, 2.0, 0.5, 0.3, 0.0, 1.5])
-    state = lq.StepState(q=q, T=T, J=J, dt=0.01, dq_prev=np.zeros(5), weights=weights, target=target, twist_ff=ff)
-    task = PoseTask(4.0, frame=frame)
+    state = _state_at(robot, q)
+    task = lq.FrameTask(None, target, weights[:3], weights[3:], gain=4.0, axes=axes, twist_ff=ff)
 
     rotation = Rotation.from_matrix(target[:3, :3] @ T[:3, :3].T).as_rotvec()
     xi = ff + 4.0 * np.concatenate([target[:3, 3] - T[:3, 3], rotation])
     Jf = J.copy()
-    if frame == "tool":
+    if axes == "local":
         R = T[:3, :3]
         xi = np.concatenate([R.T @ xi[:3], R.T @ xi[3:]])
         Jf = np.vstack([R.T @ J[:3], R.T @ J[3:]])
-    np.testing.assert_allclose(task.command(state), xi, atol=1e-12)
     H, c = task.compute_objective(state)
     W2 = np.diag(weights**2)
     np.testing.assert_allclose(H, Jf.T @ W2 @ Jf, atol=1e-12)
@@ -277,8 +278,8 @@ def test_pose_task_as_a_term_gives_the_twist_task_objective_of_its_command(robot
 
 @pytest.mark.parametrize("frame", ["base", "tool"])
 def test_track_toward_a_target_given_as_nested_lists_steps_as_with_an_array(robot: lq.LynxArm, frame: str) -> None:
-    """A target that is not a float (4, 4) array goes through the checks and fast_track (not
-    the all-compiled track_step): the same steps, the same solution fields."""
+    """A target that is not a float (4, 4) array goes through the checks first: the same steps,
+    the same solution fields."""
     q0 = np.array([0.2, -0.3, 0.6, 0.1, 0.4])
     target = robot.fk(np.array([0.35, -0.1, 0.4, 0.3, 0.2]))
     ff = [0.001, 0.0, -0.002, 0.0, 0.01, 0.0]
@@ -323,13 +324,12 @@ def test_a_users_term_sees_tracks_target_and_feed_forward_and_none_in_solve(robo
     assert ff_2 is None and target_3 is None and ff_3 is None
 
 
-@pytest.mark.parametrize("fast", [True, False])
-def test_a_steps_solve_time_is_the_time_it_took(robot: lq.LynxArm, fast: bool, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_steps_solve_time_is_the_time_it_took(robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch) -> None:
     """solve_time_s is the step's own duration [s] on either path: with the clock stood in for
     (0.25 s from the call's start to its end), exactly that."""
     from lynx_qp.qp import controller as controller_module
 
-    controller = lq.QPController(robot, fast=fast)
+    controller = lq.QPController(robot)
     q = np.full(5, 0.1)
     controller.solve(q, np.zeros(3))  # any first-call work done
     ticks = iter([100.0, 100.25, 100.25, 100.25])

@@ -18,10 +18,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydantic import Field
 
-from .._checks import as_bounded
+from .._checks import as_bounded, as_weights
 from .._fields import FileModel
 from ..arm import SerialArm
-from ..qp.tasks import MAX_GAIN, PoseTask, as_weights
+from ..lie import pose_error
+from ..qp.tasks import MAX_GAIN
 
 FloatArray = NDArray[np.float64]
 
@@ -40,12 +41,11 @@ class Controller:
         self.weights = as_weights(weights).copy()
         self.closed_loop = bool(closed_loop)
         self.gain = as_bounded("gain", gain, MAX_GAIN, " [1/s]")
-        self._pose_task = PoseTask(self.gain)
 
     def command(self, T: FloatArray, target: FloatArray, twist_ff: FloatArray) -> FloatArray:
         """The commanded twist xi* (6,) [m/s, rad/s] at end-effector pose T (4, 4)."""
         if self.closed_loop:
-            return self._pose_task.compute_twist(T, target, twist_ff)
+            return pose_error(T, target, self.gain) + twist_ff
         return twist_ff
 
     def step(self, q: FloatArray, target: FloatArray, twist_ff: FloatArray) -> tuple[FloatArray, str]:

@@ -9,13 +9,14 @@ import numpy as np
 from numpy.typing import ArrayLike
 from pydantic import Field, field_validator
 
+from .._checks import MAX_WEIGHT
 from .._fields import Angle, FileModel, show, sized
 from ..arm import SerialArm
 from ..exceptions import LynxQPError, TaskFileError
 from ..qp import AdaptiveDamping, GuideTask, PostureTask, QPController
 from ..qp.damping import MAX_DAMPING
 from ..qp.solvers import available_solvers
-from ..qp.tasks import MAX_GAIN, MAX_WEIGHT
+from ..qp.tasks import MAX_GAIN
 from .base import Controller, ControllerOptions, FloatArray
 
 
@@ -43,7 +44,7 @@ class QPStepController(Controller):
             solution = self.qp.track(q, target, twist_ff)
         else:
             solution = self.qp.solve(q, twist_ff[:3], twist_ff[3:])
-        return solution.dq, solution.status
+        return solution.dq, solution.label
 
     def reset(self) -> None:
         self.qp.reset()

@@ -1,29 +1,34 @@
-"""The QP controller: tasks emit objective terms, limits emit bounds, solvers see only matrices."""
+"""The QP step: tasks emit objective terms, limits emit bounds and rows, solvers see only matrices."""
 
-from .base import Constraints, Limit, StackedQP, StepState, Task, stack
-from .controller import QPController, Solution
+from ..lie import orientation_error
+from .base import Constraints, Limit, Parameters, StackedQP, StepState, Task, stack
+from .controller import QPController
 from .damping import AdaptiveDamping, ConstantDamping
 from .limits import JointLimits
+from .solution import Solution, Status
 from .solvers import available_solvers
-from .tasks import GuideTask, PoseTask, PostureTask, RestPostureTask, TwistTask, orientation_error
+from .step import step
+from .tasks import FrameTask, GuideTask, PostureTask, RestPostureTask
 
 __all__ = [
     "AdaptiveDamping",
     "ConstantDamping",
     "Constraints",
+    "FrameTask",
     "GuideTask",
     "JointLimits",
     "Limit",
-    "PoseTask",
+    "Parameters",
     "PostureTask",
     "QPController",
     "RestPostureTask",
     "Solution",
     "StackedQP",
+    "Status",
     "StepState",
     "Task",
-    "TwistTask",
     "available_solvers",
     "orientation_error",
     "stack",
+    "step",
 ]

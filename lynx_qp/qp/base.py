@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,6 +22,14 @@ from numpy.typing import NDArray
 from ..exceptions import InvalidInputError
 
 FloatArray = NDArray[np.float64]
+
+
+class Parameters:
+    """The count of parameter changes of every built-in term: each setter adds one, and a
+    controller whose packed parameters are older repacks before its next step (live parameters
+    at the cost of one integer comparison a step)."""
+
+    generation = 0
 
 
 @dataclass(slots=True)
@@ -53,6 +62,8 @@ class StepState:
     """(4, 4) track's target pose (None in solve)."""
     twist_ff: FloatArray | None = None
     """(6,) track's feed-forward twist [m/s, rad/s] (None: none)."""
+    configuration: Any = None
+    """The step's Configuration: any frame's pose and Jacobian (cfg.pose(frame), cfg.jacobian(frame))."""
 
 
 class Task:
@@ -129,7 +140,7 @@ def _trusted(term: object) -> bool:
     return type(term).__module__.startswith("lynx_qp.")
 
 
-def _checked_objective(task: object, H: object, c: object, n: int) -> tuple[FloatArray | float, FloatArray]:
+def check_objective(task: object, H: object, c: object, n: int) -> tuple[FloatArray | float, FloatArray]:
     """A user task's (H, c) as floats of the right shapes, finite, a float H >= 0; or
     InvalidInputError naming the task."""
     name = type(task).__name__
@@ -154,7 +165,7 @@ def _checked_objective(task: object, H: object, c: object, n: int) -> tuple[Floa
     return H_out, c_array
 
 
-def _check_constraints(limit: object, constraints: Constraints, n: int) -> None:
+def check_constraints(limit: object, constraints: Constraints, n: int) -> None:
     """A user limit's Constraints: bounds (n,) without NaN, G (m, n) finite with h (m,) not NaN,
     flags a tuple of strings; or InvalidInputError naming the limit."""
     name = type(limit).__name__
@@ -190,7 +201,7 @@ def stack(tasks: Sequence[Task], limits: Sequence[Limit], state: StepState) -> S
     for task in tasks:
         H_task, c_task = task.compute_objective(state)
         if not _trusted(task):
-            H_task, c_task = _checked_objective(task, H_task, c_task, n)
+            H_task, c_task = check_objective(task, H_task, c_task, n)
         if isinstance(H_task, float):
             diagonal += H_task
         else:
@@ -207,7 +218,7 @@ def stack(tasks: Sequence[Task], limits: Sequence[Limit], state: StepState) -> S
         constraints = limit.compute_constraints(state) if isinstance(limit, Limit) else _constraints_of(limit, state)
         checked = _trusted(limit)
         if not checked:
-            _check_constraints(limit, constraints, n)
+            check_constraints(limit, constraints, n)
         if constraints.lb is not None:
             lb = np.maximum(lb, constraints.lb)
         if constraints.ub is not None:

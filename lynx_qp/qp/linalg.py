@@ -7,7 +7,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import R2, W2, f8, i8, njit
+from .._jit import R2, W2, f8, helper, i8, njit
 
 FloatArray = NDArray[np.float64]
 ZERO_EIGENVALUE = 1e-13
@@ -90,3 +90,27 @@ def cholesky(M: FloatArray, shift: float, relative: float, L: FloatArray) -> boo
 
 
 cholesky = njit(R2, f8, f8, W2)(cholesky)
+
+
+def solve_lower(L: FloatArray, b: FloatArray, out: FloatArray, m: int) -> None:
+    """out = L^-1 b for the leading m x m block of a lower triangular L (forward substitution)."""
+    for i in range(m):
+        total = b[i]
+        for k in range(i):
+            total -= L[i, k] * out[k]
+        out[i] = total / L[i, i]
+
+
+solve_lower = helper(solve_lower)
+
+
+def solve_upper(L: FloatArray, b: FloatArray, out: FloatArray, m: int) -> None:
+    """out = L^-T b for the leading m x m block of a lower triangular L (back substitution; out may be b)."""
+    for i in range(m - 1, -1, -1):
+        total = b[i]
+        for k in range(i + 1, m):
+            total -= L[k, i] * out[k]
+        out[i] = total / L[i, i]
+
+
+solve_upper = helper(solve_upper)

@@ -17,7 +17,9 @@ from numpy.typing import NDArray
 from ..exceptions import SolverNotFoundError
 
 FloatArray = NDArray[np.float64]
-DEFAULT_SOLVER = "daqp"
+COMPILED = "compiled"
+"""The compiled exact solver of the step (box_qp, dual_qp): the default."""
+DEFAULT_SOLVER = COMPILED
 
 
 # DAQP's exit flags (daqp's documentation): 1 optimal, 2 soft optimal; negative: failure.
@@ -193,11 +195,14 @@ def available_solvers() -> list[str]:
     direct = [name for name in ("daqp", "osqp") if importlib.util.find_spec(name) is not None]
     others = qpsolvers_names()
     through_qpsolvers = [f"qpsolvers:{name}" for name in direct if name in others]
-    return direct + [name for name in others if name not in direct] + through_qpsolvers
+    return [COMPILED, *direct] + [name for name in others if name not in direct] + through_qpsolvers
 
 
-def make_backend(name: str, n: int) -> Backend:
-    """The backend called `name` for n variables, or SolverNotFoundError listing those available."""
+def make_backend(name: str, n: int) -> Backend | None:
+    """The backend called `name` for n variables (None for the compiled solver), or
+    SolverNotFoundError listing those available."""
+    if name == COMPILED:
+        return None
     available = available_solvers()
     if not isinstance(name, str) or name not in available:
         raise SolverNotFoundError(f"solver {name!r} is unknown or not installed; available: {', '.join(available)}")

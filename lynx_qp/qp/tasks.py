@@ -1,284 +1,499 @@
-"""Tasks: the twist task (per-axis weighted), the pose task (closed-loop twist), posture, rest
-and the reachability guide; each a Task returning (H, c) from the step's StepState."""
+"""Tasks: a frame task on any frame, posture, rest and the reachability guide's pull.
+
+Each task's formula is one compiled kernel here; the compiled step (step.py) and the task's own
+`compute_objective` (the Task interface, for a user's inspection or the general path) both call
+it. A task's parameters are live: every setter checks its value, stores it and counts a change
+(base.Parameters), so a controller holding the task repacks before its next step; arrays it
+exposes are read-only copies.
+"""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._checks import as_bounded, as_float_array, as_vector, check_finite
-from .._jit import R1, R2, f8, njit
+from .._checks import MAX_WEIGHT, as_bounded, as_float_array, as_pose, as_vector, check_finite
+from .._jit import R1, R2, W1, W2, f8, i8, njit
 from ..exceptions import InvalidInputError
-from .base import StepState, Task
-from .linalg import kth_singular_value
+from ..lie import pose_error
+from .base import Parameters, StepState, Task
 
 FloatArray = NDArray[np.float64]
-FRAMES = ("base", "tool")
-MAX_WEIGHT = 1e6
-"""Largest task or posture weight accepted: far beyond any use, far from overflowing the QP."""
+AXES = ("base", "local")
 MAX_GAIN = 1e6
 """Largest gain [1/s] accepted (a gain above 1 / dt already overshoots)."""
 
-
-def as_weights(value: ArrayLike) -> FloatArray:
-    """6 per-axis weights (vx vy vz wx wy wz), finite, from 0 (unconstrained axis) to MAX_WEIGHT."""
-    weights = as_vector("weights", value, 6)
-    if np.any(weights < 0):
-        raise InvalidInputError(f"weights must be >= 0 (0 = unconstrained); got {weights}")
-    if np.any(weights > MAX_WEIGHT):
-        raise InvalidInputError(f"weights must be finite, from 0 (unconstrained) to {MAX_WEIGHT:g}; got {weights}")
-    if not np.any(weights > 0):
-        raise InvalidInputError(
-            f"weights: at least one axis must have a weight > 0 (all 0 asks for nothing); got {weights}"
-        )
-    return weights
+# layout of a frame task's packed parameters
+F_K, F_X, F_HAS_TARGET, F_TARGET, F_FF, F_W, F_GAIN, F_LOCAL, F_FF_TASK_AXES = 0, 1, 17, 18, 34, 40, 46, 47, 48
+FRAME_SIZE = 49
+FRAME, POSTURE, REST, GUIDE = 1, 2, 3, 4
+"""Term codes of the compiled step's program."""
 
 
-class TwistTask(Task):
-    """Track a commanded twist: minimise 1/2 ||W (J dq - xi*)||^2 (the course's IK, weighted).
+def frame_objective(T: FloatArray, J: FloatArray, p: FloatArray, H: FloatArray, c: FloatArray, xi: FloatArray) -> int:
+    """Add a frame task's 1/2 ||W (J' dq - xi)||^2 to H (n, n) and c (n,); return the number of
+    weighted axes. xi (6,) receives the command in the task's axes:
 
-    weights: 6 per-axis weights (vx vy vz wx wy wz) >= 0, default all 1; weight 0 deletes the
-    row exactly as the course's NaN does. frame: "base" (xi* and the axes in the base frame) or
-    "tool" (xi* and the axes in the end-effector frame). A NaN in xi* gives that axis weight 0.
-    The step's command and weights come from the StepState (state.xi, state.weights: the
-    controller has set the NaN axes' weight to 0 and their command to 0).
+        xi = ff + gain [p* - p; log(R* R^T)]   (a target set; else xi = ff),
+
+    base-frame, then rotated into the frame's own axes (R^T) when `local`, as is J' (J (6, n)
+    the frame's base-frame Jacobian, T (4, 4) its pose); with F_FF_TASK_AXES, ff is already in
+    the task's axes and is added after the rotation. W = diag(w), w (6,) >= 0; weight 0 drops
+    the axis exactly (the course's row deletion). p: the packed parameters (FRAME_SIZE,).
     """
-
-    def __init__(self, weights: ArrayLike | None = None, frame: str = "base") -> None:
-        if frame not in FRAMES:
-            raise InvalidInputError(f"frame must be one of {list(FRAMES)}; got {frame!r}")
-        self.weights = np.ones(6) if weights is None else as_weights(weights).copy()
-        self.weights.flags.writeable = False  # the controller derives state from it once
-        self.frame = frame
-
-    def compute_objective(self, state: StepState) -> tuple[FloatArray, FloatArray]:
-        """H = J'^T W^2 J' (n, n), c = -J'^T W^2 xi* (n,): J' the Jacobian in the task frame,
-        xi* = state.xi (6,) in that frame, W = diag(state.weights)."""
-        assert state.xi is not None and state.weights is not None
-        H, c, _ = _twist_objective(state.J, state.T, state.xi, state.weights, self.frame)
-        return H, c
-
-    def singular_value(self, state: StepState) -> float:
-        """sigma_min: the min(k, n)-th singular value of W J' (k weighted axes); NaN if k = 0."""
-        assert state.weights is not None
-        H, _, weighted = _twist_objective(state.J, state.T, np.zeros(6), state.weights, self.frame)
-        return kth_singular_value(H, min(weighted, H.shape[0])) if weighted else math.nan
-
-
-def _twist_objective(
-    J: FloatArray, T: FloatArray, xi: FloatArray, weights: FloatArray, frame: str
-) -> tuple[FloatArray, FloatArray, int]:
-    """(H, c, weighted axes) of 1/2 ||W (J' dq - xi)||^2, J' = J (6, n) in `frame`'s axes."""
-    if frame == "tool":
-        Rt = T[:3, :3].T
-        J = np.vstack([Rt @ J[:3], Rt @ J[3:]])
-    return _normal_equations(J, xi, weights)
-
-
-def _normal_equations(J: FloatArray, xi: FloatArray, w: FloatArray) -> tuple[FloatArray, FloatArray, int]:
     n = J.shape[1]
-    H = np.zeros((n, n))
-    c = np.zeros(n)
+    ff_in_task_axes = p[F_FF_TASK_AXES] != 0.0
+    if p[F_HAS_TARGET] != 0.0:
+        target = np.empty((4, 4))
+        for i in range(4):
+            for j in range(4):
+                target[i, j] = p[F_TARGET + 4 * i + j]
+        twist = pose_error(T, target, p[F_GAIN])
+        for i in range(6):
+            xi[i] = twist[i] if ff_in_task_axes else twist[i] + p[F_FF + i]
+    else:
+        for i in range(6):
+            xi[i] = 0.0 if ff_in_task_axes else p[F_FF + i]
+    Jt = np.empty((6, n))
+    if p[F_LOCAL] != 0.0:
+        rotated = np.empty(6)
+        for r in range(3):
+            rotated[r] = T[0, r] * xi[0] + T[1, r] * xi[1] + T[2, r] * xi[2]
+            rotated[3 + r] = T[0, r] * xi[3] + T[1, r] * xi[4] + T[2, r] * xi[5]
+            for j in range(n):
+                Jt[r, j] = T[0, r] * J[0, j] + T[1, r] * J[1, j] + T[2, r] * J[2, j]
+                Jt[3 + r, j] = T[0, r] * J[3, j] + T[1, r] * J[4, j] + T[2, r] * J[5, j]
+        for i in range(6):
+            xi[i] = rotated[i]
+    else:
+        for r in range(6):
+            for j in range(n):
+                Jt[r, j] = J[r, j]
+    if ff_in_task_axes:
+        for i in range(6):
+            xi[i] += p[F_FF + i]
     weighted = 0
-    for r in range(J.shape[0]):
-        if w[r] == 0.0:
+    for r in range(6):
+        w = p[F_W + r]
+        if w == 0.0:
             continue
         weighted += 1
-        w2 = w[r] * w[r]
+        w2 = w * w
         for i in range(n):
-            a = w2 * J[r, i]
+            a = w2 * Jt[r, i]
             c[i] -= a * xi[r]
             for j in range(i, n):
-                H[i, j] += a * J[r, j]
+                H[i, j] += a * Jt[r, j]
     for i in range(n):
         for j in range(i):
             H[i, j] = H[j, i]
-    return H, c, weighted
+    return weighted
 
 
-_normal_equations = njit(R2, R1, R1)(_normal_equations)
+frame_objective = njit(R2, R2, R1, W2, W1, W1)(frame_objective)
 
 
-def orientation_error(R_target: FloatArray, R: FloatArray) -> FloatArray:
-    """Rotation vector (3,) [rad] of R_target R^T in the base frame: the turn from R to R_target.
+def weighted_rows(T: FloatArray, J: FloatArray, p: FloatArray, rows: FloatArray, start: int) -> int:
+    """The task's weighted Jacobian rows w_r J'_r into rows[start:] (J' in the task's axes);
+    return how many (the weighted axes). Their singular values are the task's."""
+    n = J.shape[1]
+    count = start
+    for r in range(6):
+        w = p[F_W + r]
+        if w == 0.0:
+            continue
+        for j in range(n):
+            if p[F_LOCAL] != 0.0:
+                base = 0 if r < 3 else 3
+                col = r - base
+                value = T[0, col] * J[base, j] + T[1, col] * J[base + 1, j] + T[2, col] * J[base + 2, j]
+            else:
+                value = J[r, j]
+            rows[count, j] = w * value
+        count += 1
+    return count - start
 
-    Accurate to working precision at every angle, a half turn included (angle by atan2 of the
-    skew and symmetric parts; near pi the axis comes from the symmetric part).
-    """
-    return _rotation_vector(np.ascontiguousarray(R_target) @ np.ascontiguousarray(R).T)
+
+weighted_rows = njit(R2, R2, R1, W2, i8)(weighted_rows)
 
 
-def _rotation_vector(E: FloatArray) -> FloatArray:
-    """log(E) as a rotation vector (3,) [rad] of a rotation matrix E (3, 3)."""
-    sx = (E[2, 1] - E[1, 2]) / 2.0
-    sy = (E[0, 2] - E[2, 0]) / 2.0
-    sz = (E[1, 0] - E[0, 1]) / 2.0
-    sin_angle = math.sqrt(sx * sx + sy * sy + sz * sz)
-    cos_angle = (E[0, 0] + E[1, 1] + E[2, 2] - 1.0) / 2.0
-    angle = math.atan2(sin_angle, cos_angle)
-    out = np.empty(3)
-    if cos_angle > -0.9:  # angle below ~2.69 rad: the skew part fixes the axis well
-        factor = 1.0 if sin_angle < 1e-300 else angle / sin_angle
-        out[0] = factor * sx
-        out[1] = factor * sy
-        out[2] = factor * sz
-        return out
-    # Near a half turn: (E + E^T) / 2 = cos I + (1 - cos) a a^T; the column of the largest
-    # diagonal entry of a a^T gives the axis, the skew part (sin a) its sign.
-    best = 0
-    for i in range(3):
-        if E[i, i] > E[best, best]:
-            best = i
-    scale = 1.0 - cos_angle
-    for i in range(3):
-        symmetric = (E[i, best] + E[best, i]) / 2.0
-        out[i] = (symmetric - (cos_angle if i == best else 0.0)) / scale
-    norm = math.sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2])
-    sign = 1.0 if out[0] * sx + out[1] * sy + out[2] * sz >= 0.0 else -1.0
-    for i in range(3):
-        out[i] *= sign * angle / norm
+def pull_objective(
+    weight: float, gain: float, q_goal: FloatArray, q: FloatArray, velocity: FloatArray, c: FloatArray
+) -> None:
+    """Add the linear part of weight/2 ||dq - v - gain (q_goal - q)||^2 to c (n,) (its H is weight I)."""
+    for i in range(q.shape[0]):
+        c[i] -= weight * (gain * (q_goal[i] - q[i]) + velocity[i])
+
+
+pull_objective = njit(f8, f8, R1, R1, R1, W1)(pull_objective)
+
+
+def rest_scale(weight: float, proximity: float, xi: FloatArray, speed: float) -> float:
+    """RestPostureTask's s = weight p^4 min(1, |v*| / speed)^2 (p the singular proximity, v* = xi[:3])."""
+    s = weight * (proximity * proximity) ** 2
+    if s > 0.0:
+        ratio = math.sqrt(xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2]) / speed if speed > 0 else 1.0
+        s *= min(1.0, ratio) ** 2
+    return s
+
+
+rest_scale = njit(f8, f8, R1, f8)(rest_scale)
+
+
+def _touch() -> None:
+    Parameters.generation += 1
+
+
+def _frozen(array: FloatArray) -> FloatArray:
+    out = np.array(array, dtype=np.float64)
+    out.flags.writeable = False
     return out
 
 
-_rotation_vector = njit(R2)(_rotation_vector)
+def _axis_weights(name: str, value: ArrayLike) -> FloatArray:
+    """A weight for 3 axes: a float (all three) or (3,), finite, 0..MAX_WEIGHT."""
+    array = as_float_array(name, value)
+    if array.ndim == 0:
+        array = np.full(3, float(array))
+    if array.shape != (3,) or not np.all(np.isfinite(array)) or np.any(array < 0) or np.any(array > MAX_WEIGHT):
+        raise InvalidInputError(
+            f"{name} must be a number or 3 numbers from 0 to {MAX_WEIGHT:g} (0: that axis free); got {value!r}"
+        )
+    return array
 
 
-def _pose_twist(T: FloatArray, T_target: FloatArray, gain: float) -> FloatArray:
-    """gain [p* - p; log(R* R^T)] (6,) for poses T, T_target (4, 4)."""
-    E = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            E[i, j] = T_target[i, 0] * T[j, 0] + T_target[i, 1] * T[j, 1] + T_target[i, 2] * T[j, 2]
-    rotation = _rotation_vector(E)
-    twist = np.empty(6)
-    for i in range(3):
-        twist[i] = gain * (T_target[i, 3] - T[i, 3])
-        twist[3 + i] = gain * rotation[i]
-    return twist
+class FrameTask(Task):
+    """Drive a frame of the arm toward a target pose: minimise 1/2 ||W (J' dq - xi*)||^2 with
 
+        xi* = twist_ff + gain [p* - p; log(R* R^T)]   (base frame; rotated into the frame's own
+                                                        axes when axes="local"),
 
-_pose_twist = njit(R2, R2, f8)(_pose_twist)
+    J' the frame's geometric Jacobian in those axes, W = diag(position_weight (3),
+    orientation_weight (3)); a weight 0 leaves that axis free (the course's row deletion).
+    Without a target (None) the task commands twist_ff alone: velocity tracking.
 
-
-class PoseTask(Task):
-    """Closed-loop pose tracking: the twist task of xi* = xi_ff + K [p* - p; log(R* R^T)].
-
-    gain K [1/s] (default 10: about 63 % of an error removed in 0.1 s); the feed-forward
-    twist xi_ff [m/s, rad/s] is the reference trajectory's own twist, base frame; frame:
-    "base" or "tool", the axes the weights (state.weights) apply to. The target and the
-    feed-forward come from the StepState (state.target, state.twist_ff).
+    frame: a name of robot.frame_names, a chain frame index, or None (the end effector);
+    target: (4, 4) pose in the base frame [m] or None; position_weight, orientation_weight: a
+    float or (3,), >= 0; gain [1/s] (default 10: about 63 % of an error removed in 0.1 s);
+    axes: "base" or "local" (the frame's own axes); twist_ff: (6,) [m/s, rad/s] feed-forward.
+    Every attribute is live.
     """
 
-    def __init__(self, gain: float = 10.0, *, frame: str = "base", argument: str = "gain") -> None:
-        self._gain = as_bounded(argument, gain, MAX_GAIN, " [1/s]")
-        if frame not in FRAMES:
-            raise InvalidInputError(f"frame must be one of {list(FRAMES)}; got {frame!r}")
+    code = FRAME
+
+    def __init__(
+        self,
+        frame: str | int | None = None,
+        target: ArrayLike | None = None,
+        position_weight: ArrayLike = 1.0,
+        orientation_weight: ArrayLike = 1.0,
+        gain: float = 10.0,
+        axes: str = "base",
+        twist_ff: ArrayLike | None = None,
+    ) -> None:
         self.frame = frame
+        self.target = target
+        self.position_weight = position_weight
+        self.orientation_weight = orientation_weight
+        self.gain = gain
+        self.axes = axes
+        self.twist_ff = twist_ff
+
+    @property
+    def frame(self) -> str | int | None:
+        """The frame driven: a name, a chain frame index or None (the end effector)."""
+        return self._frame
+
+    @frame.setter
+    def frame(self, value: str | int | None) -> None:
+        if not (
+            value is None
+            or isinstance(value, str)
+            or (isinstance(value, (int, np.integer)) and not isinstance(value, bool))
+        ):
+            raise InvalidInputError(f"frame must be a frame name, a chain frame index or None; got {value!r}")
+        self._frame = value
+        _touch()
+
+    @property
+    def target(self) -> FloatArray | None:
+        """(4, 4) target pose [m] in the base frame, or None (velocity tracking)."""
+        return self._target
+
+    @target.setter
+    def target(self, value: ArrayLike | None) -> None:
+        self._target = None if value is None else _frozen(as_pose("target", value))
+        _touch()
+
+    def set_target(self, target: ArrayLike | None) -> None:
+        """Set the target pose (4, 4) [m] (None: none)."""
+        self.target = target
+
+    @property
+    def position_weight(self) -> FloatArray:
+        """(3,) weights of the vx vy vz axes."""
+        return self._position_weight
+
+    @position_weight.setter
+    def position_weight(self, value: ArrayLike) -> None:
+        self._position_weight = _frozen(_axis_weights("position_weight", value))
+        _touch()
+
+    @property
+    def orientation_weight(self) -> FloatArray:
+        """(3,) weights of the wx wy wz axes."""
+        return self._orientation_weight
+
+    @orientation_weight.setter
+    def orientation_weight(self, value: ArrayLike) -> None:
+        self._orientation_weight = _frozen(_axis_weights("orientation_weight", value))
+        _touch()
+
+    @property
+    def weights(self) -> FloatArray:
+        """(6,) the per-axis weights, position then orientation (read-only)."""
+        return np.concatenate([self._position_weight, self._orientation_weight])
 
     @property
     def gain(self) -> float:
-        """K [1/s] (read-only: a controller packs it once; build a new one for another gain)."""
+        """Gain on the pose error [1/s]."""
         return self._gain
 
     @gain.setter
     def gain(self, value: float) -> None:
-        raise InvalidInputError(
-            f"PoseTask.gain is read-only (a controller packs it once); got {value!r}: build a new "
-            "QPController(..., tracking_gain=...)"
-        )
+        self._gain = as_bounded("gain", value, MAX_GAIN, " [1/s]")
+        _touch()
 
-    def compute_twist(self, T: FloatArray, T_target: FloatArray, twist_ff: FloatArray | None) -> FloatArray:
-        """Commanded twist (6,) [m/s, rad/s] from pose T (4, 4) toward T_target (4, 4), base frame."""
-        twist = _pose_twist(T, T_target, self.gain)
-        return twist if twist_ff is None else twist + twist_ff
+    @property
+    def axes(self) -> str:
+        """ "base" or "local": the axes the weights and the command apply to."""
+        return self._axes
 
-    def command(self, state: StepState) -> FloatArray:
-        """xi* (6,) [m/s, rad/s] toward state.target, in the task's frame."""
-        assert state.target is not None
-        return self.command_at(state.T, state.target, state.twist_ff)
+    @axes.setter
+    def axes(self, value: str) -> None:
+        if value not in AXES:
+            raise InvalidInputError(f"axes must be one of {list(AXES)}; got {value!r}")
+        self._axes = value
+        _touch()
 
-    def command_at(self, T: FloatArray, T_target: FloatArray, twist_ff: FloatArray | None) -> FloatArray:
-        """xi* (6,) [m/s, rad/s] from pose T (4, 4) toward T_target (4, 4), in the task's frame."""
-        xi = self.compute_twist(T, T_target, twist_ff)
-        if self.frame == "tool":
-            R = T[:3, :3]
-            xi = np.concatenate([R.T @ xi[:3], R.T @ xi[3:]])
-        return xi
+    @property
+    def twist_ff(self) -> FloatArray:
+        """(6,) feed-forward twist [m/s, rad/s] in the base frame."""
+        return self._twist_ff
+
+    @twist_ff.setter
+    def twist_ff(self, value: ArrayLike | None) -> None:
+        self._twist_ff = _frozen(np.zeros(6) if value is None else as_vector("twist_ff", value, 6))
+        _touch()
+
+    def pack(self, robot: object, dt: float) -> FloatArray:
+        """The compiled step's parameters (FRAME_SIZE,) for `robot` (the frame resolved)."""
+        k, X = robot.frame_ref(self._frame)  # type: ignore[attr-defined]
+        p = np.zeros(FRAME_SIZE)
+        p[F_K] = k
+        p[F_X : F_X + 16] = X.reshape(16)
+        if self._target is not None:
+            p[F_HAS_TARGET] = 1.0
+            p[F_TARGET : F_TARGET + 16] = self._target.reshape(16)
+        p[F_FF : F_FF + 6] = self._twist_ff
+        p[F_W : F_W + 3] = self._position_weight
+        p[F_W + 3 : F_W + 6] = self._orientation_weight
+        p[F_GAIN] = self._gain
+        p[F_LOCAL] = 1.0 if self._axes == "local" else 0.0
+        return p
 
     def compute_objective(self, state: StepState) -> tuple[FloatArray, FloatArray]:
-        """The twist task's (H, c) for the command toward state.target."""
-        assert state.weights is not None
-        H, c, _ = _twist_objective(state.J, state.T, self.command(state), state.weights, self.frame)
+        """(H (n, n), c (n,)) at state.configuration (frame_objective)."""
+        configuration = state.configuration
+        if configuration is None:
+            raise InvalidInputError("FrameTask needs the step's configuration (state.configuration)")
+        T, J = configuration.pose_jacobian(self._frame)
+        n = J.shape[1]
+        H, c = np.zeros((n, n)), np.zeros(n)
+        frame_objective(T, J, self.pack(configuration.robot, state.dt), H, c, np.empty(6))
         return H, c
+
+    def __repr__(self) -> str:
+        return f"FrameTask(frame={self._frame!r}, gain={self._gain}, axes={self._axes!r})"
 
 
 class PostureTask(Task):
     """Pull toward a rest configuration: minimise weight/2 ||dq - k (q_rest - q)||^2.
 
-    q_rest: (n,) [rad]; weight >= 0: well below the task's J^T W^2 J (~1e-2 for the Lynx's
-    position rows) so it mostly moves the task's null space, well above the damping floor^2
-    (1e-6) so damping does not cancel it; the default 1e-4 leaks ~1e-3 of its motion into the
-    task; at most 1e6. gain k [1/s], at most 1e6. Adds weight I to H and -weight k (q_rest - q)
-    to c.
+    q_rest: (n,) [rad]; weight >= 0: well below the task's J^T W^2 J so it mostly moves the
+    task's null space, well above the damping floor^2 so damping does not cancel it (the
+    default 1e-4 suits the Lynx; `QPController` scales it with the arm's reach); at most 1e6.
+    gain k [1/s], at most 1e6. Adds weight I to H and -weight k (q_rest - q) to c. Live.
     """
 
+    code = POSTURE
+
     def __init__(self, q_rest: ArrayLike, weight: float = 1e-4, gain: float = 1.0) -> None:
-        rest = as_float_array("q_rest", q_rest)
+        self.q_rest = q_rest
+        self.weight = weight
+        self.gain = gain
+
+    @property
+    def q_rest(self) -> FloatArray:
+        """(n,) the rest configuration [rad] (read-only)."""
+        return self._q_rest
+
+    @q_rest.setter
+    def q_rest(self, value: ArrayLike) -> None:
+        rest = as_float_array("q_rest", value)
         if rest.ndim != 1:
             raise InvalidInputError(f"q_rest must be a 1-D configuration; got shape {rest.shape}")
         check_finite("q_rest", rest)
-        self.q_rest = rest.copy()  # its own copy, read-only: a controller packs it once
-        self.q_rest.flags.writeable = False
-        self.weight = as_bounded("posture weight", weight, MAX_WEIGHT)
-        self.gain = as_bounded("posture gain", gain, MAX_GAIN, " [1/s]")
+        self._q_rest = _frozen(rest)
+        _touch()
+
+    @property
+    def weight(self) -> float:
+        """The pull's weight (>= 0)."""
+        return self._weight
+
+    @weight.setter
+    def weight(self, value: float) -> None:
+        self._weight = as_bounded("posture weight", value, MAX_WEIGHT)
+        _touch()
+
+    @property
+    def gain(self) -> float:
+        """The pull's gain [1/s]."""
+        return self._gain
+
+    @gain.setter
+    def gain(self, value: float) -> None:
+        self._gain = as_bounded("posture gain", value, MAX_GAIN, " [1/s]")
+        _touch()
+
+    def pack(self, robot: object, dt: float) -> FloatArray:
+        """[weight, gain, q_rest (n)]."""
+        n = robot.n  # type: ignore[attr-defined]
+        if self._q_rest.shape != (n,):
+            raise InvalidInputError(f"posture q_rest must have shape ({n},); got {self._q_rest.shape}")
+        return np.concatenate([[self._weight, self._gain], self._q_rest])
 
     def compute_objective(self, state: StepState) -> tuple[float, FloatArray]:
-        """(diagonal weight added to H, term added to c (n,))."""
-        return self.weight, -self.weight * self.gain * (self.q_rest - state.q)
+        """(the diagonal weight added to H, the term added to c (n,))."""
+        c = np.zeros(state.q.shape[0])
+        pull_objective(self._weight, self._gain, self._q_rest, state.q, np.zeros_like(c), c)
+        return self._weight, c
+
+
+class RestPostureTask(Task):
+    """Near singularities, while the task asks for motion, pull toward a rest configuration:
+    minimise s/2 ||dq - k (q_rest - q)||^2 with s = weight p^4 min(1, |v*| / speed)^2, where
+    p = state.singular_proximity (0 away from a singularity, 1 at one) and v* the linear part
+    of the primary task's command.
+
+    Away from singularities s = 0 and it costs no accuracy; at one, where the damping pulls the
+    lost directions toward dq = 0 and leaves the way out to chance, it pulls them toward
+    q_rest. q_rest: (n,) [rad]; weight: s at the singularity (default 2.5e-3); gain k [1/s];
+    speed [m/s] (default 0.1). Live.
+    """
+
+    code = REST
+    _weight: float
+    _gain: float
+    _speed: float
+
+    def __init__(self, q_rest: ArrayLike, weight: float = 2.5e-3, gain: float = 1.0, speed: float = 0.1) -> None:
+        self.q_rest = q_rest
+        self.weight = weight
+        self.gain = gain
+        self.speed = speed
+
+    @property
+    def q_rest(self) -> FloatArray:
+        """(n,) the rest configuration [rad] (read-only)."""
+        return self._q_rest
+
+    @q_rest.setter
+    def q_rest(self, value: ArrayLike) -> None:
+        rest = as_float_array("rest", value)
+        if rest.ndim != 1:
+            raise InvalidInputError(f"rest must be a 1-D configuration [rad]; got shape {rest.shape}")
+        check_finite("rest", rest)
+        self._q_rest = _frozen(rest)
+        _touch()
+
+    weight = property(
+        lambda self: self._weight,
+        lambda self, v: self._set("_weight", "rest weight", v, MAX_WEIGHT, ""),
+        doc="s at a singularity (>= 0).",
+    )
+    gain = property(
+        lambda self: self._gain,
+        lambda self, v: self._set("_gain", "rest gain", v, MAX_GAIN, " [1/s]"),
+        doc="The pull's gain [1/s].",
+    )
+    speed = property(
+        lambda self: self._speed,
+        lambda self, v: self._set("_speed", "rest speed", v, MAX_GAIN, " [m/s]"),
+        doc="Command speed [m/s] at which the pull is full.",
+    )
+
+    def _set(self, attribute: str, name: str, value: float, upper: float, unit: str) -> None:
+        setattr(self, attribute, as_bounded(name, value, upper, unit))
+        _touch()
+
+    def pack(self, robot: object, dt: float) -> FloatArray:
+        """[weight, gain, speed, q_rest (n)]."""
+        n = robot.n  # type: ignore[attr-defined]
+        if self._q_rest.shape != (n,):
+            raise InvalidInputError(f"rest must have shape ({n},) [rad]; got {self._q_rest.shape}")
+        return np.concatenate([[self._weight, self._gain, self._speed], self._q_rest])
+
+    def compute_objective(self, state: StepState) -> tuple[float, FloatArray]:
+        """(s on the diagonal, -s k (q_rest - q) added to c (n,))."""
+        # no command known: the full pull (a speed of 0 reads as "always full" too)
+        xi, speed = (np.zeros(6), 0.0) if state.xi is None else (state.xi, self._speed)
+        s = rest_scale(self._weight, state.singular_proximity, xi, speed)
+        c = np.zeros(state.q.shape[0])
+        pull_objective(s, self._gain, self._q_rest, state.q, np.zeros_like(c), c)
+        return s, c
 
 
 class GuideTask(Task):
     """Pull toward a guide configuration that reaches the target (from `solve_ik`): minimise
     weight/2 ||dq - v_g - k (q_guide - q)||^2 while a guide is set, nothing while none is.
 
-    Unlike PostureTask it is strong (default weight 1, well above the twist task's J^T W^2 J):
-    where a straight Cartesian descent runs into a joint limit (a local minimum of
-    differential IK), or stalls at a singularity, the arm follows the guide through joint
+    Strong (default weight 1, above the task's J^T W^2 J): where a straight Cartesian descent
+    runs into a joint limit or stalls at a singularity, the arm follows the guide through joint
     space, inside the limits; at the guide both terms vanish, so it costs no accuracy there.
-    gain k [1/s] (default 40; a step covers at most half the way, k dt <= 0.5, whatever the
-    gain); v_g [rad/s] the guide's own velocity when it moves (else 0).
+    gain k [1/s] (default 40; a step covers at most half the way, k dt <= 0.5); v_g [rad/s] the
+    guide's own velocity when it moves. QPController.track sets it (qp/guide.py has the rules:
+    when a held target is searched, when a moving one is followed, when the guide lets go).
 
-    QPController.track sets it, judging the error by its largest weighted axis (m; an angle
-    counts as 0.1 m per rad). A target held from one call to the next (moved by at most
-    `release` since the guide's search began: jitter and slow drift count as held) and more
-    than `engage` off is searched by solve_ik's starts, one start a call (every start runs; the
-    guide is the answer the joints reach soonest at their speed limits; out of reach, the
-    closest point found). Near a singularity (the adaptive damping's threshold), a moving
-    target more than `engage` off (follow=True) is followed by one bounded Levenberg-Marquardt
-    run a call from the last guide, its velocity fed forward (the way out of a singular start;
-    an answer more than 1 s away at the speed limits is another branch and is not taken).
-    Within `release` of a held target or `engage` of a moving one, the guide lets go, so
-    posture and null-space tasks work there, and a task that is nearly met is never overridden
-    by a joint-space pull.
-
-    weight > 0 (default 1), gain > 0 [1/s] (default 40), release [m] (default 1e-4) <= engage
-    [m] (default 1e-3, at most 1), follow (default True). The parameters are read-only; each
-    QPController keeps its own copy of the task it is given (the guide is per controller).
+    weight > 0, gain > 0 [1/s], release [m] (default 1e-4) <= engage [m] (default 1e-3, at
+    most 1), follow (default True): frozen (build another GuideTask); the guide configuration
+    is the controller's state (`set_guide`).
     """
+
+    code = GUIDE
+    _weight: float
+    _gain: float
+    _release: float
+    _engage: float
+    _follow: bool
+    q_guide: FloatArray | None
+    """(n,) the configuration pulled toward [rad], or None."""
+    velocity: FloatArray | None
+    """(n,) its velocity [rad/s] (a feed-forward), or None."""
 
     def __init__(
         self, weight: float = 1.0, gain: float = 40.0, release: float = 1e-4, engage: float = 1e-3, follow: bool = True
     ) -> None:
-        self._weight = as_bounded("guide weight", weight, MAX_WEIGHT)
-        self._gain = as_bounded("guide gain", gain, MAX_GAIN, " [1/s]")
+        object.__setattr__(self, "_weight", as_bounded("guide weight", weight, MAX_WEIGHT))
+        object.__setattr__(self, "_gain", as_bounded("guide gain", gain, MAX_GAIN, " [1/s]"))
         for name, value in (("weight", self._weight), ("gain", self._gain)):
             if value == 0.0:
                 raise InvalidInputError(f"guide {name} must be > 0 (QPController(guide=False) turns the guide off)")
-        self._release = as_bounded("guide release", release, 1.0, " [m]")
-        self._engage = as_bounded("guide engage", engage, 1.0, " [m]")
+        object.__setattr__(self, "_release", as_bounded("guide release", release, 1.0, " [m]"))
+        object.__setattr__(self, "_engage", as_bounded("guide engage", engage, 1.0, " [m]"))
         if self._release > self._engage:
             raise InvalidInputError(
                 f"guide release must be <= engage (let go closer than it takes hold); got release {release!r}, "
@@ -286,11 +501,9 @@ class GuideTask(Task):
             )
         if not isinstance(follow, bool):
             raise InvalidInputError(f"guide follow must be True or False; got {follow!r}")
-        self._follow = follow
-        self.q_guide: FloatArray | None = None
-        self.velocity: FloatArray | None = None
-        self._no_pull = np.zeros(0)
-        self._on_change: Callable[[], None] | None = None  # the owning controller's repacking
+        object.__setattr__(self, "_follow", follow)
+        object.__setattr__(self, "q_guide", None)
+        object.__setattr__(self, "velocity", None)
 
     weight = property(lambda self: self._weight, doc="Weight of the pull (> 0).")
     gain = property(lambda self: self._gain, doc="Gain of the pull [1/s] (> 0).")
@@ -298,60 +511,35 @@ class GuideTask(Task):
     engage = property(lambda self: self._engage, doc="Error [m] over which the guide takes hold.")
     follow = property(lambda self: self._follow, doc="Whether a moving target is followed near a singularity.")
 
+    def __setattr__(self, name: str, value: object) -> None:
+        raise InvalidInputError(
+            f"GuideTask.{name} cannot be assigned (its parameters are frozen: build a new GuideTask and give it to "
+            "QPController(guide=...); the guide configuration is set by set_guide)"
+        )
+
     def set_guide(self, q_guide: FloatArray | None, velocity: FloatArray | None = None) -> None:
         """The configuration (n,) [rad] to pull toward, or None to stop pulling; velocity (n,)
         [rad/s]: how fast that configuration moves (a feed-forward), None for a still one."""
-        self.q_guide = q_guide
-        self.velocity = velocity
-        if self._on_change is not None:
-            self._on_change()
+        object.__setattr__(self, "q_guide", None if q_guide is None else _frozen(q_guide))
+        object.__setattr__(self, "velocity", None if velocity is None else _frozen(velocity))
+        _touch()
 
-    def compute_objective(self, state: StepState) -> tuple[float, FloatArray]:
-        """(diagonal weight added to H, term added to c (n,)); (0, 0) while no guide is set."""
+    def pack(self, robot: object, dt: float) -> FloatArray:
+        """[weight (< 0: no guide set), gain min(k, 0.5 / dt), q_guide (n), v_g (n)]."""
+        n = robot.n  # type: ignore[attr-defined]
         if self.q_guide is None:
-            if self._no_pull.shape != state.q.shape:  # made once, not per step
-                self._no_pull = np.zeros(state.q.shape[0])
-            return 0.0, self._no_pull
-        gain = min(self.gain, 0.5 / state.dt)
-        pull = gain * (self.q_guide - state.q)
-        if self.velocity is not None:
-            pull += self.velocity
-        return self.weight, -self.weight * pull
-
-
-class RestPostureTask(Task):
-    """Near singularities, while the task asks for motion, pull toward a rest configuration:
-    minimise s/2 ||dq - k (q_rest - q)||^2 with s = weight p^4 min(1, |v*| / speed)^2, where
-    p = state.singular_proximity (0 away from a singularity, 1 at one) and v* is the linear
-    part of the task's command.
-
-    Away from singularities s = 0 and the task does nothing, so it costs no accuracy. At one,
-    where the damping pulls the lost directions toward dq = 0 and leaves the way out to chance
-    (an arm at full stretch may fold its elbow the wrong way and end pressed against its
-    limits), it pulls them toward q_rest instead. The fourth power and the speed factor keep
-    it out of the way once the reference is followed near a singularity it can reach (a
-    steady pull there would hold the arm millimetres off). q_rest: (n,) [rad]; weight: s at
-    the singularity (default 2.5e-3); gain k [1/s]; speed [m/s] (default 0.1: 1 cm of error
-    at the tracking gain 10 /s).
-    """
-
-    def __init__(self, q_rest: ArrayLike, weight: float = 2.5e-3, gain: float = 1.0, speed: float = 0.1) -> None:
-        rest = as_float_array("rest", q_rest)
-        if rest.ndim != 1:
-            raise InvalidInputError(f"rest must be a 1-D configuration [rad]; got shape {rest.shape}")
-        check_finite("rest", rest)
-        self.q_rest = rest.copy()
-        self.q_rest.flags.writeable = False
-        self.weight = as_bounded("rest weight", weight, MAX_WEIGHT)
-        self.gain = as_bounded("rest gain", gain, MAX_GAIN, " [1/s]")
-        self.speed = as_bounded("rest speed", speed, MAX_GAIN, " [m/s]")
+            return np.concatenate([[-1.0, 0.0], np.zeros(2 * n)])
+        velocity = np.zeros(n) if self.velocity is None else self.velocity
+        return np.concatenate([[self._weight, min(self._gain, 0.5 / dt)], self.q_guide, velocity])
 
     def compute_objective(self, state: StepState) -> tuple[float, FloatArray]:
-        """(s on the diagonal, -s k (q_rest - q) added to c (n,))."""
-        proximity = state.singular_proximity
-        s = self.weight * (proximity * proximity) ** 2
-        if s > 0.0 and state.xi is not None:
-            v = state.xi
-            ratio = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) / self.speed if self.speed > 0 else 1.0
-            s *= min(1.0, ratio) ** 2
-        return s, -s * self.gain * (self.q_rest - state.q)
+        """(the diagonal weight added to H, the term added to c (n,)); (0, 0) while no guide is set."""
+        c = np.zeros(state.q.shape[0])
+        if self.q_guide is None:
+            return 0.0, c
+        velocity = np.zeros_like(c) if self.velocity is None else self.velocity
+        pull_objective(self._weight, min(self._gain, 0.5 / state.dt), self.q_guide, state.q, velocity, c)
+        return self._weight, c
+
+    def __copy__(self) -> GuideTask:
+        return GuideTask(self._weight, self._gain, self._release, self._engage, self._follow)

@@ -77,3 +77,23 @@ def transform(rotation: FloatArray, translation: FloatArray) -> FloatArray:
     T[:3, :3] = rotation
     T[:3, 3] = translation
     return T
+
+
+def chain_frames(
+    named: list[tuple[str, int, FloatArray]], placements: list[FloatArray], end_effector: str | None
+) -> dict[str, tuple[int, FloatArray]]:
+    """The named frames of a chain as (chain frame index k, X fixed in chain frame k), from
+    (name, k, C): the frame is C (4, 4) after the motion of joint k - 1 (the base for k = 0),
+    and chain frame k is that moving frame times placements[k], so X = placements[k]^-1 C.
+    The end effector (chain frame n, X = I) keeps its exact identity."""
+    frames: dict[str, tuple[int, FloatArray]] = {}
+    n = len(placements) - 1
+    for name, k, C in named:
+        P = placements[k]
+        inverse = np.eye(4)
+        inverse[:3, :3] = P[:3, :3].T
+        inverse[:3, 3] = -P[:3, :3].T @ P[:3, 3]
+        frames[name] = (k, inverse @ C)
+    if end_effector is not None:
+        frames[end_effector] = (n, np.eye(4))
+    return frames

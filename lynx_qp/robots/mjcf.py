@@ -17,7 +17,7 @@ import numpy as np
 from ..arm import DEFAULT_DQ_MAX, ArmSource, SerialArm
 from ..exceptions import ArmFileError
 from ..kinematics import Chain
-from ._common import MAX_VALUE, FloatArray, brief, read_text, transform
+from ._common import MAX_VALUE, FloatArray, brief, chain_frames, read_text, transform
 from ._common import names_list as _show
 
 
@@ -126,6 +126,8 @@ def load_mjcf(path: Path, end_effector: str | None = None) -> SerialArm:
     on_chain: set[int] = set()
     placements, axes, prismatic, lower, upper, names = [], [], [], [], [], []
     carried = np.eye(4)
+    body_frames: dict[int, tuple[int, FloatArray]] = {}
+    named: list[tuple[str, int, FloatArray]] = []
     for b in path_bodies:
         _check(source, f"body {brief(bodies[b])} pos", model.body_pos[b])
         _check(source, f"body {brief(bodies[b])} orientation (quat)", model.body_quat[b])
@@ -168,6 +170,9 @@ def load_mjcf(path: Path, end_effector: str | None = None) -> SerialArm:
             upper.append(float(model.jnt_range[j, 1]) if limited else np.inf)
             names.append(name)
             on_chain.add(j)
+        if bodies[b]:
+            body_frames[b] = (len(names), carried)
+            named.append((bodies[b], len(names), carried))
     if site >= 0:
         _check(source, f"site {brief(sites[site])} pos", model.site_pos[site])
         _check(source, f"site {brief(sites[site])} orientation (quat)", model.site_quat[site])
@@ -185,6 +190,11 @@ def load_mjcf(path: Path, end_effector: str | None = None) -> SerialArm:
             )
     if len(set(names)) != len(names):
         raise ArmFileError(f"{source}: the chain's joint names repeat: {names}")
+    for s in range(model.nsite):
+        owner = int(model.site_bodyid[s])
+        if sites[s] and owner in body_frames and s != site:
+            k, C = body_frames[owner]
+            named.append((sites[s], k, C @ transform(_rotation(model.site_quat[s]), model.site_pos[s])))
     placements.append(carried)
     return SerialArm.from_chain(
         Chain.make(placements, axes, prismatic),
@@ -194,4 +204,5 @@ def load_mjcf(path: Path, end_effector: str | None = None) -> SerialArm:
         name=path.stem,
         joint_names=names,
         source=ArmSource(path, "mjcf", end_effector, kind),
+        frames=chain_frames(named, placements, end_effector),
     )

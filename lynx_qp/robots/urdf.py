@@ -16,7 +16,7 @@ import numpy as np
 from ..arm import DEFAULT_DQ_MAX, ArmSource, SerialArm
 from ..exceptions import ArmFileError
 from ..kinematics import Chain
-from ._common import FloatArray, brief, numbers, read_text, rpy_matrix, transform
+from ._common import FloatArray, brief, chain_frames, numbers, read_text, rpy_matrix, transform
 from ._common import names_list as _show
 
 MOVABLE = ("revolute", "continuous", "prismatic")
@@ -173,8 +173,10 @@ def load_urdf(path: Path, end_effector: str | None = None) -> SerialArm:
             f"(its chain starts at link {brief(link)})"
         )
     chain.reverse()
-    placements, axes, prismatic, lower, upper, speed, names = [], [], [], [], [], [], []
+    placements, axes, prismatic, lower, upper, speed = [], [], [], [], [], []
+    names: list[str] = []
     carried = np.eye(4)
+    links_on_chain: list[tuple[str, int, FloatArray]] = [(base, 0, carried)]  # (link, joints before it, pose)
     for joint in chain:
         if joint.type not in SUPPORTED:
             raise ArmFileError(
@@ -185,6 +187,7 @@ def load_urdf(path: Path, end_effector: str | None = None) -> SerialArm:
         placement = joint.placement(source)
         if joint.type == "fixed":
             carried = carried @ placement
+            links_on_chain.append((joint.child, len(names), carried))
             continue
         if joint.element.find("mimic") is not None:
             raise ArmFileError(f"{source}: {joint.where} <mimic>: a mimic joint on the chain is not supported")
@@ -197,6 +200,7 @@ def load_urdf(path: Path, end_effector: str | None = None) -> SerialArm:
         upper.append(high)
         speed.append(limit)
         names.append(joint.name)
+        links_on_chain.append((joint.child, len(names), carried))
     if not names:
         raise ArmFileError(
             f"{source}: end_effector: no movable joint between the root link {brief(base)} and link "
@@ -211,4 +215,5 @@ def load_urdf(path: Path, end_effector: str | None = None) -> SerialArm:
         name=root.get("name") or path.stem,
         joint_names=names,
         source=ArmSource(path, "urdf", end_effector, "link"),
+        frames=chain_frames(links_on_chain, placements, end_effector),
     )

@@ -10,9 +10,9 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import Discriminator, Field, Tag, ValidationInfo, create_model, field_validator
 
+from .._checks import MAX_WEIGHT
 from .._fields import MAX_ANGLE, MAX_TIME, Angle, FileModel, show
 from ..controllers import CONTROLLER_TYPES, DEFAULT_CONTROLLER, ControllerOptions
-from ..qp.tasks import MAX_WEIGHT
 from ..robots import SUFFIXES as ARM_SUFFIXES
 from .references import REFERENCE_TYPES, ReferenceOptions
 

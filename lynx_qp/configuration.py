@@ -1,0 +1,59 @@
+"""Configuration: a robot at q, every chain frame computed once; any frame's pose and Jacobian."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._checks import as_configuration
+from .kinematics import frame_from_frames, frames_into
+
+FloatArray = NDArray[np.float64]
+
+
+class Configuration:
+    """The kinematics of `robot` at q (n,) [rad], shared by every term of a step.
+
+    The chain frames (n + 1, 4, 4) are computed once, here (one compiled call); `pose(frame)` and
+    `jacobian(frame)` of any frame (None: the end effector; a name of robot.frame_names; a chain
+    frame index) are derived from them on first use and cached. Arrays returned are read-only.
+    """
+
+    def __init__(self, robot: Any, q: ArrayLike) -> None:
+        self.robot = robot
+        array = as_configuration("q", q, robot.n, allow_batch=False)
+        self.q: FloatArray = np.array(array, dtype=np.float64)
+        self.q.flags.writeable = False
+        self.frames = np.empty((robot.n + 1, 4, 4))
+        frames_into(robot.chain.table, self.q, self.frames)
+        self.frames.flags.writeable = False
+        self._cache: dict[object, tuple[FloatArray, FloatArray]] = {}
+
+    def pose_jacobian(self, frame: str | int | None = None) -> tuple[FloatArray, FloatArray]:
+        """(pose (4, 4) in the base frame [m], geometric Jacobian (6, n) of its origin, rows
+        vx vy vz then wx wy wz in the base frame) of `frame`."""
+        key = frame
+        cached = self._cache.get(key)
+        if cached is None:
+            k, X = self.robot.frame_ref(frame)
+            T = np.empty((4, 4))
+            J = np.empty((6, self.robot.n))
+            frame_from_frames(self.robot.chain.table, self.frames, k, X, T, J)
+            T.flags.writeable = False
+            J.flags.writeable = False
+            cached = (T, J)
+            self._cache[key] = cached
+        return cached
+
+    def pose(self, frame: str | int | None = None) -> FloatArray:
+        """(4, 4) pose of `frame` in the base frame [m]."""
+        return self.pose_jacobian(frame)[0]
+
+    def jacobian(self, frame: str | int | None = None) -> FloatArray:
+        """(6, n) geometric Jacobian of `frame`'s origin (rows v then omega, base frame)."""
+        return self.pose_jacobian(frame)[1]
+
+    def __repr__(self) -> str:
+        return f"Configuration({self.robot!r}, q={self.q.tolist()})"

@@ -1,0 +1,139 @@
+"""SO(3) and SE(3) in one place, compiled: exp, log, the pose error, composition, interpolation.
+
+Every term that needs a rotation's log or a pose error (the frame tasks, solve_ik, the
+guide, the references) calls these kernels. Conventions: a rotation vector r (3,) [rad] is
+axis * angle, exp(r) = the rotation by |r| about r / |r|; a twist is (v (3,) [m/s], w (3,)
+[rad/s]) in the base frame; the pose error from T to T* is [p* - p; log(R* R^T)], the
+base-frame motion that takes T to T* (its angular part exact at every angle, the half turn
+included).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._jit import R1, R2, f8, njit
+
+FloatArray = NDArray[np.float64]
+
+
+def so3_log(E: FloatArray) -> FloatArray:
+    """log(E) as a rotation vector (3,) [rad] of a rotation matrix E (3, 3).
+
+    The angle by atan2 of the skew and symmetric parts (exact to rounding at every angle);
+    near a half turn the axis comes from the symmetric part and the sign from the skew part.
+    """
+    sx = (E[2, 1] - E[1, 2]) / 2.0
+    sy = (E[0, 2] - E[2, 0]) / 2.0
+    sz = (E[1, 0] - E[0, 1]) / 2.0
+    sin_angle = math.sqrt(sx * sx + sy * sy + sz * sz)
+    cos_angle = (E[0, 0] + E[1, 1] + E[2, 2] - 1.0) / 2.0
+    angle = math.atan2(sin_angle, cos_angle)
+    out = np.empty(3)
+    if cos_angle > -0.9:  # angle below ~2.69 rad: the skew part fixes the axis well
+        factor = 1.0 if sin_angle < 1e-300 else angle / sin_angle
+        out[0] = factor * sx
+        out[1] = factor * sy
+        out[2] = factor * sz
+        return out
+    # (E + E^T) / 2 = cos I + (1 - cos) a a^T: the column of the largest diagonal entry gives a
+    best = 0
+    for i in range(3):
+        if E[i, i] > E[best, best]:
+            best = i
+    scale = 1.0 - cos_angle
+    for i in range(3):
+        symmetric = (E[i, best] + E[best, i]) / 2.0
+        out[i] = (symmetric - (cos_angle if i == best else 0.0)) / scale
+    norm = math.sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2])
+    sign = 1.0 if out[0] * sx + out[1] * sy + out[2] * sz >= 0.0 else -1.0
+    for i in range(3):
+        out[i] *= sign * angle / norm
+    return out
+
+
+so3_log = njit(R2)(so3_log)
+
+
+def so3_exp(r: FloatArray) -> FloatArray:
+    """exp of a rotation vector r (3,) [rad]: the rotation matrix (3, 3) (Rodrigues' formula)."""
+    angle = math.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2])
+    R = np.empty((3, 3))
+    if angle < 1e-8:  # second order: 1 - angle^2/6 and 1/2 - angle^2/24 to rounding
+        a = 1.0 - angle * angle / 6.0
+        b = 0.5 - angle * angle / 24.0
+    else:
+        a = math.sin(angle) / angle
+        b = (1.0 - math.cos(angle)) / (angle * angle)
+    x, y, z = r[0], r[1], r[2]
+    R[0, 0] = 1.0 - b * (y * y + z * z)
+    R[1, 1] = 1.0 - b * (x * x + z * z)
+    R[2, 2] = 1.0 - b * (x * x + y * y)
+    R[0, 1] = b * x * y - a * z
+    R[1, 0] = b * x * y + a * z
+    R[0, 2] = b * x * z + a * y
+    R[2, 0] = b * x * z - a * y
+    R[1, 2] = b * y * z - a * x
+    R[2, 1] = b * y * z + a * x
+    return R
+
+
+so3_exp = njit(R1)(so3_exp)
+
+
+def pose_error(T: FloatArray, T_target: FloatArray, gain: float) -> FloatArray:
+    """gain [p* - p; log(R* R^T)] (6,) from pose T (4, 4) to T_target (4, 4), base frame [m, rad]."""
+    E = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            E[i, j] = T_target[i, 0] * T[j, 0] + T_target[i, 1] * T[j, 1] + T_target[i, 2] * T[j, 2]
+    rotation = so3_log(E)
+    twist = np.empty(6)
+    for i in range(3):
+        twist[i] = gain * (T_target[i, 3] - T[i, 3])
+        twist[3 + i] = gain * rotation[i]
+    return twist
+
+
+pose_error = njit(R2, R2, f8)(pose_error)
+
+
+def orientation_error(R_target: ArrayLike, R: ArrayLike) -> FloatArray:
+    """Rotation vector (3,) [rad] of R_target R^T in the base frame: the turn from R to R_target."""
+    E = np.asarray(R_target, dtype=np.float64) @ np.asarray(R, dtype=np.float64).T
+    return so3_log(np.ascontiguousarray(E))
+
+
+def compose(T_a: ArrayLike, T_b: ArrayLike) -> FloatArray:
+    """T_a T_b (4, 4): pose b expressed in frame a, taken to a's parent frame."""
+    return np.asarray(T_a, dtype=np.float64) @ np.asarray(T_b, dtype=np.float64)
+
+
+def inverse(T: ArrayLike) -> FloatArray:
+    """The inverse (4, 4) of a rigid transform: [R^T, -R^T p]."""
+    pose = np.asarray(T, dtype=np.float64)
+    out = np.eye(4)
+    out[:3, :3] = pose[:3, :3].T
+    out[:3, 3] = -pose[:3, :3].T @ pose[:3, 3]
+    return out
+
+
+def slerp(R_a: ArrayLike, R_b: ArrayLike, s: float) -> FloatArray:
+    """The rotation (3, 3) a fraction s in [0, 1] of the way from R_a to R_b along the shortest
+    arc: exp(s log(R_b R_a^T)) R_a (the base-frame angular velocity of a uniform s is constant)."""
+    Ra = np.asarray(R_a, dtype=np.float64)
+    step = orientation_error(R_b, Ra)
+    return so3_exp(s * step) @ Ra
+
+
+def interpolate(T_a: ArrayLike, T_b: ArrayLike, s: float) -> FloatArray:
+    """The pose (4, 4) a fraction s of the way from T_a to T_b: positions linearly, rotations by slerp."""
+    a = np.asarray(T_a, dtype=np.float64)
+    b = np.asarray(T_b, dtype=np.float64)
+    out = np.eye(4)
+    out[:3, :3] = slerp(a[:3, :3], b[:3, :3], s)
+    out[:3, 3] = (1.0 - s) * a[:3, 3] + s * b[:3, 3]
+    return out

@@ -1,0 +1,155 @@
+"""What one step returns: the joint velocity, a Status flag, and what the step saw."""
+
+from __future__ import annotations
+
+import enum
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .linalg import kth_singular_value
+
+FloatArray = NDArray[np.float64]
+LAZY = -1.0
+_BOUND_TOL = 1e-9
+
+
+class Status(enum.Flag):
+    """What a step repaired or met; str() is the word written in records: "optimal" when
+    nothing, else the names joined by "+" ("outside_limits+solver_fallback")."""
+
+    OPTIMAL = 0
+    OUTSIDE_LIMITS = 1
+    """q started outside its position limits; the bounds only move it back."""
+    ACCELERATION_RELAXED = 2
+    """The acceleration bound was relaxed (only after a start outside the limits)."""
+    SOLVER_FALLBACK = 4
+    """The QP was not finite or the solver failed: the smallest dq within the bounds that breaks
+    the rows least was used."""
+    SOLVER_INACCURATE = 8
+    """An iterative solver's answer could not be refined to the exact optimum."""
+    INFEASIBLE = 16
+    """The rows G dq <= h could not all hold within the bounds: the dq breaking them least."""
+
+    def __str__(self) -> str:
+        if not self:
+            return "optimal"
+        return "+".join(member.name.lower() for member in Status if member and member in self)  # type: ignore[union-attr]
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, str):
+            return str(self) == other
+        return super().__eq__(other)
+
+    def __hash__(self) -> int:
+        return hash(str(self))  # equal to its word, so sets and dicts of either agree
+
+    def __contains__(self, other: object) -> bool:
+        if isinstance(other, str):
+            return other in str(self).split("+")
+        return isinstance(other, Status) and super().__contains__(other)
+
+
+def status_of(flags: int, notes: tuple[str, ...] = ()) -> Status:
+    """The Status of a compiled step's flags (limits.OUTSIDE 1, RELAXED 2; step's FALLBACK 16,
+    INFEASIBLE 32) and of the notes a caller adds ("solver_inaccurate")."""
+    status = Status.OPTIMAL
+    if flags & 1:
+        status |= Status.OUTSIDE_LIMITS
+    if flags & 2:
+        status |= Status.ACCELERATION_RELAXED
+    if flags & 16:
+        status |= Status.SOLVER_FALLBACK
+    if flags & 32:
+        status |= Status.INFEASIBLE
+    if "solver_inaccurate" in notes:
+        status |= Status.SOLVER_INACCURATE
+    return status
+
+
+class Solution:
+    """One step.
+
+    dq: (n,) joint velocity [rad/s], always finite, within [lb, ub]. status: a Status.
+    notes: the flags a user's limits raised (names). solve_time_s: the whole step [s].
+    sigma_min: the smallest of the min(k, n) singular values of the tasks' weighted Jacobian
+    W J (k weighted axes; NaN when none); computed when first read where the step did not
+    need it. damping: the lambda used. lb, ub: (n,) bounds [rad/s]. active_lower,
+    active_upper: (n,) bools, bounds met to 1e-9. solver: who produced dq: "compiled" (the
+    compiled exact solver), another backend's name, "unconstrained" (the unconstrained
+    minimiser met every bound and row: no solver call) or "fallback".
+    """
+
+    __slots__ = ("_lb", "_out", "_sigma_min", "_ub", "_weighted", "damping", "dq", "notes", "solve_time_s", "solver",
+                 "status")  # fmt: skip
+
+    def __init__(
+        self,
+        dq: FloatArray,
+        status: Status,
+        solve_time_s: float,
+        sigma_min: float,
+        damping: float,
+        lb: FloatArray | None,
+        ub: FloatArray | None,
+        solver: str,
+        out: FloatArray | None = None,
+        weighted: int = 0,
+        notes: tuple[str, ...] = (),
+    ) -> None:
+        """lb, ub None: rows 1 and 2 of `out` (the compiled step's), whose rows 4:4+n hold the
+        tasks' H for a LAZY sigma_min (with `weighted`: min(k, n))."""
+        self.dq = dq
+        self.status = status
+        self.solve_time_s = solve_time_s
+        self._sigma_min = sigma_min
+        self.damping = damping
+        self._lb = lb
+        self._ub = ub
+        self.solver = solver
+        self._out = out
+        self._weighted = weighted
+        self.notes = notes
+
+    @property
+    def sigma_min(self) -> float:
+        """The smallest weighted singular value of the step's tasks (see the class)."""
+        if self._sigma_min == LAZY and self._out is not None:
+            n = self._out.shape[1]
+            self._sigma_min = float(kth_singular_value(self._out[4 : 4 + n], self._weighted))
+        return self._sigma_min
+
+    @property
+    def lb(self) -> FloatArray:
+        """(n,) lower bounds of dq [rad/s]."""
+        return self._out[1] if self._lb is None and self._out is not None else self._lb  # type: ignore[return-value]
+
+    @property
+    def ub(self) -> FloatArray:
+        """(n,) upper bounds of dq [rad/s]."""
+        return self._out[2] if self._ub is None and self._out is not None else self._ub  # type: ignore[return-value]
+
+    @property
+    def label(self) -> str:
+        """The status word with the user's notes: what records write."""
+        text = str(self.status)
+        if not self.notes:
+            return text
+        return "+".join(self.notes) if text == "optimal" else "+".join([text, *self.notes])
+
+    @property
+    def active_lower(self) -> NDArray[np.bool_]:
+        """(n,) True where dq is at its lower bound (to 1e-9 rad/s)."""
+        return self.dq <= self.lb + _BOUND_TOL
+
+    @property
+    def active_upper(self) -> NDArray[np.bool_]:
+        """(n,) True where dq is at its upper bound (to 1e-9 rad/s)."""
+        return self.dq >= self.ub - _BOUND_TOL
+
+    def __repr__(self) -> str:
+        return (
+            f"Solution(dq={self.dq!r}, status={str(self.status)!r}, solve_time_s={self.solve_time_s!r}, "
+            f"sigma_min={self.sigma_min!r}, damping={self.damping!r}, lb={self.lb!r}, ub={self.ub!r}, "
+            f"solver={self.solver!r})"
+        )

@@ -1,0 +1,652 @@
+"""The compiled QP step over a program of terms, and `step`, its pure Python entry.
+
+A program is the list of built-in terms as (code, offset) rows into one packed parameter
+vector (each term's `pack`); the step computes every chain frame once, runs each term's own
+kernel (tasks.py, damping.py, limits.py) in program order, adds a user's terms as extra
+matrices (H, c; lb, ub; rows G dq <= h), and solves
+
+    minimise   1/2 dq^T H dq + c^T dq
+    subject to lb <= dq <= ub,  G dq <= h
+
+exactly: the unconstrained minimiser when it meets every bound and row, else the box QP
+(boxqp.box_qp) or, with rows, the dual active-set QP (dualqp.dual_qp). Rows that cannot all
+hold give the dq that breaks them least (a QP with slacks, weighted far above the
+objective), flagged INFEASIBLE; a QP that is not finite gives the smallest dq that keeps
+every bound and breaks the rows least, flagged FALLBACK. dq is never NaN.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._checks import MAX_POSITION, MAX_WEIGHT
+from .._jit import I2, R1, R2, W1, W2, helper, njit
+from ..configuration import Configuration
+from ..exceptions import InfeasibleError, InvalidInputError
+from ..kinematics import frame_from_frames, frame_pose_jacobian_into, frames_into
+from .base import Limit, StepState, Task, stack
+from .boxqp import OPTIMAL, box_qp
+from .damping import AdaptiveDamping, ConstantDamping, damping_lambda, singular_proximity
+from .dualqp import INFEASIBLE as ROWS_INFEASIBLE
+from .dualqp import dual_qp
+from .guide import NEAR as GUIDE_NEAR
+from .guide import ON as GUIDE_ON
+from .guide import guide_check
+from .limits import JOINT_LIMITS, JointLimits, check_dt, joint_bounds
+from .linalg import cholesky, kth_singular_value, solve_lower, solve_upper
+from .solution import Solution, status_of
+from .solvers import COMPILED, make_backend
+from .tasks import (
+    F_FF,
+    F_FF_TASK_AXES,
+    F_HAS_TARGET,
+    F_K,
+    F_TARGET,
+    F_W,
+    F_X,
+    FRAME,
+    FRAME_SIZE,
+    GUIDE,
+    POSTURE,
+    REST,
+    frame_objective,
+    pull_objective,
+    rest_scale,
+    weighted_rows,
+)  # fmt: skip
+
+FloatArray = NDArray[np.float64]
+
+# bits of the step's flags (limits.OUTSIDE = 1 and limits.RELAXED = 2 come first)
+SOLVED_BOX, SOLVED_ROWS, FALLBACK, INFEASIBLE, BAD_INPUT, GUIDE_BUSY, TOO_FAST = 4, 8, 16, 32, 64, 128, 256
+WEIGHTED_SHIFT = 10  # flags >> WEIGHTED_SHIFT: min(k, n), k the weighted axes
+LAZY = -1.0
+"""sigma_min when at least the damping threshold (or the damping is constant): the step does not
+depend on its value, which Solution computes when read."""
+ROW_TOLERANCE = 1e-9
+"""A row G dq <= h + this counts as met by the unconstrained minimiser."""
+
+
+def task_sigma_min(rows: FloatArray, k: int, H: FloatArray, threshold: float) -> float:
+    """sigma_min of the tasks: the min(k, n)-th singular value of the k weighted rows (rows[:k],
+    H their normal matrix (n, n)); NaN when k = 0; LAZY when every singular value is at least
+    `threshold` (a Cholesky factor of M - threshold^2 I exists, M = rows rows^T for k <= n, else
+    H), or the damping is constant (threshold <= 0)."""
+    if k == 0:
+        return math.nan
+    n = H.shape[0]
+    if threshold <= 0.0:
+        return LAZY
+    m = n if k > n else k
+    M = np.empty((m, m))
+    if k > n:
+        M[:, :] = H
+    else:
+        for a in range(k):
+            for b in range(a + 1):
+                total = 0.0
+                for j in range(n):
+                    total += rows[a, j] * rows[b, j]
+                M[a, b] = total
+                M[b, a] = total
+    if cholesky(M, threshold * threshold, 0.0, np.zeros((m, m))):
+        return LAZY
+    return kth_singular_value(H, m)
+
+
+task_sigma_min = helper(task_sigma_min)
+
+
+def _safe_answer(
+    H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, G: FloatArray, h: FloatArray, dq: FloatArray
+) -> None:
+    """dq within the box that breaks the rows G dq <= h least, the objective (H positive definite)
+    deciding among those: first the least squared violation s* (a QP in (dq, s), G dq - s <= h,
+    s >= 0, dq barely regularised), then the objective's minimiser under the rows relaxed by s*
+    (when the rows can hold, s* is 0 to rounding and they hold). Without rows: dq = clip(0)."""
+    n = c.shape[0]
+    m = h.shape[0]
+    if m == 0:
+        for i in range(n):
+            dq[i] = min(max(0.0, lb[i]), ub[i])
+        return
+    size = n + m
+    He = np.zeros((size, size))
+    ce = np.zeros(size)
+    lbe = np.empty(size)
+    ube = np.empty(size)
+    Ge = np.zeros((m, size))
+    for i in range(n):
+        He[i, i] = 1e-12
+        lbe[i] = lb[i]
+        ube[i] = ub[i]
+    for r in range(m):
+        He[n + r, n + r] = 1.0
+        lbe[n + r] = 0.0
+        ube[n + r] = math.inf
+        for j in range(n):
+            Ge[r, j] = G[r, j]
+        Ge[r, n + r] = -1.0
+    x = np.zeros(size)
+    if dual_qp(He, ce, lbe, ube, Ge, h, x) != OPTIMAL:
+        for i in range(n):
+            dq[i] = min(max(0.0, lb[i]), ub[i])
+        return
+    relaxed = np.empty(m)
+    for r in range(m):
+        slack = x[n + r]
+        relaxed[r] = h[r] + (slack * (1.0 + 1e-9) + 1e-12 if slack > 1e-12 else 0.0)  # rounding: no slack
+    if dual_qp(H, c, lb, ub, G, relaxed, dq) != OPTIMAL:
+        for i in range(n):
+            dq[i] = x[i]
+
+
+_safe_answer = helper(_safe_answer)
+
+
+def frame_count(program: NDArray[np.int64]) -> int:
+    """How many frame tasks a program holds."""
+    count = 0
+    for t in range(program.shape[0]):
+        if program[t, 0] == FRAME:
+            count += 1
+    return count
+
+
+frame_count = helper(frame_count)
+
+
+def frame_terms(
+    table: FloatArray, F: FloatArray, program: NDArray[np.int64], params: FloatArray, H: FloatArray, c: FloatArray,
+    rows: FloatArray, primary: FloatArray,
+) -> int:  # fmt: skip
+    """Every frame task of the program added to H (n, n) and c (n,) (tasks.frame_objective), its
+    weighted rows stacked into rows; primary (6,) receives the first task's command. Returns the
+    number of weighted rows."""
+    n = H.shape[0]
+    T = np.empty((4, 4))
+    J = np.empty((6, n))
+    X = np.empty((4, 4))
+    xi = np.empty(6)
+    weighted = 0
+    first = True
+    for t in range(program.shape[0]):
+        if program[t, 0] != FRAME:
+            continue
+        o = program[t, 1]
+        p = params[o : o + FRAME_SIZE]
+        for i in range(4):
+            for j in range(4):
+                X[i, j] = p[F_X + 4 * i + j]
+        frame_from_frames(table, F, int(p[F_K]), X, T, J)
+        frame_objective(T, J, p, H, c, xi)
+        weighted += weighted_rows(T, J, p, rows, weighted)
+        if first:
+            primary[:] = xi
+            first = False
+    return weighted
+
+
+frame_terms = helper(frame_terms)
+
+
+def measure(
+    table: FloatArray, q: FloatArray, program: NDArray[np.int64], params: FloatArray, damping: FloatArray,
+    primary: FloatArray,
+) -> tuple[float, float, float]:  # fmt: skip
+    """(sigma_min, damping lambda, singular proximity) of the program's tasks at q, sigma_min's
+    value computed (never LAZY); primary (6,) receives the first task's command: what a user's
+    term sees in its StepState."""
+    n = q.shape[0]
+    F = np.empty((n + 1, 4, 4))
+    frames_into(table, q, F)
+    H = np.zeros((n, n))
+    c = np.zeros(n)
+    rows = np.empty((6 * max(frame_count(program), 1), n))
+    weighted = frame_terms(table, F, program, params, H, c, rows, primary)
+    sigma = task_sigma_min(rows, weighted, H, damping[0])
+    if sigma == LAZY:
+        sigma = kth_singular_value(H, weighted if weighted < n else n)
+    return sigma, damping_lambda(damping, sigma), singular_proximity(damping, sigma)
+
+
+measure = njit(R2, R1, I2, R1, R1, W1)(measure)
+
+
+def step_core(
+    table: FloatArray, q: FloatArray, dq_prev: FloatArray, program: NDArray[np.int64], params: FloatArray,
+    damping: FloatArray, extra_H: FloatArray, extra_c: FloatArray, extra_lb: FloatArray, extra_ub: FloatArray,
+    G: FloatArray, h: FloatArray, options: FloatArray, out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """One step: dq, lb, ub, c, the tasks' H and the whole H into out (4 + 2n, n) rows 0, 1, 2,
+    3, 4:4+n, 4+n:; returns (flags, sigma_min (may be LAZY), damping lambda, singular proximity).
+
+    options: [try the unconstrained minimiser first, rows on (G, h used), assemble only (stop
+    after out's QP is written: another solver takes it), user terms on (extra_* used)].
+    """
+    n = q.shape[0]
+    F = np.empty((n + 1, 4, 4))
+    frames_into(table, q, F)
+    H = np.zeros((n, n))
+    c = np.zeros(n)
+    primary = np.zeros(6)
+    rows = np.empty((6 * max(frame_count(program), 1), n))
+    weighted = frame_terms(table, F, program, params, H, c, rows, primary)
+    for i in range(n):
+        for j in range(n):
+            out[4 + i, j] = H[i, j]
+    sigma = task_sigma_min(rows, weighted, H, damping[0])
+    lam = damping_lambda(damping, sigma)
+    proximity = singular_proximity(damping, sigma)
+    diagonal = lam * lam
+    lb = out[1]
+    ub = out[2]
+    for i in range(n):
+        lb[i] = -math.inf
+        ub[i] = math.inf
+    box_lb = np.empty(n)
+    box_ub = np.empty(n)
+    no_velocity = np.zeros(n)
+    flags = 0
+    for t in range(program.shape[0]):
+        code = program[t, 0]
+        o = program[t, 1]
+        if code == POSTURE:
+            weight = params[o]
+            diagonal += weight
+            pull_objective(weight, params[o + 1], params[o + 2 : o + 2 + n], q, no_velocity, c)
+        elif code == REST:
+            s = rest_scale(params[o], proximity, primary, params[o + 2])
+            diagonal += s
+            pull_objective(s, params[o + 1], params[o + 3 : o + 3 + n], q, no_velocity, c)
+        elif code == GUIDE:
+            weight = params[o]
+            if weight >= 0.0:
+                diagonal += weight
+                pull_objective(
+                    weight, params[o + 1], params[o + 2 : o + 2 + n], q, params[o + 2 + n : o + 2 + 2 * n], c
+                )
+        elif code == JOINT_LIMITS:
+            flags |= joint_bounds(params[o:], n, q, dq_prev, box_lb, box_ub)
+            for i in range(n):
+                lb[i] = max(lb[i], box_lb[i])
+                ub[i] = min(ub[i], box_ub[i])
+    for i in range(n):
+        H[i, i] += diagonal
+    if options[3] != 0.0:
+        for i in range(n):
+            c[i] += extra_c[i]
+            low, high = max(lb[i], extra_lb[i]), min(ub[i], extra_ub[i])
+            if low <= high:
+                lb[i], ub[i] = low, high
+            else:  # the user's bounds and the joint limits leave nothing: the joint limits hold
+                flags |= INFEASIBLE
+            for j in range(n):
+                H[i, j] += extra_H[i, j]
+    for i in range(n):
+        out[3, i] = c[i]
+        for j in range(n):
+            out[4 + n + i, j] = H[i, j]
+    weighted_flag = (weighted if weighted < n else n) << WEIGHTED_SHIFT
+    if options[2] != 0.0:
+        return flags | weighted_flag, sigma, lam, proximity
+    dq = out[0]
+    rows_on = options[1] != 0.0 and h.shape[0] > 0
+    total = 0.0
+    for i in range(n):
+        total += c[i]
+        for j in range(n):
+            total += H[i, j]
+    if not math.isfinite(total):
+        _safe_answer(np.eye(n), np.zeros(n), lb, ub, G if rows_on else G[:0], h if rows_on else h[:0], dq)
+        return flags | FALLBACK | weighted_flag, sigma, lam, proximity
+    # the unconstrained minimiser by Cholesky (its pivots relative, as box_qp's)
+    L = np.zeros((n, n))
+    factored = cholesky(H, 0.0, 1e-12, L)
+    within = factored
+    if factored:
+        y = np.empty(n)
+        solve_lower(L, -c, y, n)
+        solve_upper(L, y, dq, n)
+        for i in range(n):
+            if not (lb[i] <= dq[i] <= ub[i]):
+                within = False
+        if within and rows_on:
+            for r in range(h.shape[0]):
+                total = 0.0
+                for j in range(n):
+                    total += G[r, j] * dq[j]
+                if not total <= h[r] + ROW_TOLERANCE:
+                    within = False
+    else:  # H singular to working precision (no damping, few weighted axes): a touch of damping
+        scale = 1.0
+        for i in range(n):
+            scale = max(scale, abs(H[i, i]))
+        for i in range(n):
+            H[i, i] += 1e-10 * scale
+            dq[i] = 0.0
+    if within and options[0] != 0.0:
+        return flags | weighted_flag, sigma, lam, proximity
+    if not rows_on:
+        if box_qp(H, c, lb, ub, dq) != OPTIMAL:
+            _safe_answer(H, c, lb, ub, G[:0], h[:0], dq)
+            return flags | FALLBACK | weighted_flag, sigma, lam, proximity
+        return flags | SOLVED_BOX | weighted_flag, sigma, lam, proximity
+    status = dual_qp(H, c, lb, ub, G, h, dq)
+    if status == ROWS_INFEASIBLE:
+        _safe_answer(H, c, lb, ub, G, h, dq)
+        flags |= INFEASIBLE
+    elif status != OPTIMAL:
+        _safe_answer(H, c, lb, ub, G, h, dq)
+        flags |= FALLBACK
+    else:
+        flags |= SOLVED_ROWS
+    for i in range(n):
+        dq[i] = min(max(dq[i], lb[i]), ub[i])
+    return flags | weighted_flag, sigma, lam, proximity
+
+
+step_core = njit(R2, R1, R1, I2, R1, R1, R2, R1, R1, R1, R2, R1, R1, W2)(step_core)
+
+
+def pack_program(robot: Any, dt: float, terms: Sequence[Any]) -> tuple[NDArray[np.int64], FloatArray]:
+    """The program (T, 2) of (code, offset) rows and the packed parameters of built-in terms
+    (each with `code` and `pack(robot, dt)`), in order."""
+    program = np.empty((len(terms), 2), dtype=np.int64)
+    chunks = []
+    offset = 0
+    for t, term in enumerate(terms):
+        chunk = term.pack(robot, dt)
+        program[t] = (term.code, offset)
+        chunks.append(chunk)
+        offset += chunk.shape[0]
+    params = np.concatenate(chunks) if chunks else np.zeros(0)
+    return program, params
+
+
+def is_builtin(term: object) -> bool:
+    """Whether the compiled step runs this term itself (a package term with a program code)."""
+    return type(term).__module__.startswith("lynx_qp.") and hasattr(type(term), "code")
+
+
+def user_terms(
+    tasks: Sequence[Any], limits: Sequence[Any], state: StepState, n: int
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, tuple[str, ...]]:
+    """A user's tasks and limits at `state`, checked and summed by base.stack: (H (n, n), c (n,),
+    lb, ub (n,), G (m, n), h (m,), their flags)."""
+    qp = stack(tasks, limits, state)
+    G = np.zeros((0, n)) if qp.G is None else np.asarray(qp.G, dtype=np.float64)
+    h = np.zeros(0) if qp.h is None else np.asarray(qp.h, dtype=np.float64)
+    return qp.H, qp.c, qp.lb, qp.ub, G, h, qp.flags
+
+
+def finish(
+    out: FloatArray,
+    flags: int,
+    sigma: float,
+    lam: float,
+    start: float,
+    extra_flags: tuple[str, ...] = (),
+    solver: str = COMPILED,
+) -> Solution:
+    """The Solution of a step_core call (dq is row 0 of out: the caller owns it); solver: the
+    name of who solved it when a solver was called."""
+    if flags & FALLBACK:
+        solver = "fallback"
+    elif not flags & (SOLVED_BOX | SOLVED_ROWS | INFEASIBLE):
+        solver = "unconstrained"
+    status = status_of(flags, extra_flags)
+    notes = tuple(flag for flag in extra_flags if flag != "solver_inaccurate")
+    elapsed = time.perf_counter() - start
+    return Solution(out[0], status, elapsed, sigma, lam, None, None, solver, out, flags >> WEIGHTED_SHIFT, notes)
+
+
+def solve_with(backend: Any, out: FloatArray, G: FloatArray, h: FloatArray, flags: int) -> tuple[FloatArray, int, bool]:
+    """The assembled QP of out solved by another backend: (dq, flags, inaccurate)."""
+    n = out.shape[1]
+    H, c, lb, ub = out[4 + n :], out[3], out[1], out[2]
+    rows = h.shape[0] > 0
+    solved = backend.solve(H, c, lb, ub, G if rows else None, h if rows else None) if np.isfinite(H).all() else None
+    inaccurate = False
+    if solved is None:  # the smallest least-squares minimiser, clipped; with rows, the slack QP
+        finite = bool(np.isfinite(H).all() and np.isfinite(c).all())
+        if not rows:
+            dq = np.linalg.lstsq(H, -c, rcond=1e-10)[0] if finite else np.zeros(n)
+            return np.clip(np.nan_to_num(dq, nan=0.0, posinf=0.0, neginf=0.0), lb, ub), flags | FALLBACK, False
+        dq = np.zeros(n)
+        scale = max(1.0, float(np.max(np.abs(np.diag(H))))) if finite else 1.0
+        H_safe = H + 1e-10 * scale * np.eye(n) if finite else np.eye(n)
+        _safe_answer(H_safe, c if finite else np.zeros(n), lb, ub, G, h, dq)
+        return dq, flags | FALLBACK, False
+    dq = np.asarray(solved, dtype=np.float64)
+    if not backend.exact and not rows:
+        refined = dq.copy()
+        if box_qp(H, c, lb, ub, refined) == OPTIMAL:
+            dq = refined
+        else:
+            inaccurate = True
+    np.clip(dq, lb, ub, out=dq)
+    return dq, flags, inaccurate
+
+
+_EMPTY_ROWS: dict[int, tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]] = {}
+
+
+def empty_extras(n: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+    """(H, c, lb, ub, G, h) of no user terms, for n joints (shared, read-only)."""
+    if n not in _EMPTY_ROWS:
+        arrays = (np.zeros((n, n)), np.zeros(n), np.full(n, -np.inf), np.full(n, np.inf), np.zeros((0, n)), np.zeros(0))
+        for array in arrays:
+            array.flags.writeable = False
+        _EMPTY_ROWS[n] = arrays
+    return _EMPTY_ROWS[n]
+
+
+def step(
+    configuration: Configuration,
+    tasks: Sequence[Task],
+    dt: float,
+    *,
+    limits: Sequence[Limit] | None = None,
+    damping: float | ConstantDamping | AdaptiveDamping | None = None,
+    solver: str | None = None,
+    strict: bool = False,
+    dq_prev: Any = None,
+) -> Solution:
+    """One differential-IK step at `configuration`: the dq [rad/s] (n,) minimising every task
+    within every limit, for control period dt [s]. A pure function of its arguments.
+
+    tasks: FrameTask, PostureTask, RestPostureTask, GuideTask or a user's Task (compute_objective);
+    limits: None (the robot's position and velocity limits, JointLimits(robot)), or a list of
+    JointLimits and a user's Limit objects; damping: None (AdaptiveDamping()), a float (constant
+    lambda) or a damping object; solver: None or "compiled" (exact, compiled), or a name of
+    `available_solvers()`; strict: raise InfeasibleError instead of the safe answer when the rows
+    cannot all hold; dq_prev: (n,) the previous dq [rad/s] for an acceleration limit (zeros).
+    """
+    if not isinstance(configuration, Configuration):
+        raise InvalidInputError(f"configuration must be a lynx_qp.Configuration; got {type(configuration).__name__}")
+    start = time.perf_counter()
+    robot = configuration.robot
+    n = robot.n
+    dt = check_dt(dt)
+    if isinstance(tasks, (Task, Limit)) or not isinstance(tasks, (list, tuple)):
+        raise InvalidInputError(f"tasks must be a list of tasks; got {tasks!r} (write tasks=[...])")
+    limit_list = [JointLimits(robot)] if limits is None else limits
+    if not isinstance(limit_list, (list, tuple)):
+        raise InvalidInputError(f"limits must be a list of limits or None; got {limit_list!r}")
+    damper = as_damping(damping)
+    builtin_tasks = [task for task in tasks if is_builtin(task)]
+    frame_first = sorted(builtin_tasks, key=lambda task: task.code != FRAME)
+    builtin_limits = [limit for limit in limit_list if is_builtin(limit)]
+    program, params = pack_program(robot, dt, [*frame_first, *builtin_limits])
+    previous = np.zeros(n) if dq_prev is None else np.asarray(dq_prev, dtype=np.float64).reshape(n)
+    user_tasks = [task for task in tasks if not is_builtin(task)]
+    user_limits = [limit for limit in limit_list if not is_builtin(limit)]
+    extra_flags: tuple[str, ...] = ()
+    if user_tasks or user_limits:
+        T, J = configuration.pose_jacobian(None)
+        xi = np.zeros(6)
+        sigma, lam, proximity = measure(robot.chain.table, configuration.q, program, params, damper.pack(), xi)
+        state = StepState(
+            configuration.q, T, J, dt, previous, sigma_min=sigma, damping=lam, singular_proximity=proximity, xi=xi,
+            configuration=configuration,
+        )  # fmt: skip
+        H_u, c_u, lb_u, ub_u, G, h, extra_flags = user_terms(user_tasks, user_limits, state, n)
+        extras = (H_u, c_u, lb_u, ub_u, G, h)
+        on = 1.0
+    else:
+        extras = empty_extras(n)
+        on = 0.0
+    backend = None if solver in (None, COMPILED) else make_backend(solver, n)
+    options = np.array([1.0, 1.0, 0.0 if backend is None else 1.0, on])
+    out = np.empty((4 + 2 * n, n))
+    flags, sigma, lam, _ = step_core(
+        robot.chain.table, configuration.q, previous, program, params, damper.pack(), *extras, options, out
+    )
+    if backend is not None:
+        dq, flags, inaccurate = solve_with(backend, out, extras[4], extras[5], flags)
+        out[0] = dq
+        if inaccurate:
+            extra_flags = (*extra_flags, "solver_inaccurate")
+        if flags & FALLBACK == 0:
+            flags |= SOLVED_BOX
+    if strict and flags & INFEASIBLE:
+        raise InfeasibleError(
+            f"the rows G dq <= h cannot all hold within the joint limits at q = {configuration.q.tolist()}"
+        )
+    return finish(out, flags, sigma, lam, start, extra_flags, COMPILED if backend is None else backend.name)
+
+
+def as_damping(damping: object) -> ConstantDamping | AdaptiveDamping:
+    """None (adaptive, its defaults), a float (constant lambda) or a damping object."""
+    if damping is None:
+        return AdaptiveDamping()
+    if isinstance(damping, (ConstantDamping, AdaptiveDamping)):
+        return damping
+    return ConstantDamping(damping)  # type: ignore[arg-type]
+
+
+MAX_SPEED = 1e3
+"""[m/s] and [rad/s]: the largest commanded twist entry solve accepts (as task files)."""
+
+
+def solve_entry(
+    table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
+    params: FloatArray, damping: FloatArray, dq_prev: FloatArray, extra_H: FloatArray, extra_c: FloatArray,
+    extra_lb: FloatArray, extra_ub: FloatArray, G: FloatArray, h: FloatArray, options: FloatArray, out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """QPController.solve's step: the command xi = [v, omega] (NaN axes weight 0) written into the
+    primary frame task (offset 0 of params), then step_core. BAD_INPUT: q not finite; TOO_FAST:
+    an entry of xi beyond MAX_SPEED (inf too): nothing done (the caller raises)."""
+    n = q.shape[0]
+    total = 0.0
+    for i in range(n):
+        total += q[i]
+    if not math.isfinite(total):
+        return BAD_INPUT, math.nan, math.nan, 0.0
+    for i in range(6):
+        value = v[i] if i < 3 else omega[i - 3]
+        if abs(value) > MAX_SPEED:  # inf too (NaN is not: an unconstrained axis)
+            return TOO_FAST, math.nan, math.nan, 0.0
+        if math.isnan(value):
+            params[F_FF + i] = 0.0
+            params[F_W + i] = 0.0
+        else:
+            params[F_FF + i] = value
+            params[F_W + i] = w[i]
+    params[F_HAS_TARGET] = 0.0
+    params[F_FF_TASK_AXES] = 1.0  # solve's command is in the controller's frame
+    return step_core(
+        table, q, dq_prev, program, params, damping, extra_H, extra_c, extra_lb, extra_ub, G, h, options, out
+    )
+
+
+solve_entry = njit(R2, R1, R1, R1, R1, I2, W1, R1, R1, R2, R1, R1, R1, R2, R1, R1, W2)(solve_entry)
+
+
+def _pose_defects(T: FloatArray) -> tuple[bool, float, float, float]:
+    """(all 16 entries finite, max |last row - [0 0 0 1]|, max |R^T R - I|, det R) of a (4, 4) matrix."""
+    total = 0.0
+    for i in range(4):
+        for j in range(4):
+            total += T[i, j]
+    bottom = max(abs(T[3, 0]), abs(T[3, 1]), abs(T[3, 2]), abs(T[3, 3] - 1.0))
+    worst = 0.0
+    for i in range(3):
+        for j in range(3):
+            dot = T[0, i] * T[0, j] + T[1, i] * T[1, j] + T[2, i] * T[2, j]
+            worst = max(worst, abs(dot - (1.0 if i == j else 0.0)))
+    det = (
+        T[0, 0] * (T[1, 1] * T[2, 2] - T[1, 2] * T[2, 1])
+        - T[0, 1] * (T[1, 0] * T[2, 2] - T[1, 2] * T[2, 0])
+        + T[0, 2] * (T[1, 0] * T[2, 1] - T[1, 1] * T[2, 0])
+    )
+    return math.isfinite(total), bottom, worst, det
+
+
+_pose_defects = helper(_pose_defects)
+
+
+def track_entry(
+    table: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, program: NDArray[np.int64],
+    params: FloatArray, damping: FloatArray, dq_prev: FloatArray, guide: FloatArray, extra_H: FloatArray,
+    extra_c: FloatArray, extra_lb: FloatArray, extra_ub: FloatArray, G: FloatArray, h: FloatArray,
+    options: FloatArray, out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """QPController.track's step: the checks, the guide's per-call test (guide.guide_check, when
+    guide[ON] and options[4] == 0: GUIDE_BUSY returned, nothing else done, when its rules must
+    decide in Python), the target, feed-forward and weights written into the primary frame task,
+    then step_core; the singular proximity kept in the guide state for the next call. BAD_INPUT:
+    q or ff not finite, or the target not a pose within MAX_POSITION (the caller raises)."""
+    n = q.shape[0]
+    total = 0.0
+    for i in range(n):
+        total += q[i]
+    for i in range(6):
+        total += ff[i]
+    finite, bottom, orthonormality, determinant = _pose_defects(target)
+    far = max(abs(target[0, 3]), abs(target[1, 3]), abs(target[2, 3])) > MAX_POSITION
+    if not math.isfinite(total) or not finite or bottom > 1e-9 or orthonormality > 1e-6 or determinant < 0.0 or far:
+        return BAD_INPUT, math.nan, math.nan, 0.0
+    if guide[GUIDE_ON] != 0.0 and options[4] == 0.0:
+        T = np.empty((4, 4))
+        J = np.empty((6, n))
+        frame_pose_jacobian_into(table, q, n, np.zeros(3), T, J, np.empty((8, 3)))
+        if guide_check(T, target, w, guide):
+            return GUIDE_BUSY, math.nan, math.nan, 0.0
+    params[F_HAS_TARGET] = 1.0
+    params[F_FF_TASK_AXES] = 0.0  # track's feed-forward is base-frame
+    for i in range(4):
+        for j in range(4):
+            params[F_TARGET + 4 * i + j] = target[i, j]
+    for i in range(6):
+        params[F_FF + i] = ff[i]
+        params[F_W + i] = w[i]
+    result = step_core(
+        table, q, dq_prev, program, params, damping, extra_H, extra_c, extra_lb, extra_ub, G, h, options, out
+    )
+    guide[GUIDE_NEAR] = result[3]
+    return result
+
+
+track_entry = njit(R2, R1, R2, R1, R1, I2, W1, R1, R1, W1, R2, R1, R1, R1, R2, R1, R1, W2)(track_entry)
+
+
+def valid_weights(w: FloatArray) -> bool:
+    """Whether w (6,) holds finite weights from 0 to MAX_WEIGHT, at least one > 0 (as_weights' rule)."""
+    some = False
+    for i in range(6):
+        if not (0.0 <= w[i] <= MAX_WEIGHT):  # NaN too
+            return False
+        if w[i] > 0.0:
+            some = True
+    return some
+
+
+valid_weights = njit(R1)(valid_weights)

@@ -1,0 +1,123 @@
+"""qp/step.py: the pure step equals the controller, tasks on any frame, rows that always hold."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import lynx_qp as lq
+
+ARMS = Path(__file__).resolve().parent.parent.parent / "examples" / "arms"
+
+
+@pytest.fixture(scope="module")
+def panda() -> lq.SerialArm:
+    return lq.load_arm(ARMS / "panda.urdf", end_effector="panda_hand_tcp")
+
+
+def _damping(robot: lq.SerialArm) -> lq.AdaptiveDamping:
+    return lq.AdaptiveDamping.for_reach(robot.reach)
+
+
+def test_step_equals_the_controllers_solve_and_track(robot: lq.LynxArm, rng: np.random.Generator) -> None:
+    controller = lq.QPController(robot, 0.01, guide=False)
+    for q in robot.random_configurations(30, rng):
+        v = rng.normal(scale=0.2, size=3)
+        omega = rng.normal(scale=0.5, size=3)
+        cfg = lq.Configuration(robot, q)
+        twist = lq.FrameTask(None, None, twist_ff=np.concatenate([v, omega]))
+        pure = lq.step(cfg, [twist], 0.01, damping=_damping(robot))
+        controller.reset()
+        np.testing.assert_allclose(pure.dq, controller.solve(q, v, omega).dq, atol=1e-12)
+        target = robot.fk(robot.random_configurations(1, rng)[0])
+        pose = lq.FrameTask(None, target, gain=10.0)
+        pure = lq.step(cfg, [pose], 0.01, damping=_damping(robot))
+        controller.reset()
+        tracked = controller.track(q, target)
+        np.testing.assert_allclose(pure.dq, tracked.dq, atol=1e-12)
+        assert str(pure.status) == str(tracked.status)
+
+
+def _converge(robot: lq.SerialArm, q: np.ndarray, tasks: list[lq.FrameTask], steps: int = 1500) -> np.ndarray:
+    for _ in range(steps):
+        q = q + lq.step(lq.Configuration(robot, q), tasks, 0.01, damping=1e-4).dq * 0.01
+    return q
+
+
+@pytest.mark.parametrize("arm_name", ["panda", "lynx"])
+def test_a_frame_task_on_an_inner_link_reaches_its_target_while_the_tip_holds(
+    arm_name: str, panda: lq.SerialArm, robot: lq.LynxArm, rng: np.random.Generator
+) -> None:
+    arm, inner = (panda, "panda_link4") if arm_name == "panda" else (robot, 3)
+    q_goal = arm.random_configurations(1, rng, margin=0.3)[0]
+    q0 = np.clip(q_goal + rng.normal(scale=0.05, size=arm.n), arm.q_min + 0.1, arm.q_max - 0.1)
+    goal = lq.Configuration(arm, q_goal)
+    # the elbow to its goal position, the tip to its goal position: both reachable at q_goal
+    elbow = lq.FrameTask(inner, goal.pose(inner), orientation_weight=0.0)
+    tip = lq.FrameTask(None, goal.pose(None), orientation_weight=0.0)
+    q = _converge(arm, q0, [tip, elbow])
+    reached = lq.Configuration(arm, q)
+    assert np.linalg.norm(reached.pose(inner)[:3, 3] - goal.pose(inner)[:3, 3]) < 1e-6
+    assert np.linalg.norm(reached.pose(None)[:3, 3] - goal.pose(None)[:3, 3]) < 1e-6
+    assert np.all(q >= arm.q_min - 1e-9) and np.all(q <= arm.q_max + 1e-9)
+
+
+class _Rows(lq.Limit):
+    def __init__(self, G: np.ndarray, h: np.ndarray) -> None:
+        self.G, self.h = G, h
+
+    def compute_inequalities(self, state: lq.StepState) -> tuple[np.ndarray, np.ndarray]:
+        return self.G, self.h
+
+
+def test_rows_hold_when_they_can_and_infeasible_rows_are_flagged(robot: lq.LynxArm, rng: np.random.Generator) -> None:
+    import daqp
+
+    seen = {"feasible": 0, "infeasible": 0}
+    for _ in range(200):
+        q = robot.random_configurations(1, rng)[0]
+        target = robot.fk(robot.random_configurations(1, rng)[0])
+        m = int(rng.integers(1, 9))
+        G, h = rng.normal(size=(m, 5)), rng.normal(loc=-1.0, scale=1.0, size=m)
+        cfg = lq.Configuration(robot, q)
+        limits = [lq.JointLimits(robot), _Rows(G, h)]
+        solution = lq.step(cfg, [lq.FrameTask(None, target)], 0.01, limits=limits)
+        lb, ub = solution.lb, solution.ub
+        _, _, flag, _ = daqp.solve(
+            np.eye(5), np.zeros(5), G, np.concatenate([ub, h]), np.concatenate([lb, np.full(m, -1e30)]),
+            np.zeros(5 + m, dtype=np.int32),
+        )  # fmt: skip
+        assert np.all(np.isfinite(solution.dq))
+        assert np.all(solution.dq >= lb - 1e-12) and np.all(solution.dq <= ub + 1e-12)
+        if flag == 1:
+            seen["feasible"] += 1
+            assert np.all(G @ solution.dq <= h + 1e-9)
+            assert not solution.status & lq.Status.INFEASIBLE
+        else:
+            seen["infeasible"] += 1
+            assert solution.status & lq.Status.INFEASIBLE
+            with pytest.raises(lq.InfeasibleError):
+                lq.step(cfg, [lq.FrameTask(None, target)], 0.01, limits=limits, strict=True)
+    assert seen["feasible"] > 20 and seen["infeasible"] > 20
+
+
+def test_user_rows_stay_in_the_compiled_solve_and_match_daqp(robot: lq.LynxArm, rng: np.random.Generator) -> None:
+    for _ in range(30):
+        q = robot.random_configurations(1, rng)[0]
+        G, h = rng.normal(size=(3, 5)), np.abs(rng.normal(size=3)) * 0.05
+        limits = [lq.JointLimits(robot), _Rows(G, h)]
+        cfg = lq.Configuration(robot, q)
+        task = lq.FrameTask(None, robot.fk(robot.random_configurations(1, rng)[0]))
+        compiled = lq.step(cfg, [task], 0.01, limits=limits)
+        other = lq.step(cfg, [task], 0.01, limits=limits, solver="daqp")
+        assert compiled.solver in ("compiled", "unconstrained") and other.solver == "daqp"
+        np.testing.assert_allclose(compiled.dq, other.dq, atol=1e-8)
+
+
+def test_status_is_a_flag_with_the_records_words() -> None:
+    status = lq.Status.OUTSIDE_LIMITS | lq.Status.SOLVER_FALLBACK
+    assert str(status) == "outside_limits+solver_fallback" and status == "outside_limits+solver_fallback"
+    assert str(lq.Status.OPTIMAL) == "optimal" and lq.Status.OPTIMAL == "optimal"
+    assert lq.Status.SOLVER_FALLBACK in status and lq.Status.INFEASIBLE not in status
