@@ -105,9 +105,13 @@ def track_along(
     """`track` replayed along each trajectory in order (the controller reset at each one's
     start, so the guide sees what it sees in a closed loop), each call followed by numpy DLS
     on the same state; per class, every call's time [us] of each."""
-    tracker = lq.QPController(robot, DT, weights=[1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+    position = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+    tracker = lq.QPController(robot, DT, weights=position)
+    per_call = lq.QPController(robot, DT)  # the same weights given with each call
     damping2 = np.eye(3) * 0.05**2
-    times: dict[str, dict[str, list[float]]] = {c: {"track": [], "dls": []} for c in ("easy", "bound-active")}
+    times: dict[str, dict[str, list[float]]] = {
+        c: {"track": [], "track_weights": [], "dls": []} for c in ("easy", "bound-active")
+    }
     perf = time.perf_counter
     prepared = []
     for Q, V, easy in sequences:
@@ -117,18 +121,23 @@ def track_along(
     for r in range(rounds + 1):  # round 0 warms up
         for Q, V, easy, targets in prepared:
             tracker.reset()
+            per_call.reset()
             for k in range(len(Q)):
                 q, target, v = Q[k], targets[k], V[k]
                 start = perf()
                 tracker.track(q, target)
                 t_track = perf() - start
                 start = perf()
-                J = robot.fk_jacobian(q)[1][:3]
+                per_call.track(q, target, weights=position)
+                t_weights = perf() - start
+                start = perf()
+                J = robot.jacobian(q)[:3]
                 J.T @ np.linalg.solve(J @ J.T + damping2, v)
                 t_dls = perf() - start
                 if r:
                     bucket = times["easy" if easy[k] else "bound-active"]
                     bucket["track"].append(t_track)
+                    bucket["track_weights"].append(t_weights)
                     bucket["dls"].append(t_dls)
     return {c: {m: np.array(v) * 1e6 for m, v in bucket.items()} for c, bucket in times.items()}
 
@@ -260,6 +269,9 @@ def main() -> None:
     along = track_along(robot, sequences, 2 if args.quick else 20)
     for label, values in along.items():
         ratios[label]["qp_track_over_numpy_dls"] = float(np.median(values["track"]) / np.median(values["dls"]))
+        ratios[label]["qp_track_weights_per_call_over_numpy_dls"] = float(
+            np.median(values["track_weights"]) / np.median(values["dls"])
+        )
     print("timing guided track against solve on closed loops to held targets...", flush=True)
     guide = guided_track_cost(robot, reach_targets(robot, 20 if args.quick else 100), 300, DT)
     info = machine()
@@ -296,12 +308,14 @@ def main() -> None:
         f"{2 if args.quick else 20} rounds; the target = pose + v / 10, position weights, the guide on; each call "
         "followed by numpy DLS on the same state):",
         "",
-        "| class | steps | track median [us] | track p99 [us] | numpy DLS median [us] | track / numpy DLS |",
-        "|---|---|---|---|---|---|",
+        "| class | steps | track median [us] | track p99 [us] | track, weights per call, median [us] "
+        "| numpy DLS median [us] | track / numpy DLS | track, weights per call / numpy DLS |",
+        "|---|---|---|---|---|---|---|---|",
         *(
             f"| {label} | {len(values['track'])} | {np.median(values['track']):.1f} | "
-            f"{np.percentile(values['track'], 99):.1f} | {np.median(values['dls']):.1f} | "
-            f"{ratios[label]['qp_track_over_numpy_dls']:.2f} |"
+            f"{np.percentile(values['track'], 99):.1f} | {np.median(values['track_weights']):.1f} | "
+            f"{np.median(values['dls']):.1f} | {ratios[label]['qp_track_over_numpy_dls']:.2f} | "
+            f"{ratios[label]['qp_track_weights_per_call_over_numpy_dls']:.2f} |"
             for label, values in along.items()
         ),
         "",

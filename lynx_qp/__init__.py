@@ -32,8 +32,8 @@ from .qp import (
     Task,
     available_solvers,
     stack,
-    step,
 )
+from .qp.step import step
 from .robots import arm_from_dict, load_arm
 from .singularity import condition_number, manipulability, numerical_rank, select_rows, singular_values
 from .velocity import dls_velocity, fk_velocity, ik_velocity

@@ -1,4 +1,7 @@
-"""The QP step: tasks emit objective terms, limits emit bounds and rows, solvers see only matrices."""
+"""The QP step: tasks emit objective terms, limits emit bounds and rows, solvers see only matrices.
+
+The pure step is `lynx_qp.qp.step.step` (lq.step); the module keeps its name here.
+"""
 
 from ..lie import orientation_error
 from .base import Constraints, Limit, Parameters, StackedQP, StepState, Task, stack
@@ -7,7 +10,6 @@ from .damping import AdaptiveDamping, ConstantDamping
 from .limits import JointLimits
 from .solution import Solution, Status
 from .solvers import available_solvers
-from .step import step
 from .tasks import FrameTask, GuideTask, PostureTask, RestPostureTask
 
 __all__ = [
@@ -30,5 +32,4 @@ __all__ = [
     "available_solvers",
     "orientation_error",
     "stack",
-    "step",
 ]

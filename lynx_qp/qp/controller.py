@@ -40,8 +40,6 @@ from .tasks import (
 )
 
 FloatArray = NDArray[np.float64]
-Extras = tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
-"""A user's terms summed: H (n, n), c (n,), lb, ub (n,), G (m, n), h (m,)."""
 _POSITION_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
 _NO_OMEGA = np.full(3, np.nan)
 _NO_TWIST = np.zeros(6)
@@ -167,7 +165,10 @@ class QPController:
         self._dq_prev = np.zeros(robot.n)
         self._no_extras = core.empty_extras(robot.n)
         self._generation = -1
+        self._guide_slot: FloatArray | None = None
         self._dt = check_dt(dt)
+        self._primary = FrameTask(None)  # solve's and track's task, its command written per call
+        self._joint_limits = JointLimits(robot)
         self.damping = damping
         self.solver = solver
         self.weights = weights
@@ -256,6 +257,7 @@ class QPController:
         if value not in FRAMES:
             raise InvalidInputError(f"frame must be one of {list(FRAMES)}; got {value!r}")
         self._frame = value
+        self._primary.axes = "local" if value == "tool" else "base"
         if getattr(self, "_guide", None) is not None:
             self._guide.state[10] = 1.0 if value == "tool" else 0.0  # type: ignore[union-attr]
         self._stale()
@@ -268,6 +270,7 @@ class QPController:
     @position_gain.setter
     def position_gain(self, value: float) -> None:
         self._position_gain = as_position_gain(value)
+        self._joint_limits.gain = self._position_gain
         self._stale()
 
     @property
@@ -278,6 +281,7 @@ class QPController:
     @ddq_max.setter
     def ddq_max(self, value: ArrayLike | None) -> None:
         self._ddq_max = as_ddq_max(value, self._n)
+        self._joint_limits.ddq_max = self._ddq_max
         self._stale()
 
     @property
@@ -304,6 +308,7 @@ class QPController:
         from .._checks import as_bounded
 
         self._tracking_gain = as_bounded("tracking_gain", value, MAX_GAIN, " [1/s]")
+        self._primary.gain = self._tracking_gain
         self._stale()
 
     @property
@@ -391,90 +396,98 @@ class QPController:
         self._dq_prev[:] = 0.0
         if self._guide is not None:
             self._guide.reset()
+            self._write_guide()
+
+    def _write_guide(self) -> None:
+        """The guide's pull (its state, set by its rules) into the program, in place."""
+        if self._guide_slot is not None and self._guide is not None:
+            self._guide_slot[:] = self._guide.task.pack(self._robot, self._dt)
 
     # -- the program -------------------------------------------------------------------------
 
     def _repack(self) -> None:
         """Pack every built-in term; sort the user's terms out (evaluated per step)."""
-        robot, dt = self._robot, self._dt
-        primary = FrameTask(None, gain=self._tracking_gain, axes="local" if self._frame == "tool" else "base")
-        terms: list[Any] = [primary]
+        robot, dt, n = self._robot, self._dt, self._n
+        terms: list[Any] = [self._primary]
         terms += [task for task in self._tasks if core.is_builtin(task) and isinstance(task, FrameTask)]
         terms += [task for task in (self._posture, self._rest) if task is not None]
         if self._guide is not None:
             terms.append(self._guide.task)
         terms += [task for task in self._tasks if core.is_builtin(task) and not isinstance(task, FrameTask)]
-        terms.append(JointLimits(robot, self._position_gain, self._ddq_max))
+        terms.append(self._joint_limits)
         terms += [limit for limit in self._limits if core.is_builtin(limit)]
+        previous = self._dq_prev.copy()
         self._program, self._params = core.pack_program(robot, dt, terms)
-        self._damping_params = self._damping.pack()
+        self._guide_slot = None
+        if self._guide is not None:
+            index = next(k for k, term in enumerate(terms) if term is self._guide.task)
+            offset = int(self._program[index, 1])
+            self._guide_slot = self._params[offset : offset + 2 + 2 * n]
         self._user_tasks = [task for task in self._tasks if not core.is_builtin(task)]
         self._user_limits = [limit for limit in self._limits if not core.is_builtin(limit)]
         self._has_user = bool(self._user_tasks or self._user_limits)
         self._notes: tuple[str, ...] = ()
-        self._options = np.array(
-            [
-                1.0 if self._try_unconstrained else 0.0,
-                1.0,
-                0.0 if self._backend is None else 1.0,
-                float(self._has_user),
-                0.0,
-            ]
-        )
+        params = self._params
+        params[core.TRY] = 1.0 if self._try_unconstrained else 0.0
+        params[core.ROWS] = 1.0
+        params[core.ASSEMBLE] = 0.0 if self._backend is None else 1.0
+        params[core.USER] = 1.0 if self._has_user else 0.0
+        params[core.KEEP] = 1.0  # the kernel keeps dq as the next step's dq_prev
+        params[core.DAMPING : core.DAMPING + 3] = self._damping.pack()
+        self._dq_prev = params[core.HEADER : core.HEADER + n]  # the acceleration reference, in the program
+        self._dq_prev[:] = previous
+        self._primary_offset = int(self._program[0, 1])
         self._guide_state = _NO_GUIDE if self._guide is None else self._guide.state
         self._generation = Parameters.generation
 
     def _extras(
         self, q: FloatArray, command: FloatArray | None, w: FloatArray, target: FloatArray | None, ff: FloatArray | None
-    ) -> Extras:
-        """The user's terms at q, summed (step.user_terms), given the step's state: the primary
-        task's command written as the entry kernel will (solve: `command` (6,), NaN axes free;
-        track: target and ff), and its sigma_min, damping and proximity measured (step.measure)."""
-        params = self._params
+    ) -> tuple[FloatArray, FloatArray]:
+        """The user's terms at q as the step takes them (step.user_terms: E2, E1), given the step's
+        state: the primary task's command written as the entry kernel will (solve: `command` (6,),
+        NaN axes free; track: target and ff), its sigma_min, damping and proximity measured."""
+        p = self._params[self._primary_offset :]
         if command is not None:
             free = np.isnan(command)
-            params[F_FF : F_FF + 6] = np.where(free, 0.0, command)
-            params[F_W : F_W + 6] = np.where(free, 0.0, w)
-            params[F_HAS_TARGET], params[F_FF_TASK_AXES] = 0.0, 1.0
+            p[F_FF : F_FF + 6] = np.where(free, 0.0, command)
+            p[F_W : F_W + 6] = np.where(free, 0.0, w)
+            p[F_HAS_TARGET], p[F_FF_TASK_AXES] = 0.0, 1.0
         else:
             assert target is not None
-            params[F_TARGET : F_TARGET + 16] = target.reshape(16)
-            params[F_FF : F_FF + 6] = _NO_TWIST if ff is None else ff
-            params[F_W : F_W + 6] = w
-            params[F_HAS_TARGET], params[F_FF_TASK_AXES] = 1.0, 0.0
+            p[F_TARGET : F_TARGET + 16] = target.reshape(16)
+            p[F_FF : F_FF + 6] = _NO_TWIST if ff is None else ff
+            p[F_W : F_W + 6] = w
+            p[F_HAS_TARGET], p[F_FF_TASK_AXES] = 1.0, 0.0
         configuration = Configuration(self._robot, q)
         T, J = configuration.pose_jacobian(None)
         xi = np.empty(6)
-        sigma, lam, proximity = core.measure(
-            self._table, configuration.q, self._program, params, self._damping_params, xi
-        )
+        sigma, lam, proximity = core.measure(self._table, configuration.q, self._program, self._params, xi)
         state = StepState(
             configuration.q, T, J, self._dt, self._dq_prev.copy(), sigma_min=sigma, damping=lam,
-            singular_proximity=proximity, xi=xi, weights=params[F_W : F_W + 6].copy(), target=target, twist_ff=ff,
+            singular_proximity=proximity, xi=xi, weights=p[F_W : F_W + 6].copy(), target=target, twist_ff=ff,
             configuration=configuration,
         )  # fmt: skip
-        H, c, lb, ub, G, h, self._notes = core.user_terms(self._user_tasks, self._user_limits, state, self._n)
-        self._options[3] = 1.0
-        return H, c, lb, ub, G, h
+        E2, E1, self._notes = core.user_terms(self._user_tasks, self._user_limits, state, self._n)
+        return E2, E1
 
     def _finish(
-        self, out: FloatArray, result: tuple[int, float, float, float], extras: tuple[FloatArray, ...], start: float
-    ) -> Solution:
+        self, out: FloatArray, result: tuple[int, float, float, float], extras: tuple[FloatArray, FloatArray],
+        start: float,
+    ) -> Solution:  # fmt: skip
         flags, sigma, lam, _ = result
         notes: tuple[str, ...] = self._notes if self._has_user else ()
-        solver = COMPILED
-        if self._backend is not None:
-            dq, flags, inaccurate = core.solve_with(self._backend, out, extras[4], extras[5], flags)
-            out[0] = dq
-            solver = self._backend.name
-            if inaccurate:
-                notes = (*notes, "solver_inaccurate")
-            if not flags & core.FALLBACK:
-                flags |= core.SOLVED_BOX
-        if self._strict and flags & core.INFEASIBLE:
-            raise InfeasibleError("the rows G dq <= h cannot all hold within the joint limits at this q")
-        self._dq_prev[:] = out[0]
-        return core.finish(out, flags, sigma, lam, start, notes, solver)
+        if self._backend is None:
+            if self._strict and flags & core.INFEASIBLE:
+                raise InfeasibleError("the rows G dq <= h cannot all hold within the joint limits at this q")
+            return core.finish(out, flags, sigma, lam, start, notes, COMPILED)
+        dq, flags, inaccurate = core.solve_with(self._backend, out, extras[0], extras[1], flags)
+        out[0] = dq
+        if inaccurate:
+            notes = (*notes, "solver_inaccurate")
+        if not flags & core.FALLBACK:
+            flags |= core.SOLVED_BOX
+        self._dq_prev[:] = dq
+        return core.finish(out, flags, sigma, lam, start, notes, self._backend.name)
 
     # -- the steps -----------------------------------------------------------------------------
 
@@ -491,24 +504,23 @@ class QPController:
         if self._generation != Parameters.generation:
             self._repack()
         q_now = q if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == self._q_shape else self._q(q)
-        v_now = _vector3("v", v)
-        omega_now = _NO_OMEGA if omega is None else _vector3("omega", omega)
-        if weights is None:
-            w = self._weights if omega is not None else self._position_weights
-        else:
-            w = _weights(weights) if omega is not None else _weights(weights) * _POSITION_AXES
+        v_now = v if type(v) is np.ndarray and v.dtype == np.float64 and v.shape == (3,) else _vector3("v", v)
+        omega_now = (  # NaN: the angular weights 0
+            _NO_OMEGA if omega is None
+            else omega if type(omega) is np.ndarray and omega.dtype == np.float64 and omega.shape == (3,)
+            else _vector3("omega", omega)
+        )  # fmt: skip
+        w = self._weights if weights is None else _weights(weights)
         extras = (
             self._extras(q_now, np.concatenate([v_now, omega_now]), w, None, None)
             if self._has_user
             else self._no_extras
         )
         out = np.empty((4 + 2 * self._n, self._n))
-        result = core.solve_entry(
-            self._table, q_now, v_now, omega_now, w, self._program, self._params, self._damping_params,
-            self._dq_prev, *extras, self._options, out,
-        )  # fmt: skip
-        if result[0] & (core.BAD_INPUT | core.TOO_FAST):
+        result = core.solve_entry(self._table, q_now, v_now, omega_now, w, self._program, self._params, *extras, out)
+        if result[0] & (core.BAD_INPUT | core.TOO_FAST | core.BAD_WEIGHTS):
             self._q(q)
+            as_weights(w)
             _too_fast(v_now, omega_now)
         return self._finish(out, result, extras, start)
 
@@ -541,24 +553,23 @@ class QPController:
             else self._no_extras
         )
         out = np.empty((4 + 2 * self._n, self._n))
-        arguments = (self._table, q_now, target, ff, w)
         result = core.track_entry(
-            *arguments, self._program, self._params, self._damping_params, self._dq_prev, self._guide_state,
-            *extras, self._options, out,
-        )  # fmt: skip
+            self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, *extras, out
+        )
         if result[0] & core.GUIDE_BUSY:
             assert self._guide is not None
             self._guide.decide(q_now, target, w)
             if self._generation != Parameters.generation:
                 self._repack()
-            self._options[4] = 1.0
+            self._write_guide()
+            self._params[core.DECIDED] = 1.0
             result = core.track_entry(
-                *arguments, self._program, self._params, self._damping_params, self._dq_prev, self._guide_state,
-                *extras, self._options, out,
-            )  # fmt: skip
-            self._options[4] = 0.0
-        if result[0] & core.BAD_INPUT:  # raise in the words of the checks
+                self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, *extras, out
+            )
+            self._params[core.DECIDED] = 0.0
+        if result[0] & (core.BAD_INPUT | core.BAD_WEIGHTS):  # raise in the words of the checks
             self._q(q)
+            as_weights(w)
             as_vector("twist_ff", ff, 6)
             as_pose("target", target)
         return self._finish(out, result, extras, start)
@@ -589,8 +600,8 @@ def _vector3(name: str, value: ArrayLike) -> FloatArray:
 
 
 def _weights(value: ArrayLike) -> FloatArray:
-    """Per-call weights: a valid float64 (6,) array passes after a compiled check; else as_weights."""
-    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (6,) and core.valid_weights(value):
+    """Per-call weights: a float64 (6,) array as it is (the compiled step checks it); else as_weights."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (6,):
         return value
     return as_weights(value)
 

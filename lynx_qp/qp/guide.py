@@ -120,6 +120,7 @@ class Guide:
     def __init__(self, robot: SerialArm, task: GuideTask, dt: float, local: bool) -> None:
         self.robot = robot
         self.task = task
+        object.__setattr__(task, "_owned", True)  # its pull is written by the controller, not repacked
         self.dt = dt
         self.state = np.zeros(STATE_SIZE)
         self.state[ON] = 1.0

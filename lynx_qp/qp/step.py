@@ -25,14 +25,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._checks import MAX_POSITION, MAX_WEIGHT
+from .._checks import MAX_POSITION, MAX_WEIGHT, as_vector
 from .._jit import I2, R1, R2, W1, W2, helper, njit
 from ..configuration import Configuration
 from ..exceptions import InfeasibleError, InvalidInputError
 from ..kinematics import frame_from_frames, frame_pose_jacobian_into, frames_into
 from .base import Limit, StepState, Task, stack
 from .boxqp import OPTIMAL, box_qp
-from .damping import AdaptiveDamping, ConstantDamping, damping_lambda, singular_proximity
+from .damping import DAMPING_SIZE, AdaptiveDamping, ConstantDamping, damping_lambda, singular_proximity
 from .dualqp import INFEASIBLE as ROWS_INFEASIBLE
 from .dualqp import dual_qp
 from .guide import NEAR as GUIDE_NEAR
@@ -40,7 +40,7 @@ from .guide import ON as GUIDE_ON
 from .guide import guide_check
 from .limits import JOINT_LIMITS, JointLimits, check_dt, joint_bounds
 from .linalg import cholesky, kth_singular_value, solve_lower, solve_upper
-from .solution import Solution, status_of
+from .solution import Solution, Status, status_of
 from .solvers import COMPILED, make_backend
 from .tasks import (
     F_FF,
@@ -64,11 +64,23 @@ from .tasks import (
 FloatArray = NDArray[np.float64]
 
 # bits of the step's flags (limits.OUTSIDE = 1 and limits.RELAXED = 2 come first)
-SOLVED_BOX, SOLVED_ROWS, FALLBACK, INFEASIBLE, BAD_INPUT, GUIDE_BUSY, TOO_FAST = 4, 8, 16, 32, 64, 128, 256
+SOLVED_BOX, SOLVED_ROWS, FALLBACK, INFEASIBLE, BAD_INPUT, GUIDE_BUSY, TOO_FAST, BAD_WEIGHTS = (
+    4,
+    8,
+    16,
+    32,
+    64,
+    128,
+    256,
+    512,
+)
 WEIGHTED_SHIFT = 10  # flags >> WEIGHTED_SHIFT: min(k, n), k the weighted axes
 LAZY = -1.0
 """sigma_min when at least the damping threshold (or the damping is constant): the step does not
 depend on its value, which Solution computes when read."""
+TRY, ROWS, ASSEMBLE, USER, DECIDED, KEEP, DAMPING = 0, 1, 2, 3, 4, 5, 6
+HEADER = DAMPING + DAMPING_SIZE
+"""params' header: the options and the damping's parameters; dq_prev (n,) follows, then the terms."""
 ROW_TOLERANCE = 1e-9
 """A row G dq <= h + this counts as met by the unconstrained minimiser."""
 
@@ -197,13 +209,13 @@ frame_terms = helper(frame_terms)
 
 
 def measure(
-    table: FloatArray, q: FloatArray, program: NDArray[np.int64], params: FloatArray, damping: FloatArray,
-    primary: FloatArray,
-) -> tuple[float, float, float]:  # fmt: skip
+    table: FloatArray, q: FloatArray, program: NDArray[np.int64], params: FloatArray, primary: FloatArray
+) -> tuple[float, float, float]:
     """(sigma_min, damping lambda, singular proximity) of the program's tasks at q, sigma_min's
     value computed (never LAZY); primary (6,) receives the first task's command: what a user's
     term sees in its StepState."""
     n = q.shape[0]
+    damping = params[DAMPING : DAMPING + DAMPING_SIZE]
     F = np.empty((n + 1, 4, 4))
     frames_into(table, q, F)
     H = np.zeros((n, n))
@@ -216,21 +228,32 @@ def measure(
     return sigma, damping_lambda(damping, sigma), singular_proximity(damping, sigma)
 
 
-measure = njit(R2, R1, I2, R1, R1, W1)(measure)
+measure = njit(R2, R1, I2, R1, W1)(measure)
 
 
-def step_core(
-    table: FloatArray, q: FloatArray, dq_prev: FloatArray, program: NDArray[np.int64], params: FloatArray,
-    damping: FloatArray, extra_H: FloatArray, extra_c: FloatArray, extra_lb: FloatArray, extra_ub: FloatArray,
-    G: FloatArray, h: FloatArray, options: FloatArray, out: FloatArray,
+def _step_core(
+    table: FloatArray, q: FloatArray, program: NDArray[np.int64], params: FloatArray, E2: FloatArray, E1: FloatArray,
+    out: FloatArray,
 ) -> tuple[int, float, float, float]:  # fmt: skip
     """One step: dq, lb, ub, c, the tasks' H and the whole H into out (4 + 2n, n) rows 0, 1, 2,
     3, 4:4+n, 4+n:; returns (flags, sigma_min (may be LAZY), damping lambda, singular proximity).
 
-    options: [try the unconstrained minimiser first, rows on (G, h used), assemble only (stop
-    after out's QP is written: another solver takes it), user terms on (extra_* used)].
+    params: the header (HEADER: the options [try the unconstrained minimiser first, rows on,
+    assemble only (stop once out's QP is written: another solver takes it), user terms on,
+    the guide decided, keep dq], the damping's parameters), dq_prev (n,) [rad/s], then the
+    terms' parameters (pack_program). E2 (n + m, n): a user's H, then rows G; E1 (3n + m,): a
+    user's c, lb, ub, then h (empty_extras when none).
     """
     n = q.shape[0]
+    options = params[:HEADER]
+    damping = params[DAMPING : DAMPING + DAMPING_SIZE]
+    dq_prev = params[HEADER : HEADER + n]
+    extra_H = E2[:n]
+    G = E2[n:]
+    extra_c = E1[:n]
+    extra_lb = E1[n : 2 * n]
+    extra_ub = E1[2 * n : 3 * n]
+    h = E1[3 * n :]
     F = np.empty((n + 1, 4, 4))
     frames_into(table, q, F)
     H = np.zeros((n, n))
@@ -352,22 +375,38 @@ def step_core(
     return flags | weighted_flag, sigma, lam, proximity
 
 
-step_core = njit(R2, R1, R1, I2, R1, R1, R2, R1, R1, R1, R2, R1, R1, W2)(step_core)
+_step_core = helper(_step_core)
+
+
+def step_core(
+    table: FloatArray, q: FloatArray, program: NDArray[np.int64], params: FloatArray, E2: FloatArray, E1: FloatArray,
+    out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """_step_core, then, when the header's KEEP is set (the compiled solver answered), dq copied
+    into params' dq_prev (the acceleration limit's reference for the next step)."""
+    result = _step_core(table, q, program, params, E2, E1, out)
+    if params[KEEP] != 0.0 and params[ASSEMBLE] == 0.0:
+        n = q.shape[0]
+        for i in range(n):
+            params[HEADER + i] = out[0, i]
+    return result
+
+
+step_core = njit(R2, R1, I2, W1, R2, R1, W2)(step_core)
 
 
 def pack_program(robot: Any, dt: float, terms: Sequence[Any]) -> tuple[NDArray[np.int64], FloatArray]:
-    """The program (T, 2) of (code, offset) rows and the packed parameters of built-in terms
-    (each with `code` and `pack(robot, dt)`), in order."""
+    """The program (T, 2) of (code, offset) rows and the packed parameters: the header (zeros:
+    the caller sets it), dq_prev (zeros), then each built-in term's `pack(robot, dt)`, in order."""
     program = np.empty((len(terms), 2), dtype=np.int64)
-    chunks = []
-    offset = 0
+    chunks = [np.zeros(HEADER + robot.n)]
+    offset = HEADER + robot.n
     for t, term in enumerate(terms):
         chunk = term.pack(robot, dt)
         program[t] = (term.code, offset)
         chunks.append(chunk)
         offset += chunk.shape[0]
-    params = np.concatenate(chunks) if chunks else np.zeros(0)
-    return program, params
+    return program, np.concatenate(chunks)
 
 
 def is_builtin(term: object) -> bool:
@@ -377,13 +416,15 @@ def is_builtin(term: object) -> bool:
 
 def user_terms(
     tasks: Sequence[Any], limits: Sequence[Any], state: StepState, n: int
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, tuple[str, ...]]:
-    """A user's tasks and limits at `state`, checked and summed by base.stack: (H (n, n), c (n,),
-    lb, ub (n,), G (m, n), h (m,), their flags)."""
+) -> tuple[FloatArray, FloatArray, tuple[str, ...]]:
+    """A user's tasks and limits at `state`, checked and summed by base.stack, as the step takes
+    them: (E2 = [H; G] (n + m, n), E1 = [c, lb, ub, h] (3n + m,), their flags)."""
     qp = stack(tasks, limits, state)
-    G = np.zeros((0, n)) if qp.G is None else np.asarray(qp.G, dtype=np.float64)
-    h = np.zeros(0) if qp.h is None else np.asarray(qp.h, dtype=np.float64)
-    return qp.H, qp.c, qp.lb, qp.ub, G, h, qp.flags
+    if qp.G is None or qp.h is None:
+        return qp.H, np.concatenate([qp.c, qp.lb, qp.ub]), qp.flags
+    E2 = np.vstack([qp.H, np.asarray(qp.G, dtype=np.float64)])
+    E1 = np.concatenate([qp.c, qp.lb, qp.ub, np.asarray(qp.h, dtype=np.float64)])
+    return E2, E1, qp.flags
 
 
 def finish(
@@ -401,15 +442,27 @@ def finish(
         solver = "fallback"
     elif not flags & (SOLVED_BOX | SOLVED_ROWS | INFEASIBLE):
         solver = "unconstrained"
-    status = status_of(flags, extra_flags)
-    notes = tuple(flag for flag in extra_flags if flag != "solver_inaccurate")
+    if extra_flags:
+        status = status_of(flags, extra_flags)
+        notes = tuple(flag for flag in extra_flags if flag != "solver_inaccurate")
+    else:
+        key = flags & _STATUS_BITS
+        status = _STATUSES.get(key) or _STATUSES.setdefault(key, status_of(key))
+        notes = ()
     elapsed = time.perf_counter() - start
     return Solution(out[0], status, elapsed, sigma, lam, None, None, solver, out, flags >> WEIGHTED_SHIFT, notes)
 
 
-def solve_with(backend: Any, out: FloatArray, G: FloatArray, h: FloatArray, flags: int) -> tuple[FloatArray, int, bool]:
+_STATUS_BITS = 1 | 2 | FALLBACK | INFEASIBLE
+_STATUSES: dict[int, Status] = {}
+
+
+def solve_with(
+    backend: Any, out: FloatArray, E2: FloatArray, E1: FloatArray, flags: int
+) -> tuple[FloatArray, int, bool]:
     """The assembled QP of out solved by another backend: (dq, flags, inaccurate)."""
     n = out.shape[1]
+    G, h = E2[n:], E1[3 * n :]
     H, c, lb, ub = out[4 + n :], out[3], out[1], out[2]
     rows = h.shape[0] > 0
     solved = backend.solve(H, c, lb, ub, G if rows else None, h if rows else None) if np.isfinite(H).all() else None
@@ -435,17 +488,18 @@ def solve_with(backend: Any, out: FloatArray, G: FloatArray, h: FloatArray, flag
     return dq, flags, inaccurate
 
 
-_EMPTY_ROWS: dict[int, tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]] = {}
+_EMPTY: dict[int, tuple[FloatArray, FloatArray]] = {}
 
 
-def empty_extras(n: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-    """(H, c, lb, ub, G, h) of no user terms, for n joints (shared, read-only)."""
-    if n not in _EMPTY_ROWS:
-        arrays = (np.zeros((n, n)), np.zeros(n), np.full(n, -np.inf), np.full(n, np.inf), np.zeros((0, n)), np.zeros(0))
-        for array in arrays:
-            array.flags.writeable = False
-        _EMPTY_ROWS[n] = arrays
-    return _EMPTY_ROWS[n]
+def empty_extras(n: int) -> tuple[FloatArray, FloatArray]:
+    """(E2, E1) of no user terms, for n joints (shared, read-only)."""
+    if n not in _EMPTY:
+        E2 = np.zeros((n, n))
+        E1 = np.concatenate([np.zeros(n), np.full(n, -np.inf), np.full(n, np.inf)])
+        E2.flags.writeable = False
+        E1.flags.writeable = False
+        _EMPTY[n] = (E2, E1)
+    return _EMPTY[n]
 
 
 def step(
@@ -485,32 +539,30 @@ def step(
     frame_first = sorted(builtin_tasks, key=lambda task: task.code != FRAME)
     builtin_limits = [limit for limit in limit_list if is_builtin(limit)]
     program, params = pack_program(robot, dt, [*frame_first, *builtin_limits])
-    previous = np.zeros(n) if dq_prev is None else np.asarray(dq_prev, dtype=np.float64).reshape(n)
+    previous = np.zeros(n) if dq_prev is None else as_vector("dq_prev", dq_prev, n)
+    params[HEADER : HEADER + n] = previous
+    params[DAMPING : DAMPING + DAMPING_SIZE] = damper.pack()
+    backend = None if solver in (None, COMPILED) else make_backend(solver, n)
     user_tasks = [task for task in tasks if not is_builtin(task)]
     user_limits = [limit for limit in limit_list if not is_builtin(limit)]
+    params[TRY], params[ROWS], params[ASSEMBLE] = 1.0, 1.0, 0.0 if backend is None else 1.0
     extra_flags: tuple[str, ...] = ()
     if user_tasks or user_limits:
         T, J = configuration.pose_jacobian(None)
         xi = np.zeros(6)
-        sigma, lam, proximity = measure(robot.chain.table, configuration.q, program, params, damper.pack(), xi)
+        sigma, lam, proximity = measure(robot.chain.table, configuration.q, program, params, xi)
         state = StepState(
             configuration.q, T, J, dt, previous, sigma_min=sigma, damping=lam, singular_proximity=proximity, xi=xi,
             configuration=configuration,
         )  # fmt: skip
-        H_u, c_u, lb_u, ub_u, G, h, extra_flags = user_terms(user_tasks, user_limits, state, n)
-        extras = (H_u, c_u, lb_u, ub_u, G, h)
-        on = 1.0
+        E2, E1, extra_flags = user_terms(user_tasks, user_limits, state, n)
+        params[USER] = 1.0
     else:
-        extras = empty_extras(n)
-        on = 0.0
-    backend = None if solver in (None, COMPILED) else make_backend(solver, n)
-    options = np.array([1.0, 1.0, 0.0 if backend is None else 1.0, on])
+        E2, E1 = empty_extras(n)
     out = np.empty((4 + 2 * n, n))
-    flags, sigma, lam, _ = step_core(
-        robot.chain.table, configuration.q, previous, program, params, damper.pack(), *extras, options, out
-    )
+    flags, sigma, lam, _ = step_core(robot.chain.table, configuration.q, program, params, E2, E1, out)
     if backend is not None:
-        dq, flags, inaccurate = solve_with(backend, out, extras[4], extras[5], flags)
+        dq, flags, inaccurate = solve_with(backend, out, E2, E1, flags)
         out[0] = dq
         if inaccurate:
             extra_flags = (*extra_flags, "solver_inaccurate")
@@ -536,38 +588,52 @@ MAX_SPEED = 1e3
 """[m/s] and [rad/s]: the largest commanded twist entry solve accepts (as task files)."""
 
 
+def valid_weights(w: FloatArray) -> bool:
+    """Whether w (6,) holds finite weights from 0 to MAX_WEIGHT, at least one > 0 (as_weights' rule)."""
+    some = False
+    for i in range(6):
+        if not (0.0 <= w[i] <= MAX_WEIGHT):  # NaN too
+            return False
+        if w[i] > 0.0:
+            some = True
+    return some
+
+
+valid_weights = njit(R1)(valid_weights)
+
+
 def solve_entry(
     table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
-    params: FloatArray, damping: FloatArray, dq_prev: FloatArray, extra_H: FloatArray, extra_c: FloatArray,
-    extra_lb: FloatArray, extra_ub: FloatArray, G: FloatArray, h: FloatArray, options: FloatArray, out: FloatArray,
+    params: FloatArray, E2: FloatArray, E1: FloatArray, out: FloatArray,
 ) -> tuple[int, float, float, float]:  # fmt: skip
     """QPController.solve's step: the command xi = [v, omega] (NaN axes weight 0) written into the
-    primary frame task (offset 0 of params), then step_core. BAD_INPUT: q not finite; TOO_FAST:
-    an entry of xi beyond MAX_SPEED (inf too): nothing done (the caller raises)."""
+    primary frame task (the program's first term), then step_core. BAD_INPUT: q not finite;
+    TOO_FAST: an entry of xi beyond MAX_SPEED (inf too): nothing done (the caller raises)."""
     n = q.shape[0]
     total = 0.0
     for i in range(n):
         total += q[i]
     if not math.isfinite(total):
         return BAD_INPUT, math.nan, math.nan, 0.0
+    if not valid_weights(w):
+        return BAD_WEIGHTS, math.nan, math.nan, 0.0
+    o = program[0, 1]
     for i in range(6):
         value = v[i] if i < 3 else omega[i - 3]
         if abs(value) > MAX_SPEED:  # inf too (NaN is not: an unconstrained axis)
             return TOO_FAST, math.nan, math.nan, 0.0
         if math.isnan(value):
-            params[F_FF + i] = 0.0
-            params[F_W + i] = 0.0
+            params[o + F_FF + i] = 0.0
+            params[o + F_W + i] = 0.0
         else:
-            params[F_FF + i] = value
-            params[F_W + i] = w[i]
-    params[F_HAS_TARGET] = 0.0
-    params[F_FF_TASK_AXES] = 1.0  # solve's command is in the controller's frame
-    return step_core(
-        table, q, dq_prev, program, params, damping, extra_H, extra_c, extra_lb, extra_ub, G, h, options, out
-    )
+            params[o + F_FF + i] = value
+            params[o + F_W + i] = w[i]
+    params[o + F_HAS_TARGET] = 0.0
+    params[o + F_FF_TASK_AXES] = 1.0  # solve's command is in the controller's frame
+    return step_core(table, q, program, params, E2, E1, out)
 
 
-solve_entry = njit(R2, R1, R1, R1, R1, I2, W1, R1, R1, R2, R1, R1, R1, R2, R1, R1, W2)(solve_entry)
+solve_entry = njit(R2, R1, R1, R1, R1, I2, W1, R2, R1, W2)(solve_entry)
 
 
 def _pose_defects(T: FloatArray) -> tuple[bool, float, float, float]:
@@ -595,15 +661,13 @@ _pose_defects = helper(_pose_defects)
 
 def track_entry(
     table: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, program: NDArray[np.int64],
-    params: FloatArray, damping: FloatArray, dq_prev: FloatArray, guide: FloatArray, extra_H: FloatArray,
-    extra_c: FloatArray, extra_lb: FloatArray, extra_ub: FloatArray, G: FloatArray, h: FloatArray,
-    options: FloatArray, out: FloatArray,
+    params: FloatArray, guide: FloatArray, E2: FloatArray, E1: FloatArray, out: FloatArray,
 ) -> tuple[int, float, float, float]:  # fmt: skip
     """QPController.track's step: the checks, the guide's per-call test (guide.guide_check, when
-    guide[ON] and options[4] == 0: GUIDE_BUSY returned, nothing else done, when its rules must
-    decide in Python), the target, feed-forward and weights written into the primary frame task,
-    then step_core; the singular proximity kept in the guide state for the next call. BAD_INPUT:
-    q or ff not finite, or the target not a pose within MAX_POSITION (the caller raises)."""
+    guide[ON] and the header's DECIDED is 0: GUIDE_BUSY returned, nothing else done, when its
+    rules must decide in Python), the target, feed-forward and weights written into the primary
+    frame task, then step_core; the singular proximity kept in the guide state for the next call.
+    BAD_INPUT: q or ff not finite, or the target not a pose within MAX_POSITION (the caller raises)."""
     n = q.shape[0]
     total = 0.0
     for i in range(n):
@@ -614,39 +678,26 @@ def track_entry(
     far = max(abs(target[0, 3]), abs(target[1, 3]), abs(target[2, 3])) > MAX_POSITION
     if not math.isfinite(total) or not finite or bottom > 1e-9 or orthonormality > 1e-6 or determinant < 0.0 or far:
         return BAD_INPUT, math.nan, math.nan, 0.0
-    if guide[GUIDE_ON] != 0.0 and options[4] == 0.0:
+    if not valid_weights(w):
+        return BAD_WEIGHTS, math.nan, math.nan, 0.0
+    if guide[GUIDE_ON] != 0.0 and params[DECIDED] == 0.0:
         T = np.empty((4, 4))
         J = np.empty((6, n))
         frame_pose_jacobian_into(table, q, n, np.zeros(3), T, J, np.empty((8, 3)))
         if guide_check(T, target, w, guide):
             return GUIDE_BUSY, math.nan, math.nan, 0.0
-    params[F_HAS_TARGET] = 1.0
-    params[F_FF_TASK_AXES] = 0.0  # track's feed-forward is base-frame
+    o = program[0, 1]
+    params[o + F_HAS_TARGET] = 1.0
+    params[o + F_FF_TASK_AXES] = 0.0  # track's feed-forward is base-frame
     for i in range(4):
         for j in range(4):
-            params[F_TARGET + 4 * i + j] = target[i, j]
+            params[o + F_TARGET + 4 * i + j] = target[i, j]
     for i in range(6):
-        params[F_FF + i] = ff[i]
-        params[F_W + i] = w[i]
-    result = step_core(
-        table, q, dq_prev, program, params, damping, extra_H, extra_c, extra_lb, extra_ub, G, h, options, out
-    )
+        params[o + F_FF + i] = ff[i]
+        params[o + F_W + i] = w[i]
+    result = step_core(table, q, program, params, E2, E1, out)
     guide[GUIDE_NEAR] = result[3]
     return result
 
 
-track_entry = njit(R2, R1, R2, R1, R1, I2, W1, R1, R1, W1, R2, R1, R1, R1, R2, R1, R1, W2)(track_entry)
-
-
-def valid_weights(w: FloatArray) -> bool:
-    """Whether w (6,) holds finite weights from 0 to MAX_WEIGHT, at least one > 0 (as_weights' rule)."""
-    some = False
-    for i in range(6):
-        if not (0.0 <= w[i] <= MAX_WEIGHT):  # NaN too
-            return False
-        if w[i] > 0.0:
-            some = True
-    return some
-
-
-valid_weights = njit(R1)(valid_weights)
+track_entry = njit(R2, R1, R2, R1, R1, I2, W1, W1, R2, R1, W2)(track_entry)

@@ -479,6 +479,7 @@ class GuideTask(Task):
     _release: float
     _engage: float
     _follow: bool
+    _owned: bool
     q_guide: FloatArray | None
     """(n,) the configuration pulled toward [rad], or None."""
     velocity: FloatArray | None
@@ -504,6 +505,7 @@ class GuideTask(Task):
         object.__setattr__(self, "_follow", follow)
         object.__setattr__(self, "q_guide", None)
         object.__setattr__(self, "velocity", None)
+        object.__setattr__(self, "_owned", False)
 
     weight = property(lambda self: self._weight, doc="Weight of the pull (> 0).")
     gain = property(lambda self: self._gain, doc="Gain of the pull [1/s] (> 0).")
@@ -522,7 +524,8 @@ class GuideTask(Task):
         [rad/s]: how fast that configuration moves (a feed-forward), None for a still one."""
         object.__setattr__(self, "q_guide", None if q_guide is None else _frozen(q_guide))
         object.__setattr__(self, "velocity", None if velocity is None else _frozen(velocity))
-        _touch()
+        if not self._owned:  # a controller's own guide writes its pull into its program itself
+            _touch()
 
     def pack(self, robot: object, dt: float) -> FloatArray:
         """[weight (< 0: no guide set), gain min(k, 0.5 / dt), q_guide (n), v_g (n)]."""
