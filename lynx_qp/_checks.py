@@ -52,23 +52,40 @@ def check_finite(name: str, array: NDArray[np.float64]) -> None:
         )
 
 
-def as_configuration(name: str, value: ArrayLike, n: int, *, allow_batch: bool = True) -> NDArray[np.float64]:
-    """Joint configuration(s) as an array of shape (n,) or (N, n), finite.
-
-    A last axis of length n + 1 (the course's gripper entry) is accepted and dropped.
+def as_configuration(
+    name: str, value: ArrayLike, n: int, *, allow_batch: bool = True, gripper: bool = False
+) -> NDArray[np.float64]:
+    """Joint configuration(s) as an array of shape (n,) or (N, n), finite numbers (not strings
+    or bools). gripper: a last axis of length n + 1 (the course's gripper entry, for an arm that
+    declares one) is accepted and dropped.
     """
     if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n,):
         total = sum(value.tolist())  # fast path: NaN and inf make total - total non-zero
         if total - total == 0.0:
             return value
+    kind = np.asarray(value).dtype.kind if not isinstance(value, np.ndarray) else value.dtype.kind
+    if kind in "USbO" and not (kind == "O" and _all_numbers(value)):
+        raise InvalidInputError(f"{name} must be an array of numbers; got {_describe(value)}")
     array = as_float_array(name, value)
-    shapes = f"({n},) or ({n + 1},)" + (f", or (N, {n}) / (N, {n + 1}) for a batch" if allow_batch else "")
-    if array.ndim not in ((1, 2) if allow_batch else (1,)) or array.shape[-1] not in (n, n + 1):
+    widths = (n, n + 1) if gripper else (n,)
+    one = f"({n},) or ({n + 1},)" if gripper else f"({n},)"
+    batch = f"(N, {n}) / (N, {n + 1})" if gripper else f"(N, {n})"
+    shapes = one + (f", or {batch} for a batch" if allow_batch else "")
+    if array.ndim not in ((1, 2) if allow_batch else (1,)) or array.shape[-1] not in widths:
         raise InvalidInputError(f"{name} must have shape {shapes}; got shape {array.shape}")
     if array.shape[-1] == n + 1:
         array = array[..., :n]
     check_finite(name, array)
     return array
+
+
+def _all_numbers(value: object) -> bool:
+    """Whether an object array's entries are all real numbers (no bool, no string)."""
+    try:
+        flat = np.asarray(value, dtype=object).ravel()
+    except (TypeError, ValueError):
+        return False
+    return all(isinstance(x, numbers.Real) and not isinstance(x, (bool, np.bool_)) for x in flat)
 
 
 def as_vector(name: str, value: ArrayLike, length: int, *, allow_nan: bool = False) -> NDArray[np.float64]:

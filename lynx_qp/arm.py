@@ -69,6 +69,9 @@ class SerialArm:
 
     dh: FloatArray | None
     """The DH table (n, 4) the arm was built from, or None for a URDF / MJCF chain."""
+    gripper: bool = False
+    """Whether q may carry one more entry than the chain has joints (the course's gripper opening,
+    ignored); only the Lynx declares one."""
     source: ArmSource | None
 
     def __init__(
@@ -258,7 +261,7 @@ class SerialArm:
 
     def _configurations(self, q: ArrayLike) -> tuple[FloatArray, bool]:
         """q as (N, n) and whether the caller gave one configuration."""
-        array = as_configuration("q", q, self.n)
+        array = as_configuration("q", q, self.n, gripper=self.gripper)
         return (array[None, :], True) if array.ndim == 1 else (array, False)
 
     def _point_index(self, joint: int | None) -> int:
@@ -308,7 +311,7 @@ class SerialArm:
 
     def fk_jacobian(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """End-effector pose (4, 4) and Jacobian (6, n) in one call (single configuration)."""
-        array = as_configuration("q", q, self.n, allow_batch=False)
+        array = as_configuration("q", q, self.n, allow_batch=False, gripper=self.gripper)
         return self._fk_jacobian_unchecked(array)
 
     def within_limits(self, q: ArrayLike, tol: float = 0.0) -> bool | NDArray[np.bool_]:

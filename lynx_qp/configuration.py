@@ -23,7 +23,7 @@ class Configuration:
 
     def __init__(self, robot: Any, q: ArrayLike) -> None:
         self.robot = robot
-        array = as_configuration("q", q, robot.n, allow_batch=False)
+        array = as_configuration("q", q, robot.n, allow_batch=False, gripper=robot.gripper)
         self.q: FloatArray = np.array(array, dtype=np.float64)
         self.q.flags.writeable = False
         self.frames = np.empty((robot.n + 1, 4, 4))

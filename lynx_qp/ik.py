@@ -167,7 +167,7 @@ def _starts(robot: SerialArm, q0: FloatArray | None, count: int) -> FloatArray:
     upper = np.where(high_finite, robot.q_max, np.where(low_finite, robot.q_min + 2 * _UNLIMITED_SPAN, _UNLIMITED_SPAN))
     fixed = [] if q0 is None else [np.clip(q0, robot.q_min, robot.q_max)]
     fixed.append(np.clip(0.5 * (lower + upper), robot.q_min, robot.q_max))
-    samples = lower + _unit_samples(robot.n, count) * (upper - lower)
+    samples = lower + unit_samples(robot.n, count) * (upper - lower)
     return np.vstack([*fixed, samples])[:count]
 
 
@@ -180,7 +180,7 @@ once and shipped: importing scipy.stats costs ~1 s, which a controller made for 
 should not pay. Regenerate with the same call if _SEED or STARTS change."""
 
 
-def _unit_samples(n: int, count: int) -> FloatArray:
+def unit_samples(n: int, count: int) -> FloatArray:
     """(count, n) points of a scrambled Sobol sequence of a fixed seed in [0, 1)^n (cached)."""
     key = (n, count)
     if key not in _UNIT_SAMPLES:
@@ -273,7 +273,7 @@ def solve_ik(
         raise InvalidInputError(f"robot must be a SerialArm (e.g. lynx_qp.lynx()); got {type(robot).__name__}")
     goal = as_pose("target", target)
     w = FULL_POSE if weights is None else as_weights(weights)  # as_weights refuses all zeros
-    first = None if q0 is None else as_configuration("q0", q0, robot.n, allow_batch=False)
+    first = None if q0 is None else as_configuration("q0", q0, robot.n, allow_batch=False, gripper=robot.gripper)
     if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not 0 < tol < 1:
         raise InvalidInputError(f"tol must be a number in (0, 1) [m, rad]; got {tol!r}")
     if isinstance(starts, bool) or not isinstance(starts, (int, np.integer)) or not 1 <= starts <= 10_000:

@@ -59,7 +59,10 @@ class LynxArm(SerialArm):
 
     The arm is planar but for the base yaw q0: q1, q2, q3 pitch in the vertical plane and
     q4 rolls about the approach axis. Its kinematics is the chain of every arm (one kernel).
+    q may carry the course's 6th entry, the gripper opening, which the chain ignores.
     """
+
+    gripper = True
 
 
 def lynx(dq_max: ArrayLike = DEFAULT_DQ_MAX) -> LynxArm:

@@ -207,7 +207,7 @@ def _record(
     positions = np.empty((len(t), 3))
     orientation_error = np.empty(len(t))
     sigma = np.empty(len(t))
-    trace(robot._table, Q_safe, np.ascontiguousarray(R0), weights, positions, orientation_error, sigma)
+    trace(robot.chain.table, Q_safe, np.ascontiguousarray(R0), weights, positions, orientation_error, sigma)
     p = np.where(finite[:, None], positions, np.nan)
     return Record(
         scenario=scenario.name,

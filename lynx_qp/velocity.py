@@ -35,7 +35,7 @@ def fk_velocity(
     Returns v (3,) linear velocity [m/s] and omega (3,) angular velocity [rad/s], base frame.
     """
     rates = _joint_rates(robot, dq)
-    xi = robot.jacobian(as_configuration("q", q, robot.n, allow_batch=False), joint) @ rates
+    xi = robot.jacobian(as_configuration("q", q, robot.n, allow_batch=False, gripper=robot.gripper), joint) @ rates
     return xi[:3], xi[3:]
 
 
@@ -48,7 +48,7 @@ def ik_velocity(robot: SerialArm, q: ArrayLike, v: ArrayLike, omega: ArrayLike, 
     singularity it is huge, which is what the benchmarks show). All NaN gives zeros.
     """
     xi = _twist(v, omega)
-    J = robot.jacobian(as_configuration("q", q, robot.n, allow_batch=False), joint)
+    J = robot.jacobian(as_configuration("q", q, robot.n, allow_batch=False, gripper=robot.gripper), joint)
     kept = ~np.isnan(xi)
     if not kept.any():
         return np.zeros(robot.n)
@@ -71,7 +71,7 @@ def dls_velocity(
     """
     as_non_negative("damping", damping)
     xi = _twist(v, omega)
-    J = robot.jacobian(as_configuration("q", q, robot.n, allow_batch=False), joint)
+    J = robot.jacobian(as_configuration("q", q, robot.n, allow_batch=False, gripper=robot.gripper), joint)
     kept = ~np.isnan(xi)
     if not kept.any():
         return np.zeros(robot.n)

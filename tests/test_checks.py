@@ -8,6 +8,7 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
+import lynx_qp as lq
 from lynx_qp._checks import (
     _describe,
     as_bounded,
@@ -65,12 +66,15 @@ CASES: list[tuple[Callable[[], object], str]] = [
     (lambda: as_bounded("w", float("nan"), 1.5), "w must be a finite number from 0 to 1.5; got nan"),
     (lambda: as_bounded("w", "1", 1.5), "w must be a finite number from 0 to 1.5; got '1'"),
     (
-        lambda: as_configuration("q", [1, 2, 3], 5),
+        lambda: as_configuration("q", [1, 2, 3], 5, gripper=True),
         "q must have shape (5,) or (6,), or (N, 5) / (N, 6) for a batch; got shape (3,)",
     ),
-    (lambda: as_configuration("q", [1, 2, 3], 5, allow_batch=False), "q must have shape (5,) or (6,); got shape (3,)"),
     (
-        lambda: as_configuration("q", np.zeros((2, 5)), 5, allow_batch=False),
+        lambda: as_configuration("q", [1, 2, 3], 5, allow_batch=False, gripper=True),
+        "q must have shape (5,) or (6,); got shape (3,)",
+    ),
+    (
+        lambda: as_configuration("q", np.zeros((2, 5)), 5, allow_batch=False, gripper=True),
         "q must have shape (5,) or (6,); got shape (2, 5)",
     ),
     (
@@ -97,10 +101,34 @@ def test_each_check_says_what_is_wrong(call: Callable[[], object], message: str)
 def test_what_the_checks_let_through() -> None:
     q = np.array([0.1, 0.2, 0.3, 0.4, 0.5])
     assert as_configuration("q", q, 5) is q  # the fast path returns the caller's array itself
-    np.testing.assert_array_equal(as_configuration("q", [1, 2, 3, 4, 5, 6], 5), [1, 2, 3, 4, 5])
-    np.testing.assert_array_equal(as_configuration("q", np.ones((3, 6)), 5), np.ones((3, 5)))
+    np.testing.assert_array_equal(as_configuration("q", [1, 2, 3, 4, 5, 6], 5, gripper=True), [1, 2, 3, 4, 5])
+    np.testing.assert_array_equal(as_configuration("q", np.ones((3, 6)), 5, gripper=True), np.ones((3, 5)))
     np.testing.assert_array_equal(as_vector("v", [1, np.nan, 3], 3, allow_nan=True), [1, np.nan, 3])
     assert as_non_negative("t", 0) == 0.0 and type(as_non_negative("t", 2)) is float
     assert as_bounded("w", 1.5, 1.5) == 1.5 and as_bounded("w", 0, 1.5) == 0.0
     assert as_index("f", np.int64(4), 5) == 4 and as_index("f", 0, 5) == 0
     assert as_float_array("q", [1, 2]).dtype == np.float64
+
+
+def test_only_an_arm_with_a_gripper_entry_takes_n_plus_1_values(robot: lq.LynxArm) -> None:
+    """The Lynx declares the course's 6th (gripper) entry; any other arm refuses a 6th value
+    rather than dropping it silently."""
+    q6 = [0.1, 0.2, -0.3, 0.2, 0.0, 15.0]
+    np.testing.assert_array_equal(robot.fk(q6), robot.fk(q6[:5]))
+    np.testing.assert_array_equal(lq.QPController(robot).solve(q6, [0.01, 0, 0]).dq.shape, (5,))
+    plain = lq.SerialArm(robot.dh, robot.q_min, robot.q_max)
+    assert robot.gripper and not plain.gripper
+    with pytest.raises(
+        lq.InvalidInputError, match=r"q must have shape \(5,\), or \(N, 5\) for a batch; got shape \(6,\)"
+    ):
+        plain.fk(q6)
+    with pytest.raises(lq.InvalidInputError, match=r"q must have shape \(5,\)"):
+        lq.QPController(plain).solve(q6, [0.01, 0, 0])
+
+
+@pytest.mark.parametrize("bad", [["0.1", "0.2", "0", "0", "0"], [True, False, True, False, True], "0.1 0.2"])
+def test_q_as_strings_or_bools_is_refused(robot: lq.LynxArm, bad: object) -> None:
+    with pytest.raises(lq.InvalidInputError, match="q must be"):
+        robot.fk(bad)  # type: ignore[arg-type]
+    with pytest.raises(lq.InvalidInputError, match="q must be"):
+        lq.QPController(robot).solve(bad, [0.01, 0.0, 0.0])  # type: ignore[arg-type]

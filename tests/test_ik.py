@@ -123,8 +123,8 @@ def test_the_shipped_starts_are_scipys_sobol_points() -> None:
     for n in range(1, 33):
         ik._UNIT_SAMPLES.pop((n, ik.STARTS), None)
         expected = qmc.Sobol(d=n, scramble=True, seed=ik._SEED).random(ik.STARTS)
-        np.testing.assert_array_equal(ik._unit_samples(n, ik.STARTS), expected)
-    assert ik._unit_samples(3, 5).shape == (5, 3)  # other counts: made by scipy
+        np.testing.assert_array_equal(ik.unit_samples(n, ik.STARTS), expected)
+    assert ik.unit_samples(3, 5).shape == (5, 3)  # other counts: made by scipy
 
 
 def test_no_controller_imports_scipy_stats() -> None:
@@ -136,7 +136,7 @@ def test_no_controller_imports_scipy_stats() -> None:
         "import sys, lynx_qp as lq\n"
         "from lynx_qp import ik\n"
         "lq.QPController(lq.lynx())\n"
-        "ik._unit_samples(32, ik.STARTS); ik._unit_samples(1, ik.STARTS)\n"
+        "ik.unit_samples(32, ik.STARTS); ik.unit_samples(1, ik.STARTS)\n"
         "print('scipy.stats' in sys.modules)\n"
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=True)

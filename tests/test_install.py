@@ -45,8 +45,8 @@ calls = [
     lambda x: robot.fk(x),
     lambda x: robot.jacobian(x, joint=3),
     lambda x: robot.jacobian(x, joint=0),
-    lambda x: other.jacobian(x, joint=4),
-    lambda x: other.fk_jacobian(x),
+    lambda x: other.jacobian(np.asarray(x, dtype=float)[:5], joint=4),  # no gripper entry: 5 values
+    lambda x: other.fk_jacobian(np.asarray(x, dtype=float)[:5]),
     lambda x: robot.joint_positions(x),
     lambda x: lq.fk_velocity(robot, x, [1, 0, 0, 0, 0], joint=2),
     lambda x: lq.ik_velocity(robot, x, [0.01, 0, 0], [np.nan] * 3),

@@ -21,11 +21,14 @@ from pydantic import Field
 from .._checks import as_bounded, as_weights
 from .._fields import FileModel
 from ..arm import SerialArm
+from ..kinematics import frame_pose_jacobian
 from ..lie import pose_error
 from ..qp.tasks import MAX_GAIN
 
 FloatArray = NDArray[np.float64]
 
+_NO_OFFSET = np.zeros(3)
+_NO_OFFSET.flags.writeable = False
 DEFAULT_GAIN = 10.0
 """The loop's gain [1/s] when none is given (make_controller and a task file's controller.gain)."""
 
@@ -66,7 +69,7 @@ class RowController(Controller):
         self._row_weights = self.weights[self._rows]
 
     def step(self, q: FloatArray, target: FloatArray, twist_ff: FloatArray) -> tuple[FloatArray, str]:
-        T, J = self.robot._fk_jacobian_unchecked(q)
+        T, J = frame_pose_jacobian(self.robot.chain.table, q, self.robot.n, _NO_OFFSET)
         xi = self.command(T, target, twist_ff)
         A = J[self._rows] * self._row_weights[:, None]
         return self._solve(A, xi[self._rows] * self._row_weights), "ok"

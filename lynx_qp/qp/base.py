@@ -24,6 +24,26 @@ from ..exceptions import InvalidInputError
 FloatArray = NDArray[np.float64]
 
 
+LYNX_REACH = 0.477575
+"""[m]: the Lynx's reach, the scale of the defaults that depend on an arm's size."""
+
+
+def reach_scale(reach: float) -> float:
+    """reach / LYNX_REACH to 12 digits: exactly 1 for the Lynx (its figures unchanged)."""
+    return float(f"{reach / LYNX_REACH:.12g}")
+
+
+class Checked:
+    """A built-in term's guard: assigning a name that is not one of its parameters (a property)
+    is an error, not a new attribute that the step would never read."""
+
+    def __setattr__(self, name: str, value: object) -> None:
+        if not name.startswith("_") and not isinstance(getattr(type(self), name, None), property):
+            known = sorted(key for key in dir(type(self)) if isinstance(getattr(type(self), key, None), property))
+            raise InvalidInputError(f"{type(self).__name__} has no parameter {name!r}; its parameters: {known}")
+        object.__setattr__(self, name, value)
+
+
 class Parameters:
     """The count of parameter changes of every built-in term: each setter adds one, and a
     controller whose packed parameters are older repacks before its next step (live parameters

@@ -20,7 +20,7 @@ from ..arm import SerialArm
 from ..configuration import Configuration
 from ..exceptions import InfeasibleError, InvalidInputError
 from . import step as core
-from .base import Limit, Parameters, StepState, Task
+from .base import Limit, Parameters, StepState, Task, reach_scale
 from .damping import AdaptiveDamping, ConstantDamping
 from .guide import STATE_SIZE, Guide
 from .limits import JointLimits, as_ddq_max, as_position_gain, check_dt
@@ -353,7 +353,7 @@ class QPController:
         if value is None or isinstance(value, RestPostureTask):
             task = value
         else:
-            scale = float(f"{self._robot.reach / LYNX_REACH:.12g}")  # 1 for the Lynx, exactly
+            scale = reach_scale(self._robot.reach)  # 1 for the Lynx, exactly
             task = RestPostureTask(value, weight=float(f"{2.5e-3 * scale * scale:.12g}"), speed=0.1 * scale)
         if task is not None and task.q_rest.shape != (self._n,):
             raise InvalidInputError(f"rest must have shape ({self._n},) [rad]; got {task.q_rest.shape}")
@@ -575,14 +575,12 @@ class QPController:
         return self._finish(out, result, extras, start)
 
     def _q(self, q: ArrayLike) -> FloatArray:
-        return as_configuration("q", q, self._n, allow_batch=False)
+        return as_configuration("q", q, self._n, allow_batch=False, gripper=self._robot.gripper)
 
     def __repr__(self) -> str:
         return f"QPController({self._robot!r}, dt={self._dt}, damping={self._damping!r}, solver={self._solver!r})"
 
 
-LYNX_REACH = 0.477575
-"""[m]: the Lynx's reach, the scale of the defaults that depend on the arm's size."""
 _OPTIONS = (
     "dt", "damping", "solver", "weights", "frame", "position_gain", "ddq_max", "posture", "tracking_gain",
     "try_unconstrained", "tasks", "limits", "rest", "guide", "strict",

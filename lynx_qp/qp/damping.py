@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 
 from .._checks import as_bounded
 from .._jit import R1, f8, njit
-from .base import Parameters, StepState, Task
+from .base import Checked, Parameters, StepState, Task, reach_scale
 
 FloatArray = NDArray[np.float64]
 MAX_DAMPING = 1e3
@@ -47,7 +47,7 @@ def singular_proximity(p: FloatArray, sigma_min: float) -> float:
 singular_proximity = njit(R1, f8)(singular_proximity)
 
 
-class _Damping(Task):
+class _Damping(Checked, Task):
     def pack(self) -> FloatArray:
         raise NotImplementedError
 
@@ -93,7 +93,7 @@ class AdaptiveDamping(_Damping):
     threshold [units of J, m/rad for position rows], lambda_max, floor: >= 0. The defaults
     (0.02, 0.02, 1e-3) are the Lynx's, the smallest that keep its joint speeds smooth through
     its singularities; `AdaptiveDamping.for_reach(reach)` scales threshold and lambda_max with
-    an arm's reach [m] (0.02 at the Lynx's 0.4776 m).
+    an arm's reach [m] (0.02 at the Lynx's LYNX_REACH = 0.4776 m).
     """
 
     _threshold: float
@@ -108,7 +108,7 @@ class AdaptiveDamping(_Damping):
     @classmethod
     def for_reach(cls, reach: float) -> AdaptiveDamping:
         """Threshold and lambda_max 0.02 reach / LYNX_REACH [m/rad], floor 1e-3."""
-        scale = float(f"{0.02 * reach / LYNX_REACH:.12g}")  # the Lynx's 0.02 exactly, not 0.02 - 1 ulp
+        scale = float(f"{0.02 * reach_scale(reach):.12g}")  # the Lynx's 0.02 exactly
         return cls(threshold=scale, lambda_max=scale)
 
     def _set(self, attribute: str, name: str, value: float) -> None:
@@ -136,7 +136,3 @@ class AdaptiveDamping(_Damping):
 
     def __repr__(self) -> str:
         return f"AdaptiveDamping(threshold={self._threshold}, lambda_max={self._lambda_max}, floor={self._floor})"
-
-
-LYNX_REACH = 0.477575
-"""[m]: the Lynx's reach (base to the end effector, arm stretched up): the scale of the defaults."""

@@ -132,7 +132,7 @@ class Guide:
         self.search: ik.IKSearch | None = None
         self.searched = False
         self.follow_wait = 0
-        ik._unit_samples(robot.n, ik.STARTS)  # made now, not in the first guided step
+        ik.unit_samples(robot.n, ik.STARTS)  # made now, not in the first guided step
         self.reset()
 
     def reset(self) -> None:

@@ -15,7 +15,7 @@ from .._checks import as_float_array
 from .._jit import R1, W1, i8, njit
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError
-from .base import Constraints, Limit, Parameters, StepState
+from .base import Checked, Constraints, Limit, Parameters, StepState
 
 FloatArray = NDArray[np.float64]
 TOUCH = 1e-9
@@ -104,7 +104,7 @@ def as_position_gain(gain: float) -> float:
     return float(gain)
 
 
-class JointLimits(Limit):
+class JointLimits(Checked, Limit):
     """Bounds lb <= dq <= ub [rad/s] from the arm's limits (see joint_bounds).
 
     robot: its q_min, q_max, dq_max; gain in (0, 1]: the fraction of the distance to a position

@@ -18,10 +18,12 @@ from .._checks import MAX_WEIGHT, as_bounded, as_float_array, as_pose, as_vector
 from .._jit import R1, R2, W1, W2, f8, i8, njit
 from ..exceptions import InvalidInputError
 from ..lie import pose_error
-from .base import Parameters, StepState, Task
+from .base import LYNX_REACH, Checked, Parameters, StepState, Task, reach_scale
 
 FloatArray = NDArray[np.float64]
 AXES = ("base", "local")
+DEFAULT_POSTURE_WEIGHT = 1e-4
+"""PostureTask's weight for the Lynx when none is given (scaled with (reach / LYNX_REACH)^2)."""
 MAX_GAIN = 1e6
 """Largest gain [1/s] accepted (a gain above 1 / dt already overshoots)."""
 
@@ -164,7 +166,7 @@ def _axis_weights(name: str, value: ArrayLike) -> FloatArray:
     return array
 
 
-class FrameTask(Task):
+class FrameTask(Checked, Task):
     """Drive a frame of the arm toward a target pose: minimise 1/2 ||W (J' dq - xi*)||^2 with
 
         xi* = twist_ff + gain [p* - p; log(R* R^T)]   (base frame; rotated into the frame's own
@@ -319,18 +321,18 @@ class FrameTask(Task):
         return f"FrameTask(frame={self._frame!r}, gain={self._gain}, axes={self._axes!r})"
 
 
-class PostureTask(Task):
+class PostureTask(Checked, Task):
     """Pull toward a rest configuration: minimise weight/2 ||dq - k (q_rest - q)||^2.
 
     q_rest: (n,) [rad]; weight >= 0: well below the task's J^T W^2 J so it mostly moves the
-    task's null space, well above the damping floor^2 so damping does not cancel it (the
-    default 1e-4 suits the Lynx; `QPController` scales it with the arm's reach); at most 1e6.
+    task's null space, well above the damping floor^2 so damping does not cancel it; default
+    None: 1e-4 (reach / LYNX_REACH)^2 for the arm it steps (1e-4 for the Lynx); at most 1e6.
     gain k [1/s], at most 1e6. Adds weight I to H and -weight k (q_rest - q) to c. Live.
     """
 
     code = POSTURE
 
-    def __init__(self, q_rest: ArrayLike, weight: float = 1e-4, gain: float = 1.0) -> None:
+    def __init__(self, q_rest: ArrayLike, weight: float | None = None, gain: float = 1.0) -> None:
         self.q_rest = q_rest
         self.weight = weight
         self.gain = gain
@@ -350,14 +352,21 @@ class PostureTask(Task):
         _touch()
 
     @property
-    def weight(self) -> float:
-        """The pull's weight (>= 0)."""
+    def weight(self) -> float | None:
+        """The pull's weight (>= 0), or None: DEFAULT_POSTURE_WEIGHT scaled with the arm (`weight_for`)."""
         return self._weight
 
     @weight.setter
-    def weight(self, value: float) -> None:
-        self._weight = as_bounded("posture weight", value, MAX_WEIGHT)
+    def weight(self, value: float | None) -> None:
+        self._weight = None if value is None else as_bounded("posture weight", value, MAX_WEIGHT)
         _touch()
+
+    def weight_for(self, reach: float) -> float:
+        """The weight used for an arm of `reach` [m]: the given one, or 1e-4 (reach / LYNX_REACH)^2."""
+        if self._weight is not None:
+            return self._weight
+        scale = reach_scale(reach)
+        return float(f"{DEFAULT_POSTURE_WEIGHT * scale * scale:.12g}")
 
     @property
     def gain(self) -> float:
@@ -374,16 +383,19 @@ class PostureTask(Task):
         n = robot.n  # type: ignore[attr-defined]
         if self._q_rest.shape != (n,):
             raise InvalidInputError(f"posture q_rest must have shape ({n},); got {self._q_rest.shape}")
-        return np.concatenate([[self._weight, self._gain], self._q_rest])
+        return np.concatenate([[self.weight_for(robot.reach), self._gain], self._q_rest])  # type: ignore[attr-defined]
 
     def compute_objective(self, state: StepState) -> tuple[float, FloatArray]:
-        """(the diagonal weight added to H, the term added to c (n,))."""
+        """(the diagonal weight added to H, the term added to c (n,)); the weight for the state's
+        arm (a default weight needs state.configuration, else it is the Lynx's 1e-4)."""
         c = np.zeros(state.q.shape[0])
-        pull_objective(self._weight, self._gain, self._q_rest, state.q, np.zeros_like(c), c)
-        return self._weight, c
+        configuration = state.configuration
+        weight = self.weight_for(LYNX_REACH if configuration is None else configuration.robot.reach)
+        pull_objective(weight, self._gain, self._q_rest, state.q, np.zeros_like(c), c)
+        return weight, c
 
 
-class RestPostureTask(Task):
+class RestPostureTask(Checked, Task):
     """Near singularities, while the task asks for motion, pull toward a rest configuration:
     minimise s/2 ||dq - k (q_rest - q)||^2 with s = weight p^4 min(1, |v*| / speed)^2, where
     p = state.singular_proximity (0 away from a singularity, 1 at one) and v* the linear part
