@@ -16,9 +16,10 @@ FloatArray = NDArray[np.float64]
 class Configuration:
     """The kinematics of `robot` at q (n,) [rad], shared by every term of a step.
 
-    The chain frames (n + 1, 4, 4) are computed once, here (one compiled call); `pose(frame)` and
-    `jacobian(frame)` of any frame (None: the end effector; a name of robot.frame_names; a chain
-    frame index) are derived from them on first use and cached. Arrays returned are read-only.
+    The chain frames (n + 1, 4, 4) are computed once (one compiled call, on first use);
+    `pose(frame)` and `jacobian(frame)` of any frame (None: the end effector; a name of
+    robot.frame_names; a chain frame index) are derived from them on first use and cached.
+    Arrays returned are read-only.
     """
 
     def __init__(self, robot: Any, q: ArrayLike) -> None:
@@ -26,10 +27,30 @@ class Configuration:
         array = as_configuration("q", q, robot.n, allow_batch=False, gripper=robot.gripper)
         self.q: FloatArray = np.array(array, dtype=np.float64)
         self.q.flags.writeable = False
-        self.frames = np.empty((robot.n + 1, 4, 4))
-        frames_into(robot.chain.table, self.q, self.frames)
-        self.frames.flags.writeable = False
+        self._frames: FloatArray | None = None
         self._cache: dict[object, tuple[FloatArray, FloatArray]] = {}
+
+    @classmethod
+    def of_checked(cls, robot: Any, q: FloatArray) -> Configuration:
+        """A Configuration of a q (n,) float64 already checked (the controller's step): copied,
+        not checked again."""
+        configuration = cls.__new__(cls)
+        configuration.robot = robot
+        configuration.q = q.copy()
+        configuration.q.flags.writeable = False
+        configuration._frames = None
+        configuration._cache = {}
+        return configuration
+
+    @property
+    def frames(self) -> FloatArray:
+        """(n + 1, 4, 4) the chain frames at q (computed on first use, once)."""
+        if self._frames is None:
+            frames = np.empty((self.robot.n + 1, 4, 4))
+            frames_into(self.robot.chain.table, self.q, frames)
+            frames.flags.writeable = False
+            self._frames = frames
+        return self._frames
 
     def pose_jacobian(self, frame: str | int | None = None) -> tuple[FloatArray, FloatArray]:
         """(pose (4, 4) in the base frame [m], geometric Jacobian (6, n) of its origin, rows

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._jit import R1, R2, njit
 from ..exceptions import InvalidInputError
 
 FloatArray = NDArray[np.float64]
@@ -185,13 +186,31 @@ def check_objective(task: object, H: object, c: object, n: int) -> tuple[FloatAr
     return H_out, c_array
 
 
+def rows_valid(G: FloatArray, h: FloatArray) -> bool:
+    """Whether every entry of G is finite and none of h is NaN (h = inf: no row)."""
+    for r in range(G.shape[0]):
+        for j in range(G.shape[1]):
+            if not math.isfinite(G[r, j]):
+                return False
+    for r in range(h.shape[0]):
+        if math.isnan(h[r]):
+            return False
+    return True
+
+
+rows_valid = njit(R2, R1)(rows_valid)
+_NO_ROWS = np.zeros((0, 0))
+
+
 def check_constraints(limit: object, constraints: Constraints, n: int) -> None:
     """A user limit's Constraints: bounds (n,) without NaN, G (m, n) finite with h (m,) not NaN,
     flags a tuple of strings; or InvalidInputError naming the limit."""
     name = type(limit).__name__
     for key in ("lb", "ub"):
         value = getattr(constraints, key)
-        if value is not None and (np.shape(value) != (n,) or np.any(np.isnan(value))):
+        if value is not None and (
+            np.shape(value) != (n,) or not rows_valid(_NO_ROWS, np.asarray(value, dtype=np.float64))
+        ):
             raise InvalidInputError(
                 f"limit {name} gave {key} = {np.asarray(value).tolist()!r}; it must be ({n},) [rad/s] without NaN "
                 "(+-inf: unbounded)"
@@ -201,7 +220,8 @@ def check_constraints(limit: object, constraints: Constraints, n: int) -> None:
         raise InvalidInputError(f"limit {name} gave {'G' if h is None else 'h'} alone; rows G dq <= h need both")
     if G is not None and h is not None:
         m = np.shape(h)[0] if np.ndim(h) == 1 else -1
-        if np.shape(G) != (m, n) or not np.all(np.isfinite(G)) or np.any(np.isnan(h)):
+        shaped = np.shape(G) == (m, n)
+        if not shaped or not rows_valid(np.asarray(G, dtype=np.float64), np.asarray(h, dtype=np.float64)):
             raise InvalidInputError(
                 f"limit {name} gave G of shape {np.shape(G)} and h of shape {np.shape(h)}; they must be (m, {n}) "
                 "and (m,), G finite, h without NaN"
@@ -211,26 +231,43 @@ def check_constraints(limit: object, constraints: Constraints, n: int) -> None:
         raise InvalidInputError(f"limit {name} gave flags {flags!r}; flags must be a tuple of names (strings)")
 
 
-def stack(tasks: Sequence[Task], limits: Sequence[Limit], state: StepState) -> StackedQP:
-    """Every task's (H, c) summed (a float H: that much on the diagonal, added last), every
-    limit's box intersected and rows stacked, their flags in order."""
+@dataclass(slots=True)
+class Collected:
+    """What a list of tasks and limits gave at one state, summed: H (n, n) and c (n,) or None (no
+    task), lb, ub (n,) or None (no bound), the rows' G (m_k, n) and h (m_k,) blocks, the flags."""
+
+    H: FloatArray | None
+    c: FloatArray | None
+    lb: FloatArray | None
+    ub: FloatArray | None
+    G: list[FloatArray]
+    h: list[FloatArray]
+    flags: tuple[str, ...]
+
+
+def collect(tasks: Sequence[Task], limits: Sequence[Limit], state: StepState) -> Collected:
+    """Every task's (H, c) summed (a float H: that much on the diagonal, added last), every limit's
+    box intersected and its rows kept, the flags in order; a user's term checked (a package
+    term is trusted), a box that leaves no dq refused naming the limit."""
     n = state.q.shape[0]
-    H = np.zeros((n, n))
-    c = np.zeros(n)
+    H: FloatArray | None = None
+    c: FloatArray | None = None
     diagonal = 0.0
     for task in tasks:
         H_task, c_task = task.compute_objective(state)
         if not _trusted(task):
             H_task, c_task = check_objective(task, H_task, c_task, n)
+        if H is None or c is None:
+            H, c = np.zeros((n, n)), np.zeros(n)
         if isinstance(H_task, float):
             diagonal += H_task
         else:
             H += H_task
         c += c_task
-    for i in range(n):
-        H[i, i] += diagonal
-    lb = np.full(n, -np.inf)
-    ub = np.full(n, np.inf)
+    if H is not None and diagonal:
+        H.flat[:: n + 1] += diagonal
+    lb: FloatArray | None = None
+    ub: FloatArray | None = None
     rows: list[FloatArray] = []
     rhs: list[FloatArray] = []
     flags: list[str] = []
@@ -240,19 +277,31 @@ def stack(tasks: Sequence[Task], limits: Sequence[Limit], state: StepState) -> S
         if not checked:
             check_constraints(limit, constraints, n)
         if constraints.lb is not None:
-            lb = np.maximum(lb, constraints.lb)
+            lb = np.asarray(constraints.lb, dtype=np.float64) if lb is None else np.maximum(lb, constraints.lb)
         if constraints.ub is not None:
-            ub = np.minimum(ub, constraints.ub)
-        if not checked and np.any(lb > ub):
+            ub = np.asarray(constraints.ub, dtype=np.float64) if ub is None else np.minimum(ub, constraints.ub)
+        if not checked and lb is not None and ub is not None and np.any(lb > ub):
             i = int(np.flatnonzero(lb > ub)[0])
             raise InvalidInputError(
                 f"limit {type(limit).__name__} leaves no dq: with it, joint {i}'s bounds are "
                 f"[{lb[i]:g}, {ub[i]:g}] [rad/s] (lower above upper)"
             )
         if constraints.G is not None and constraints.h is not None:
-            rows.append(constraints.G)
-            rhs.append(constraints.h)
+            rows.append(np.asarray(constraints.G, dtype=np.float64))
+            rhs.append(np.asarray(constraints.h, dtype=np.float64))
         flags.extend(constraints.flags)
-    if not rows:
-        return StackedQP(H, c, lb, ub, None, None, tuple(flags))
-    return StackedQP(H, c, lb, ub, np.vstack(rows), np.concatenate(rhs), tuple(flags))
+    return Collected(H, c, lb, ub, rows, rhs, tuple(flags))
+
+
+def stack(tasks: Sequence[Task], limits: Sequence[Limit], state: StepState) -> StackedQP:
+    """The QP of a list of tasks and limits at `state` (collect's sums, the missing parts filled:
+    H, c zeros; lb, ub -+inf; G, h None without rows)."""
+    n = state.q.shape[0]
+    got = collect(tasks, limits, state)
+    H = np.zeros((n, n)) if got.H is None else got.H
+    c = np.zeros(n) if got.c is None else got.c
+    lb = np.full(n, -np.inf) if got.lb is None else got.lb
+    ub = np.full(n, np.inf) if got.ub is None else got.ub
+    if not got.G:
+        return StackedQP(H, c, lb, ub, None, None, got.flags)
+    return StackedQP(H, c, lb, ub, np.vstack(got.G), np.concatenate(got.h), got.flags)

@@ -27,10 +27,6 @@ from .limits import JointLimits, as_ddq_max, as_position_gain, check_dt
 from .solution import Solution
 from .solvers import COMPILED, make_backend
 from .tasks import (
-    F_FF,
-    F_FF_TASK_AXES,
-    F_HAS_TARGET,
-    F_TARGET,
     F_W,
     MAX_GAIN,
     FrameTask,
@@ -441,33 +437,31 @@ class QPController:
         self._generation = Parameters.generation
 
     def _extras(
-        self, q: FloatArray, command: FloatArray | None, w: FloatArray, target: FloatArray | None, ff: FloatArray | None
+        self,
+        q: FloatArray,
+        a: FloatArray,
+        b: FloatArray,
+        w: FloatArray,
+        target: FloatArray | None,
+        ff: FloatArray | None,
     ) -> tuple[FloatArray, FloatArray]:
         """The user's terms at q as the step takes them (step.user_terms: E2, E1), given the step's
-        state: the primary task's command written as the entry kernel will (solve: `command` (6,),
-        NaN axes free; track: target and ff), its sigma_min, damping and proximity measured."""
-        p = self._params[self._primary_offset :]
-        if command is not None:
-            free = np.isnan(command)
-            p[F_FF : F_FF + 6] = np.where(free, 0.0, command)
-            p[F_W : F_W + 6] = np.where(free, 0.0, w)
-            p[F_HAS_TARGET], p[F_FF_TASK_AXES] = 0.0, 1.0
-        else:
-            assert target is not None
-            p[F_TARGET : F_TARGET + 16] = target.reshape(16)
-            p[F_FF : F_FF + 6] = _NO_TWIST if ff is None else ff
-            p[F_W : F_W + 6] = w
-            p[F_HAS_TARGET], p[F_FF_TASK_AXES] = 1.0, 0.0
-        configuration = Configuration(self._robot, q)
-        T, J = configuration.pose_jacobian(None)
-        xi = np.empty(6)
-        sigma, lam, proximity = core.measure(self._table, configuration.q, self._program, self._params, xi)
+        state (step.solve_prepare / track_prepare: the command written, T, J, sigma_min, damping,
+        proximity, the primary task's command). a, b: solve's v and omega, or track's target and
+        ff. A refused input gives no extras (the entry kernel then names it)."""
+        n = self._n
+        T, J, xi = np.empty((4, 4)), np.empty((6, n)), np.empty(6)
+        prepare = core.solve_prepare if target is None else core.track_prepare
+        refused, sigma, lam, proximity = prepare(self._table, q, a, b, w, self._program, self._params, T, J, xi)
+        if refused:
+            return self._no_extras
+        o = self._primary_offset
         state = StepState(
-            configuration.q, T, J, self._dt, self._dq_prev.copy(), sigma_min=sigma, damping=lam,
-            singular_proximity=proximity, xi=xi, weights=p[F_W : F_W + 6].copy(), target=target, twist_ff=ff,
-            configuration=configuration,
+            q, T, J, self._dt, self._dq_prev.copy(), sigma_min=sigma, damping=lam, singular_proximity=proximity,
+            xi=xi, weights=self._params[o + F_W : o + F_W + 6].copy(), target=target, twist_ff=ff,
+            configuration=Configuration.of_checked(self._robot, q),
         )  # fmt: skip
-        E2, E1, self._notes = core.user_terms(self._user_tasks, self._user_limits, state, self._n)
+        E2, E1, self._notes = core.user_terms(self._user_tasks, self._user_limits, state, n)
         return E2, E1
 
     def _finish(
@@ -511,11 +505,9 @@ class QPController:
             else _vector3("omega", omega)
         )  # fmt: skip
         w = self._weights if weights is None else _weights(weights)
-        extras = (
-            self._extras(q_now, np.concatenate([v_now, omega_now]), w, None, None)
-            if self._has_user
-            else self._no_extras
-        )
+        extras = self._no_extras
+        if self._has_user:
+            extras = self._extras(q_now, v_now, omega_now, w, None, None)
         out = np.empty((4 + 2 * self._n, self._n))
         result = core.solve_entry(self._table, q_now, v_now, omega_now, w, self._program, self._params, *extras, out)
         if result[0] & (core.BAD_INPUT | core.TOO_FAST | core.BAD_WEIGHTS):
@@ -547,11 +539,9 @@ class QPController:
         else:
             ff = as_vector("twist_ff", twist_ff, 6)
         w = self._weights if weights is None else _weights(weights)
-        extras = (
-            self._extras(q_now, None, w, target, None if twist_ff is None else ff)
-            if self._has_user
-            else self._no_extras
-        )
+        extras = self._no_extras
+        if self._has_user:
+            extras = self._extras(q_now, target, ff, w, target, None if twist_ff is None else ff)
         out = np.empty((4 + 2 * self._n, self._n))
         result = core.track_entry(
             self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, *extras, out

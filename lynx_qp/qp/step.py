@@ -30,7 +30,7 @@ from .._jit import I2, R1, R2, W1, W2, helper, njit
 from ..configuration import Configuration
 from ..exceptions import InfeasibleError, InvalidInputError
 from ..kinematics import frame_from_frames, frame_pose_jacobian_into, frames_into
-from .base import Limit, StepState, Task, stack
+from .base import Limit, StepState, Task, collect
 from .boxqp import OPTIMAL, box_qp
 from .damping import DAMPING_SIZE, AdaptiveDamping, ConstantDamping, damping_lambda, singular_proximity
 from .dualqp import INFEASIBLE as ROWS_INFEASIBLE
@@ -417,14 +417,26 @@ def is_builtin(term: object) -> bool:
 def user_terms(
     tasks: Sequence[Any], limits: Sequence[Any], state: StepState, n: int
 ) -> tuple[FloatArray, FloatArray, tuple[str, ...]]:
-    """A user's tasks and limits at `state`, checked and summed by base.stack, as the step takes
+    """A user's tasks and limits at `state`, checked and summed (base.collect), as the step takes
     them: (E2 = [H; G] (n + m, n), E1 = [c, lb, ub, h] (3n + m,), their flags)."""
-    qp = stack(tasks, limits, state)
-    if qp.G is None or qp.h is None:
-        return qp.H, np.concatenate([qp.c, qp.lb, qp.ub]), qp.flags
-    E2 = np.vstack([qp.H, np.asarray(qp.G, dtype=np.float64)])
-    E1 = np.concatenate([qp.c, qp.lb, qp.ub, np.asarray(qp.h, dtype=np.float64)])
-    return E2, E1, qp.flags
+    got = collect(tasks, limits, state)
+    m = sum(block.shape[0] for block in got.G)
+    E2 = np.empty((n + m, n))
+    E1 = np.empty(3 * n + m)
+    if got.H is None or got.c is None:
+        E2[:n] = 0.0
+        E1[:n] = 0.0
+    else:
+        E2[:n] = got.H
+        E1[:n] = got.c
+    E1[n : 2 * n] = -np.inf if got.lb is None else got.lb
+    E1[2 * n : 3 * n] = np.inf if got.ub is None else got.ub
+    row = n
+    for G, h in zip(got.G, got.h, strict=True):
+        E2[row : row + G.shape[0]] = G
+        E1[2 * n + row : 2 * n + row + G.shape[0]] = h
+        row += G.shape[0]
+    return E2, E1, got.flags
 
 
 def finish(
@@ -602,26 +614,26 @@ def valid_weights(w: FloatArray) -> bool:
 valid_weights = njit(R1)(valid_weights)
 
 
-def solve_entry(
-    table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
-    params: FloatArray, E2: FloatArray, E1: FloatArray, out: FloatArray,
-) -> tuple[int, float, float, float]:  # fmt: skip
-    """QPController.solve's step: the command xi = [v, omega] (NaN axes weight 0) written into the
-    primary frame task (the program's first term), then step_core. BAD_INPUT: q not finite;
-    TOO_FAST: an entry of xi beyond MAX_SPEED (inf too): nothing done (the caller raises)."""
+def solve_command(
+    q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64], params: FloatArray
+) -> int:
+    """solve's checks and its command xi = [v, omega] (NaN axes weight 0) written into the primary
+    frame task (the program's first term); 0, or BAD_INPUT (q not finite), BAD_WEIGHTS, TOO_FAST
+    (an entry of xi beyond MAX_SPEED, inf too), with nothing written."""
     n = q.shape[0]
     total = 0.0
     for i in range(n):
         total += q[i]
     if not math.isfinite(total):
-        return BAD_INPUT, math.nan, math.nan, 0.0
+        return BAD_INPUT
     if not valid_weights(w):
-        return BAD_WEIGHTS, math.nan, math.nan, 0.0
+        return BAD_WEIGHTS
+    for i in range(6):
+        if abs(v[i] if i < 3 else omega[i - 3]) > MAX_SPEED:  # inf too (NaN is not: an unconstrained axis)
+            return TOO_FAST
     o = program[0, 1]
     for i in range(6):
         value = v[i] if i < 3 else omega[i - 3]
-        if abs(value) > MAX_SPEED:  # inf too (NaN is not: an unconstrained axis)
-            return TOO_FAST, math.nan, math.nan, 0.0
         if math.isnan(value):
             params[o + F_FF + i] = 0.0
             params[o + F_W + i] = 0.0
@@ -630,10 +642,43 @@ def solve_entry(
             params[o + F_W + i] = w[i]
     params[o + F_HAS_TARGET] = 0.0
     params[o + F_FF_TASK_AXES] = 1.0  # solve's command is in the controller's frame
+    return 0
+
+
+solve_command = helper(solve_command)
+
+
+def solve_entry(
+    table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
+    params: FloatArray, E2: FloatArray, E1: FloatArray, out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """QPController.solve's step: solve_command, then step_core (a refused input: its flag,
+    nothing done; the caller raises)."""
+    refused = solve_command(q, v, omega, w, program, params)
+    if refused:
+        return refused, math.nan, math.nan, 0.0
     return step_core(table, q, program, params, E2, E1, out)
 
 
 solve_entry = njit(R2, R1, R1, R1, R1, I2, W1, R2, R1, W2)(solve_entry)
+
+
+def solve_prepare(
+    table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
+    params: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """The first half of a solve step with a user's terms: solve_command, then what the user's
+    terms see: the end effector's T (4, 4) and J (6, n), the primary task's command xi (6,), and
+    (flags, sigma_min, damping, proximity) (measure). step_core does the rest."""
+    refused = solve_command(q, v, omega, w, program, params)
+    if refused:
+        return refused, math.nan, math.nan, 0.0
+    frame_pose_jacobian_into(table, q, q.shape[0], np.zeros(3), T, J, np.empty((8, 3)))
+    sigma, lam, proximity = measure(table, q, program, params, xi)
+    return 0, sigma, lam, proximity
+
+
+solve_prepare = njit(R2, R1, R1, R1, R1, I2, W1, W2, W2, W1)(solve_prepare)
 
 
 def _pose_defects(T: FloatArray) -> tuple[bool, float, float, float]:
@@ -659,15 +704,9 @@ def _pose_defects(T: FloatArray) -> tuple[bool, float, float, float]:
 _pose_defects = helper(_pose_defects)
 
 
-def track_entry(
-    table: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, program: NDArray[np.int64],
-    params: FloatArray, guide: FloatArray, E2: FloatArray, E1: FloatArray, out: FloatArray,
-) -> tuple[int, float, float, float]:  # fmt: skip
-    """QPController.track's step: the checks, the guide's per-call test (guide.guide_check, when
-    guide[ON] and the header's DECIDED is 0: GUIDE_BUSY returned, nothing else done, when its
-    rules must decide in Python), the target, feed-forward and weights written into the primary
-    frame task, then step_core; the singular proximity kept in the guide state for the next call.
-    BAD_INPUT: q or ff not finite, or the target not a pose within MAX_POSITION (the caller raises)."""
+def track_checks(q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray) -> int:
+    """track's checks: 0, or BAD_INPUT (q or ff not finite, the target not a pose within
+    MAX_POSITION), BAD_WEIGHTS."""
     n = q.shape[0]
     total = 0.0
     for i in range(n):
@@ -677,15 +716,20 @@ def track_entry(
     finite, bottom, orthonormality, determinant = _pose_defects(target)
     far = max(abs(target[0, 3]), abs(target[1, 3]), abs(target[2, 3])) > MAX_POSITION
     if not math.isfinite(total) or not finite or bottom > 1e-9 or orthonormality > 1e-6 or determinant < 0.0 or far:
-        return BAD_INPUT, math.nan, math.nan, 0.0
+        return BAD_INPUT
     if not valid_weights(w):
-        return BAD_WEIGHTS, math.nan, math.nan, 0.0
-    if guide[GUIDE_ON] != 0.0 and params[DECIDED] == 0.0:
-        T = np.empty((4, 4))
-        J = np.empty((6, n))
-        frame_pose_jacobian_into(table, q, n, np.zeros(3), T, J, np.empty((8, 3)))
-        if guide_check(T, target, w, guide):
-            return GUIDE_BUSY, math.nan, math.nan, 0.0
+        return BAD_WEIGHTS
+    return 0
+
+
+track_checks = helper(track_checks)
+
+
+def track_command(
+    target: FloatArray, ff: FloatArray, w: FloatArray, program: NDArray[np.int64], params: FloatArray
+) -> None:
+    """track's command written into the primary frame task: the target, the base-frame
+    feed-forward, the weights."""
     o = program[0, 1]
     params[o + F_HAS_TARGET] = 1.0
     params[o + F_FF_TASK_AXES] = 0.0  # track's feed-forward is base-frame
@@ -695,9 +739,51 @@ def track_entry(
     for i in range(6):
         params[o + F_FF + i] = ff[i]
         params[o + F_W + i] = w[i]
+
+
+track_command = helper(track_command)
+
+
+def track_entry(
+    table: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, program: NDArray[np.int64],
+    params: FloatArray, guide: FloatArray, E2: FloatArray, E1: FloatArray, out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """QPController.track's step: track_checks, the guide's per-call test (guide.guide_check, when
+    guide[ON] and the header's DECIDED is 0: GUIDE_BUSY returned, nothing else done, when its
+    rules must decide in Python), track_command, then step_core; the singular proximity kept in
+    the guide state for the next call. A refused input: its flag, nothing done (the caller raises)."""
+    n = q.shape[0]
+    refused = track_checks(q, target, ff, w)
+    if refused:
+        return refused, math.nan, math.nan, 0.0
+    if guide[GUIDE_ON] != 0.0 and params[DECIDED] == 0.0:
+        T = np.empty((4, 4))
+        J = np.empty((6, n))
+        frame_pose_jacobian_into(table, q, n, np.zeros(3), T, J, np.empty((8, 3)))
+        if guide_check(T, target, w, guide):
+            return GUIDE_BUSY, math.nan, math.nan, 0.0
+    track_command(target, ff, w, program, params)
     result = step_core(table, q, program, params, E2, E1, out)
     guide[GUIDE_NEAR] = result[3]
     return result
 
 
 track_entry = njit(R2, R1, R2, R1, R1, I2, W1, W1, R2, R1, W2)(track_entry)
+
+
+def track_prepare(
+    table: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, program: NDArray[np.int64],
+    params: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """What a user's terms see in a track step (as solve_prepare): track_checks, track_command,
+    T, J, xi and (flags, sigma_min, damping, proximity)."""
+    refused = track_checks(q, target, ff, w)
+    if refused:
+        return refused, math.nan, math.nan, 0.0
+    track_command(target, ff, w, program, params)
+    frame_pose_jacobian_into(table, q, q.shape[0], np.zeros(3), T, J, np.empty((8, 3)))
+    sigma, lam, proximity = measure(table, q, program, params, xi)
+    return 0, sigma, lam, proximity
+
+
+track_prepare = njit(R2, R1, R2, R1, R1, I2, W1, W2, W2, W1)(track_prepare)
