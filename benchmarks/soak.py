@@ -99,7 +99,7 @@ def episode(
                 target = robot.fk(rng.uniform(robot.q_min, robot.q_max))
             sol = controller.track(q, target, ff)
         dq = sol.dq
-        statuses[sol.status] += 1
+        statuses[sol.label] += 1
         if not np.all(np.isfinite(dq)):
             failures.append(f"episode {index} step {k}: dq not finite {dq}")
             break
