@@ -58,7 +58,6 @@ from .tasks import (
     frame_objective,
     pull_objective,
     rest_scale,
-    weighted_rows,
 )  # fmt: skip
 
 FloatArray = NDArray[np.float64]
@@ -197,8 +196,7 @@ def frame_terms(
             for j in range(4):
                 X[i, j] = p[F_X + 4 * i + j]
         frame_from_frames(table, F, int(p[F_K]), X, T, J)
-        frame_objective(T, J, p, H, c, xi)
-        weighted += weighted_rows(T, J, p, rows, weighted)
+        weighted += frame_objective(T, J, p, H, c, xi, rows, weighted)
         if first:
             primary[:] = xi
             first = False

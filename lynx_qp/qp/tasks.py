@@ -34,9 +34,13 @@ FRAME, POSTURE, REST, GUIDE = 1, 2, 3, 4
 """Term codes of the compiled step's program."""
 
 
-def frame_objective(T: FloatArray, J: FloatArray, p: FloatArray, H: FloatArray, c: FloatArray, xi: FloatArray) -> int:
-    """Add a frame task's 1/2 ||W (J' dq - xi)||^2 to H (n, n) and c (n,); return the number of
-    weighted axes. xi (6,) receives the command in the task's axes:
+def frame_objective(
+    T: FloatArray, J: FloatArray, p: FloatArray, H: FloatArray, c: FloatArray, xi: FloatArray, rows: FloatArray,
+    start: int,
+) -> int:  # fmt: skip
+    """Add a frame task's 1/2 ||W (J' dq - xi)||^2 to H (n, n) and c (n,); its weighted rows
+    w_r J'_r (whose singular values are the task's) into rows[start:]; return how many (the
+    weighted axes). xi (6,) receives the command in the task's axes:
 
         xi = ff + gain [p* - p; log(R* R^T)]   (a target set; else xi = ff),
 
@@ -47,6 +51,7 @@ def frame_objective(T: FloatArray, J: FloatArray, p: FloatArray, H: FloatArray, 
     """
     n = J.shape[1]
     ff_in_task_axes = p[F_FF_TASK_AXES] != 0.0
+    local = p[F_LOCAL] != 0.0
     if p[F_HAS_TARGET] != 0.0:
         target = np.empty((4, 4))
         for i in range(4):
@@ -58,67 +63,43 @@ def frame_objective(T: FloatArray, J: FloatArray, p: FloatArray, H: FloatArray, 
     else:
         for i in range(6):
             xi[i] = 0.0 if ff_in_task_axes else p[F_FF + i]
-    Jt = np.empty((6, n))
-    if p[F_LOCAL] != 0.0:
-        rotated = np.empty(6)
+    if local:
+        x0, x1, x2, x3, x4, x5 = xi[0], xi[1], xi[2], xi[3], xi[4], xi[5]
         for r in range(3):
-            rotated[r] = T[0, r] * xi[0] + T[1, r] * xi[1] + T[2, r] * xi[2]
-            rotated[3 + r] = T[0, r] * xi[3] + T[1, r] * xi[4] + T[2, r] * xi[5]
-            for j in range(n):
-                Jt[r, j] = T[0, r] * J[0, j] + T[1, r] * J[1, j] + T[2, r] * J[2, j]
-                Jt[3 + r, j] = T[0, r] * J[3, j] + T[1, r] * J[4, j] + T[2, r] * J[5, j]
-        for i in range(6):
-            xi[i] = rotated[i]
-    else:
-        for r in range(6):
-            for j in range(n):
-                Jt[r, j] = J[r, j]
+            xi[r] = T[0, r] * x0 + T[1, r] * x1 + T[2, r] * x2
+            xi[3 + r] = T[0, r] * x3 + T[1, r] * x4 + T[2, r] * x5
     if ff_in_task_axes:
         for i in range(6):
             xi[i] += p[F_FF + i]
-    weighted = 0
-    for r in range(6):
-        w = p[F_W + r]
-        if w == 0.0:
-            continue
-        weighted += 1
-        w2 = w * w
-        for i in range(n):
-            a = w2 * Jt[r, i]
-            c[i] -= a * xi[r]
-            for j in range(i, n):
-                H[i, j] += a * Jt[r, j]
-    for i in range(n):
-        for j in range(i):
-            H[i, j] = H[j, i]
-    return weighted
-
-
-frame_objective = njit(R2, R2, R1, W2, W1, W1)(frame_objective)
-
-
-def weighted_rows(T: FloatArray, J: FloatArray, p: FloatArray, rows: FloatArray, start: int) -> int:
-    """The task's weighted Jacobian rows w_r J'_r into rows[start:] (J' in the task's axes);
-    return how many (the weighted axes). Their singular values are the task's."""
-    n = J.shape[1]
     count = start
     for r in range(6):
         w = p[F_W + r]
         if w == 0.0:
             continue
-        for j in range(n):
-            if p[F_LOCAL] != 0.0:
-                base = 0 if r < 3 else 3
-                col = r - base
-                value = T[0, col] * J[base, j] + T[1, col] * J[base + 1, j] + T[2, col] * J[base + 2, j]
-            else:
-                value = J[r, j]
-            rows[count, j] = w * value
+        if local:
+            base = 0 if r < 3 else 3
+            axis = r - base
+            for j in range(n):
+                rows[count, j] = w * (
+                    T[0, axis] * J[base, j] + T[1, axis] * J[base + 1, j] + T[2, axis] * J[base + 2, j]
+                )
+        else:
+            for j in range(n):
+                rows[count, j] = w * J[r, j]
+        wx = w * xi[r]
+        for i in range(n):
+            a = rows[count, i]
+            c[i] -= a * wx
+            for j in range(i, n):
+                H[i, j] += a * rows[count, j]
         count += 1
+    for i in range(n):
+        for j in range(i):
+            H[i, j] = H[j, i]
     return count - start
 
 
-weighted_rows = njit(R2, R2, R1, W2, i8)(weighted_rows)
+frame_objective = njit(R2, R2, R1, W2, W1, W1, W2, i8)(frame_objective)
 
 
 def pull_objective(
@@ -314,7 +295,7 @@ class FrameTask(Checked, Task):
         T, J = configuration.pose_jacobian(self._frame)
         n = J.shape[1]
         H, c = np.zeros((n, n)), np.zeros(n)
-        frame_objective(T, J, self.pack(configuration.robot, state.dt), H, c, np.empty(6))
+        frame_objective(T, J, self.pack(configuration.robot, state.dt), H, c, np.empty(6), np.empty((6, n)), 0)
         return H, c
 
     def __repr__(self) -> str:
