@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._jit import R1, R2, W1, helper, njit
-from .linalg import cholesky, solve_lower, solve_upper
+from .linalg import cholesky, gram_rows, solve_lower, solve_upper
 
 FloatArray = NDArray[np.float64]
 OPTIMAL, CAPPED, NOT_POSITIVE_DEFINITE, INFEASIBLE = 0, 1, 2, 3
@@ -94,13 +94,8 @@ def dual_qp(
         while True:
             _row(G, n, p, a)
             solve_lower(L, a, w, n)
-            for i in range(k):  # M = V^T V, V^T w
-                for j in range(i + 1):
-                    total = 0.0
-                    for s in range(n):
-                        total += V[s, i] * V[s, j]
-                    M[i, j] = total
-                    M[j, i] = total
+            gram_rows(V.T, k, M)  # M = V^T V
+            for i in range(k):  # V^T w
                 total = 0.0
                 for s in range(n):
                     total += V[s, i] * w[s]
@@ -238,13 +233,8 @@ def _refine(
     M = np.empty((n, n))
     LM = np.zeros((n, n))
     rhs = np.empty(n)
+    gram_rows(V.T, k, M)
     for i in range(k):
-        for j in range(i + 1):
-            total = 0.0
-            for s in range(n):
-                total += V[s, i] * V[s, j]
-            M[i, j] = total
-            M[j, i] = total
         total = 0.0
         for s in range(n):
             total += V[s, i] * y[s]

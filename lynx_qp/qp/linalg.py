@@ -114,3 +114,17 @@ def solve_upper(L: FloatArray, b: FloatArray, out: FloatArray, m: int) -> None:
 
 
 solve_upper = helper(solve_upper)
+
+
+def gram_rows(A: FloatArray, k: int, M: FloatArray) -> None:
+    """M[:k, :k] = A[:k] A[:k]^T, the Gram matrix of A's first k rows (symmetric, both halves written)."""
+    for a in range(k):
+        for b in range(a + 1):
+            total = 0.0
+            for j in range(A.shape[1]):
+                total += A[a, j] * A[b, j]
+            M[a, b] = total
+            M[b, a] = total
+
+
+gram_rows = helper(gram_rows)

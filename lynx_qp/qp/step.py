@@ -39,7 +39,7 @@ from .guide import NEAR as GUIDE_NEAR
 from .guide import ON as GUIDE_ON
 from .guide import guide_check
 from .limits import JOINT_LIMITS, JointLimits, check_dt, joint_bounds
-from .linalg import cholesky, kth_singular_value, solve_lower, solve_upper
+from .linalg import cholesky, gram_rows, kth_singular_value, solve_lower, solve_upper
 from .solution import Solution, Status, status_of
 from .solvers import COMPILED, make_backend
 from .tasks import (
@@ -99,13 +99,7 @@ def task_sigma_min(rows: FloatArray, k: int, H: FloatArray, threshold: float) ->
     if k > n:
         M[:, :] = H
     else:
-        for a in range(k):
-            for b in range(a + 1):
-                total = 0.0
-                for j in range(n):
-                    total += rows[a, j] * rows[b, j]
-                M[a, b] = total
-                M[b, a] = total
+        gram_rows(rows, k, M)
     if cholesky(M, threshold * threshold, 0.0, np.zeros((m, m))):
         return LAZY
     return kth_singular_value(H, m)
