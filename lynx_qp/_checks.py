@@ -32,6 +32,9 @@ def as_float_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
     """`value` as a float64 array, or InvalidInputError naming `name`."""
     if value is None:
         raise InvalidInputError(f"{name} must be an array of numbers; got None")
+    kind = value.dtype.kind if isinstance(value, np.ndarray) else np.asarray(value).dtype.kind
+    if kind in "USb" or (kind == "O" and not _all_numbers(value)):  # a string or a bool is no number
+        raise InvalidInputError(f"{name} must be an array of numbers; got {_describe(value)}")
     if np.iscomplexobj(value):
         raise InvalidInputError(f"{name} must be real numbers; got complex values {_describe(value)}")
     try:
@@ -63,9 +66,6 @@ def as_configuration(
         total = sum(value.tolist())  # fast path: NaN and inf make total - total non-zero
         if total - total == 0.0:
             return value
-    kind = np.asarray(value).dtype.kind if not isinstance(value, np.ndarray) else value.dtype.kind
-    if kind in "USbO" and not (kind == "O" and _all_numbers(value)):
-        raise InvalidInputError(f"{name} must be an array of numbers; got {_describe(value)}")
     array = as_float_array(name, value)
     widths = (n, n + 1) if gripper else (n,)
     one = f"({n},) or ({n + 1},)" if gripper else f"({n},)"

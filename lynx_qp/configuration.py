@@ -8,6 +8,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._checks import as_configuration
+from .arm import SerialArm
+from .exceptions import InvalidInputError
 from .kinematics import frame_from_frames, frames_into
 
 FloatArray = NDArray[np.float64]
@@ -23,6 +25,8 @@ class Configuration:
     """
 
     def __init__(self, robot: Any, q: ArrayLike) -> None:
+        if not isinstance(robot, SerialArm):
+            raise InvalidInputError(f"robot must be a SerialArm (e.g. lynx_qp.lynx()); got {type(robot).__name__}")
         self.robot = robot
         array = as_configuration("q", q, robot.n, allow_batch=False, gripper=robot.gripper)
         self.q: FloatArray = np.array(array, dtype=np.float64)

@@ -172,7 +172,7 @@ FIVE = np.zeros(5)
         (_Bounds(np.full(5, np.nan), np.ones(5)), "limit _Bounds gave lb = [nan, nan, nan, nan, nan]; it must be (5,)"),
         (_Bounds(np.ones(5), -np.ones(5)), "limit _Bounds leaves no dq: with it, joint 0's bounds are [1, -1]"),
         (_Bounds(np.zeros(3), np.ones(3)), "limit _Bounds gave lb = [0.0, 0.0, 0.0]; it must be (5,)"),
-        (_Rows(np.zeros((1, 5)), np.array([np.nan])), "limit _Rows gave G of shape (1, 5) and h of shape (1,)"),
+        (_Rows(np.zeros((1, 5)), np.array([np.nan])), "limit _Rows gave rows whose h holds NaN"),
         (_Rows(np.zeros((2, 3)), np.zeros(1)), "limit _Rows gave G of shape (2, 3) and h of shape (1,)"),
         (_Rows(np.zeros((1, 5)), None), "limit _Rows gave G alone; rows G dq <= h need both"),
         (_Rows(np.zeros((1, 5)), np.ones(1), flags="abc"), "limit _Rows gave flags 'abc'; flags must be a tuple"),
@@ -337,3 +337,38 @@ def test_a_steps_solve_time_is_the_time_it_took(robot: lq.LynxArm, monkeypatch: 
     monkeypatch.setattr(controller_module.time, "perf_counter", lambda: next(ticks))
     solution = controller.solve(q, np.array([0.01, 0.0, 0.0]))
     assert solution.solve_time_s == pytest.approx(0.25)
+
+
+class _TupleLimit(lq.Limit):
+    def compute_constraints(self, state: lq.StepState) -> lq.Constraints:
+        return (None, None)  # type: ignore[return-value]
+
+
+@pytest.mark.parametrize(
+    ("term", "message"),
+    [
+        (_TupleLimit(), "limit _TupleLimit gave tuple from compute_constraints; it must return lq.Constraints"),
+        (
+            _Objective(-np.eye(5), FIVE),
+            "task _Objective gave an H with eigenvalue -1; H must be positive semi-definite",
+        ),
+        (_Objective(np.triu(np.ones((5, 5))), FIVE), "task _Objective gave an H that is not symmetric"),
+        (_Rows(np.full((1, 5), np.inf), np.ones(1)), "limit _Rows gave rows whose G holds NaN or inf"),
+    ],
+)
+def test_a_users_term_of_the_wrong_kind_or_an_indefinite_h_is_named(
+    robot: lq.LynxArm, term: object, message: str
+) -> None:
+    kind = {"tasks": [term]} if isinstance(term, lq.Task) else {"limits": [term]}
+    controller = lq.QPController(robot, 0.01, **kind)  # type: ignore[arg-type]
+    with pytest.raises(lq.InvalidInputError, match=re.escape(message)):
+        controller.solve(np.zeros(5), [0.1, 0.0, 0.0])
+
+
+def test_weights_given_as_strings_or_bools_are_refused(robot: lq.LynxArm) -> None:
+    controller = lq.QPController(robot)
+    for bad in (["1"] * 6, [True] * 6):
+        with pytest.raises(lq.InvalidInputError, match="weights must be an array of numbers"):
+            controller.weights = bad  # type: ignore[assignment]
+        with pytest.raises(lq.InvalidInputError, match="weights must be an array of numbers"):
+            controller.track(np.zeros(5), robot.fk(np.zeros(5)), weights=bad)

@@ -176,6 +176,14 @@ def check_objective(task: object, H: object, c: object, n: int) -> tuple[FloatAr
                 f"task {name} gave H of shape {H_array.shape}{'' if H_array.shape != (n, n) else ' with NaN or inf'}; "
                 f"H must be a float or a finite ({n}, {n}) matrix"
             )
+        scale = max(1.0, float(np.max(np.abs(H_array))))
+        if np.max(np.abs(H_array - H_array.T)) > 1e-9 * scale:
+            raise InvalidInputError(f"task {name} gave an H that is not symmetric; H must be symmetric (H = H^T)")
+        lowest = float(np.linalg.eigvalsh(H_array)[0])
+        if lowest < -1e-9 * scale:
+            raise InvalidInputError(
+                f"task {name} gave an H with eigenvalue {lowest:.3g}; H must be positive semi-definite"
+            )
         H_out = H_array
     c_array = np.asarray(c, dtype=np.float64)
     if c_array.shape != (n,) or not np.all(np.isfinite(c_array)):
@@ -220,11 +228,15 @@ def check_constraints(limit: object, constraints: Constraints, n: int) -> None:
         raise InvalidInputError(f"limit {name} gave {'G' if h is None else 'h'} alone; rows G dq <= h need both")
     if G is not None and h is not None:
         m = np.shape(h)[0] if np.ndim(h) == 1 else -1
-        shaped = np.shape(G) == (m, n)
-        if not shaped or not rows_valid(np.asarray(G, dtype=np.float64), np.asarray(h, dtype=np.float64)):
+        if np.shape(G) != (m, n):
             raise InvalidInputError(
                 f"limit {name} gave G of shape {np.shape(G)} and h of shape {np.shape(h)}; they must be (m, {n}) "
                 "and (m,), G finite, h without NaN"
+            )
+        if not rows_valid(np.asarray(G, dtype=np.float64), np.asarray(h, dtype=np.float64)):
+            bad = "G holds NaN or inf" if not np.all(np.isfinite(G)) else "h holds NaN"
+            raise InvalidInputError(
+                f"limit {name} gave rows whose {bad}; G must be finite, h without NaN (inf: no row)"
             )
     flags = constraints.flags
     if not isinstance(flags, tuple) or not all(isinstance(flag, str) and flag for flag in flags):
@@ -275,6 +287,11 @@ def collect(tasks: Sequence[Task], limits: Sequence[Limit], state: StepState) ->
         constraints = limit.compute_constraints(state) if isinstance(limit, Limit) else _constraints_of(limit, state)
         checked = _trusted(limit)
         if not checked:
+            if not isinstance(constraints, Constraints):
+                raise InvalidInputError(
+                    f"limit {type(limit).__name__} gave {type(constraints).__name__} from compute_constraints; it must "
+                    "return lq.Constraints(lb=..., ub=..., G=..., h=..., flags=...)"
+                )
             check_constraints(limit, constraints, n)
         if constraints.lb is not None:
             lb = np.asarray(constraints.lb, dtype=np.float64) if lb is None else np.maximum(lb, constraints.lb)
@@ -305,3 +322,23 @@ def stack(tasks: Sequence[Task], limits: Sequence[Limit], state: StepState) -> S
     if not got.G:
         return StackedQP(H, c, lb, ub, None, None, got.flags)
     return StackedQP(H, c, lb, ub, np.vstack(got.G), np.concatenate(got.h), got.flags)
+
+
+def check_terms(tasks: Sequence[Any], limits: Sequence[Any]) -> None:
+    """tasks and limits as sequences of objects with the interface's methods, or InvalidInputError."""
+    for name, terms in (("tasks", tasks), ("limits", limits)):
+        if isinstance(terms, (Task, Limit)) or not isinstance(terms, (list, tuple)):
+            raise InvalidInputError(f"{name} must be a list of objects; got {terms!r} (write {name}=[...])")
+    for k, task in enumerate(tasks):
+        method = getattr(type(task), "compute_objective", None)
+        if not callable(method) or method is Task.compute_objective:
+            raise InvalidInputError(f"tasks[{k}] must have a compute_objective(state) method; got {task!r}")
+    for k, limit in enumerate(limits):
+        own = [
+            getattr(type(limit), method, None) is not getattr(Limit, method) and callable(getattr(limit, method, None))
+            for method in ("compute_constraints", "compute_bounds", "compute_inequalities")
+        ]
+        if not any(own):
+            raise InvalidInputError(
+                f"limits[{k}] must have compute_constraints, compute_bounds or compute_inequalities; got {limit!r}"
+            )

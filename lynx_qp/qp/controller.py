@@ -20,7 +20,7 @@ from ..arm import SerialArm
 from ..configuration import Configuration
 from ..exceptions import InfeasibleError, InvalidInputError
 from . import step as core
-from .base import Limit, Parameters, StepState, Task, reach_scale
+from .base import Limit, Parameters, StepState, Task, check_terms, reach_scale
 from .damping import AdaptiveDamping, ConstantDamping
 from .guide import STATE_SIZE, Guide
 from .limits import JointLimits, as_ddq_max, as_position_gain, check_dt
@@ -45,20 +45,34 @@ FRAMES = ("base", "tool")
 
 
 class TermList(list):
-    """A controller's list of extra tasks or limits: any change to it counts as a parameter change."""
+    """A controller's list of extra tasks or limits (kind "tasks" or "limits"): every addition is
+    checked as the constructor checks it, and any change counts as a parameter change."""
+
+    def __init__(self, items: Iterable[Any] = (), kind: str = "tasks") -> None:
+        self._kind = kind
+        items = list(items)
+        self._check(items)
+        super().__init__(items)
+
+    def _check(self, items: list[Any]) -> None:
+        check_terms(items, ()) if self._kind == "tasks" else check_terms((), items)
 
     def _changed(self) -> None:
         Parameters.generation += 1
 
     def append(self, item: Any) -> None:
+        self._check([item])
         super().append(item)
         self._changed()
 
     def extend(self, items: Iterable[Any]) -> None:
+        items = list(items)
+        self._check(items)
         super().extend(items)
         self._changed()
 
     def insert(self, index: SupportsIndex, item: Any) -> None:
+        self._check([item])
         super().insert(index, item)
         self._changed()
 
@@ -76,6 +90,7 @@ class TermList(list):
         self._changed()
 
     def __setitem__(self, index: Any, item: Any) -> None:
+        self._check(list(item) if isinstance(index, slice) else [item])
         super().__setitem__(index, item)
         self._changed()
 
@@ -84,29 +99,11 @@ class TermList(list):
         self._changed()
 
     def __iadd__(self, items: Iterable[Any]) -> TermList:  # type: ignore[misc]
+        items = list(items)
+        self._check(items)
         super().__iadd__(items)
         self._changed()
         return self
-
-
-def check_terms(tasks: Sequence[Any], limits: Sequence[Any]) -> None:
-    """tasks and limits as sequences of objects with the interface's methods, or InvalidInputError."""
-    for name, terms in (("tasks", tasks), ("limits", limits)):
-        if isinstance(terms, (Task, Limit)) or not isinstance(terms, (list, tuple)):
-            raise InvalidInputError(f"{name} must be a list of objects; got {terms!r} (write {name}=[...])")
-    for k, task in enumerate(tasks):
-        method = getattr(type(task), "compute_objective", None)
-        if not callable(method) or method is Task.compute_objective:
-            raise InvalidInputError(f"tasks[{k}] must have a compute_objective(state) method; got {task!r}")
-    for k, limit in enumerate(limits):
-        own = [
-            getattr(type(limit), method, None) is not getattr(Limit, method) and callable(getattr(limit, method, None))
-            for method in ("compute_constraints", "compute_bounds", "compute_inequalities")
-        ]
-        if not any(own):
-            raise InvalidInputError(
-                f"limits[{k}] must have compute_constraints, compute_bounds or compute_inequalities; got {limit!r}"
-            )
 
 
 class QPController:
@@ -325,7 +322,7 @@ class QPController:
     @tasks.setter
     def tasks(self, value: Sequence[Task]) -> None:
         check_terms(value, ())
-        self._tasks = TermList(value)
+        self._tasks = TermList(value, "tasks")
         self._stale()
 
     @property
@@ -336,18 +333,19 @@ class QPController:
     @limits.setter
     def limits(self, value: Sequence[Limit]) -> None:
         check_terms((), value)
-        self._limits = TermList(value)
+        self._limits = TermList(value, "limits")
         self._stale()
 
     @property
     def rest(self) -> RestPostureTask | None:
-        """The rest pull near singularities (RestPostureTask, scaled with the arm's reach) or None."""
+        """The rest pull near singularities (RestPostureTask, scaled with the arm's reach), or None
+        (off: the default; None or False turns it off)."""
         return self._rest
 
     @rest.setter
-    def rest(self, value: ArrayLike | RestPostureTask | None) -> None:
-        if value is None or isinstance(value, RestPostureTask):
-            task = value
+    def rest(self, value: ArrayLike | RestPostureTask | bool | None) -> None:
+        if value is None or value is False or isinstance(value, RestPostureTask):
+            task = None if value is False else value
         else:
             scale = reach_scale(self._robot.reach)  # 1 for the Lynx, exactly
             task = RestPostureTask(value, weight=float(f"{2.5e-3 * scale * scale:.12g}"), speed=0.1 * scale)
@@ -472,7 +470,10 @@ class QPController:
         notes: tuple[str, ...] = self._notes if self._has_user else ()
         if self._backend is None:
             if self._strict and flags & core.INFEASIBLE:
-                raise InfeasibleError("the rows G dq <= h cannot all hold within the joint limits at this q")
+                raise InfeasibleError(
+                    "the limits cannot all hold at this q: the rows G dq <= h within the joint limits, or a user's "
+                    "bounds against them"
+                )
             return core.finish(out, flags, sigma, lam, start, notes, COMPILED)
         dq, flags, inaccurate = core.solve_with(self._backend, out, extras[0], extras[1], flags)
         out[0] = dq

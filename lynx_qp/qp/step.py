@@ -30,7 +30,7 @@ from .._jit import I2, R1, R2, W1, W2, helper, njit
 from ..configuration import Configuration
 from ..exceptions import InfeasibleError, InvalidInputError
 from ..kinematics import frame_from_frames, frame_pose_jacobian_into, frames_into
-from .base import Limit, StepState, Task, collect
+from .base import Limit, StepState, Task, check_terms, collect
 from .boxqp import OPTIMAL, box_qp
 from .damping import DAMPING_SIZE, AdaptiveDamping, ConstantDamping, damping_lambda, singular_proximity
 from .dualqp import INFEASIBLE as ROWS_INFEASIBLE
@@ -521,8 +521,9 @@ def step(
     within every limit, for control period dt [s]. A pure function of its arguments.
 
     tasks: FrameTask, PostureTask, RestPostureTask, GuideTask or a user's Task (compute_objective);
-    limits: None (the robot's position and velocity limits, JointLimits(robot)), or a list of
-    JointLimits and a user's Limit objects; damping: None (AdaptiveDamping()), a float (constant
+    limits: further limits (a user's Limit objects): the robot's position and velocity limits
+    (JointLimits(robot)) always hold, and a JointLimits in the list (another gain, an
+    acceleration limit) takes the default one's place; damping: None (AdaptiveDamping()), a float (constant
     lambda) or a damping object; solver: None or "compiled" (exact, compiled), or a name of
     `available_solvers()`; strict: raise InfeasibleError instead of the safe answer when the rows
     cannot all hold; dq_prev: (n,) the previous dq [rad/s] for an acceleration limit (zeros).
@@ -533,13 +534,12 @@ def step(
     robot = configuration.robot
     n = robot.n
     dt = check_dt(dt)
-    if isinstance(tasks, (Task, Limit)) or not isinstance(tasks, (list, tuple)):
-        raise InvalidInputError(f"tasks must be a list of tasks; got {tasks!r} (write tasks=[...])")
-    limit_list = [JointLimits(robot)] if limits is None else limits
-    if not isinstance(limit_list, (list, tuple)):
-        raise InvalidInputError(f"limits must be a list of limits or None; got {limit_list!r}")
+    check_terms(tasks, () if limits is None else limits)
+    given = [] if limits is None else list(limits)
+    # the robot's joint limits always hold; a JointLimits in the list replaces the default one
+    limit_list = given if any(isinstance(limit, JointLimits) for limit in given) else [JointLimits(robot), *given]
     damper = as_damping(damping)
-    builtin_tasks = [task for task in tasks if is_builtin(task)]
+    builtin_tasks: list[Any] = [task for task in tasks if is_builtin(task)]
     frame_first = sorted(builtin_tasks, key=lambda task: task.code != FRAME)
     builtin_limits = [limit for limit in limit_list if is_builtin(limit)]
     program, params = pack_program(robot, dt, [*frame_first, *builtin_limits])
@@ -574,7 +574,8 @@ def step(
             flags |= SOLVED_BOX
     if strict and flags & INFEASIBLE:
         raise InfeasibleError(
-            f"the rows G dq <= h cannot all hold within the joint limits at q = {configuration.q.tolist()}"
+            f"the limits cannot all hold at q = {configuration.q.tolist()}: the rows G dq <= h within the joint "
+            "limits, or a user's bounds against them"
         )
     return finish(out, flags, sigma, lam, start, extra_flags, COMPILED if backend is None else backend.name)
 

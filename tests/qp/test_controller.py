@@ -156,3 +156,21 @@ def test_the_guide_keeps_a_free_axis_free(robot: lq.LynxArm) -> None:
         residuals.append(np.abs(lq.lie.so3_log(reached[:3, :3].T @ target[:3, :3])[2]))
     assert residuals[0] == pytest.approx(residuals[1], abs=0.02)
     assert residuals[0] > 0.3
+
+
+def test_terms_added_to_the_live_lists_are_checked(robot: lq.LynxArm) -> None:
+    controller = lq.QPController(robot)
+    with pytest.raises(lq.InvalidInputError, match=r"tasks\[0\] must have a compute_objective"):
+        controller.tasks.append("not a task")
+    with pytest.raises(lq.InvalidInputError, match=r"limits\[0\] must have compute_constraints"):
+        controller.limits.append(lq.FrameTask())
+    assert len(controller.tasks) == 0 and len(controller.limits) == 0  # nothing half-added
+
+
+def test_rest_false_or_none_turns_the_rest_pull_off(robot: lq.LynxArm) -> None:
+    assert lq.QPController(robot).rest is None  # off by default in the library
+    assert lq.QPController(robot, rest=False).rest is None
+    controller = lq.QPController(robot, rest=np.zeros(5))
+    assert isinstance(controller.rest, lq.RestPostureTask)
+    controller.rest = False
+    assert controller.rest is None

@@ -121,3 +121,44 @@ def test_status_is_a_flag_with_the_records_words() -> None:
     assert str(status) == "outside_limits+solver_fallback" and status == "outside_limits+solver_fallback"
     assert str(lq.Status.OPTIMAL) == "optimal" and lq.Status.OPTIMAL == "optimal"
     assert lq.Status.SOLVER_FALLBACK in status and lq.Status.INFEASIBLE not in status
+
+
+def test_a_users_limits_join_the_joint_limits_and_never_replace_them(robot: lq.LynxArm) -> None:
+    q = np.array([0.1, 0.2, -0.3, 0.2, 0.0])
+    far = robot.fk(np.array([1.2, -1.0, 1.5, -1.5, 1.4]))
+    cfg = lq.Configuration(robot, q)
+    loose = _Rows(np.ones((1, 5)), np.array([100.0]))
+    with_row = lq.step(cfg, [lq.FrameTask(None, far)], 0.01, limits=[loose])
+    alone = lq.step(cfg, [lq.FrameTask(None, far)], 0.01)
+    assert np.max(np.abs(alone.dq)) == pytest.approx(2.0)  # the speed limit is met ...
+    np.testing.assert_allclose(with_row.dq, alone.dq, atol=1e-12)  # ... and still holds with the row
+    slow = lq.JointLimits(robot.with_limits(dq_max=0.5))
+    assert np.max(np.abs(lq.step(cfg, [lq.FrameTask(None, far)], 0.01, limits=[slow]).dq)) <= 0.5 + 1e-12
+
+
+def test_the_step_refuses_what_is_not_a_task_or_a_limit(robot: lq.LynxArm) -> None:
+    cfg = lq.Configuration(robot, np.zeros(5))
+    with pytest.raises(lq.InvalidInputError, match=r"tasks\[0\] must have a compute_objective"):
+        lq.step(cfg, ["x"], 0.01)  # type: ignore[list-item]
+    with pytest.raises(lq.InvalidInputError, match=r"limits\[0\] must have compute_constraints"):
+        lq.step(cfg, [lq.FrameTask()], 0.01, limits=[lq.FrameTask()])  # type: ignore[list-item]
+    with pytest.raises(lq.InvalidInputError, match=r"configuration must be a lynx_qp\.Configuration"):
+        lq.step(np.zeros(5), [lq.FrameTask()], 0.01)  # type: ignore[arg-type]
+    with pytest.raises(lq.InvalidInputError, match="robot must be a SerialArm"):
+        lq.Configuration("lynx", np.zeros(5))
+
+
+def test_the_readmes_one_step_example_runs_as_written(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import re
+
+    root = Path(__file__).resolve().parent.parent.parent
+    block = re.search(r"<!-- one-step -->\n```python\n(.*?)```", (root / "README.md").read_text(), re.S)
+    assert block is not None, "README lost its one-step example"
+    monkeypatch.chdir(root)
+    namespace: dict[str, object] = {}
+    exec(block.group(1), namespace)
+    sol = namespace["sol"]
+    assert isinstance(sol, lq.Solution) and sol.status == "optimal" and "optimal" in capsys.readouterr().out
+    assert "panda_link4" in namespace["robot"].frame_names  # type: ignore[attr-defined]
