@@ -102,5 +102,7 @@ def test_configuration_arrays_are_read_only(robot: lq.LynxArm) -> None:
     cfg = lq.Configuration(robot, np.zeros(5))
     with pytest.raises(ValueError, match="read-only"):
         cfg.pose()[0, 0] = 1.0
-    with pytest.raises(lq.InvalidInputError, match="q"):
+    with pytest.raises(ValueError, match="read-only"):
+        cfg.jacobian(2)[0, 0] = 1.0
+    with pytest.raises(lq.InvalidInputError, match=r"q must be finite; entry 1 is nan"):
         lq.Configuration(robot, [0.0, np.nan, 0.0, 0.0, 0.0])

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import lynx_qp as lq
+from lynx_qp.qp import guide as g
 
 
 @pytest.mark.parametrize(
@@ -195,11 +196,11 @@ def test_the_compiled_checks_say_what_the_checks_say(robot: lq.LynxArm, bad: flo
     far[2, 3] = 2e3
     with pytest.raises(lq.InvalidInputError, match=re.escape("target's position must be within 1000 m")):
         controller.track(np.zeros(5), far)
-    assert np.isnan(controller._guide.state[11:27]).all()  # no bad target was remembered
-    controller._guide.state[6] = 0.3
+    assert np.isnan(controller._guide.state[g.HELD_TARGET : g.HELD_TARGET + 16]).all()  # no bad target was remembered
+    controller._guide.state[g.NEAR] = 0.3
     with pytest.raises(lq.InvalidInputError):
         controller.solve(q, np.zeros(3))
-    assert controller._guide.state[6] == 0.3  # a refused call leaves the step's state as it was
+    assert controller._guide.state[g.NEAR] == 0.3  # a refused call leaves the step's state as it was
 
 
 def test_solve_refuses_a_command_beyond_what_task_files_accept(robot: lq.LynxArm) -> None:

@@ -9,6 +9,7 @@ import pytest
 
 import lynx_qp as lq
 from lynx_qp import ik
+from lynx_qp.qp import guide as g
 
 ARMS = Path(__file__).resolve().parents[1] / "examples" / "arms"
 POSITION = [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]
@@ -352,7 +353,11 @@ def test_reset_forgets_the_held_target_the_search_and_the_wait(
     guide = controller._guide
     guide.follow_wait = 7
     controller.reset()
-    assert guide.search is None and guide.follow_wait == 0 and np.isnan(guide.state[11:27]).all()
+    assert (
+        guide.search is None
+        and guide.follow_wait == 0
+        and np.isnan(guide.state[g.HELD_TARGET : g.HELD_TARGET + 16]).all()
+    )
     for _ in range(3):
         controller.track(q, target)
     assert searches == [1, 1]  # the same target after a reset: searched again
@@ -374,7 +379,7 @@ def test_a_failed_follow_waits_ten_calls_before_trying_again(
     far = np.eye(4)
     calls = []
     for k in range(25):
-        controller._guide.state[6] = 1.0  # stay "near a singularity" whatever the step did
+        controller._guide.state[g.NEAR] = 1.0  # stay "near a singularity" whatever the step did
         far[:3, 3] = [2.0 + 0.01 * k, 0.0, 0.5]  # out of reach and moving: every follow run fails
         before = len(runs)
         controller.track(q, far)
@@ -430,9 +435,9 @@ def test_after_reset_a_used_controller_steps_exactly_as_a_new_one(robot: lq.Lynx
     far[:3, 3] = [0.6, 0.0, 0.1]  # out of reach, straight ahead: the arm stretches
     for _ in range(120):
         q = q + used.track(q, far).dq * 0.01
-    assert used._guide.state[6] > 0.0 and used._guide.searched  # what reset must forget
+    assert used._guide.state[g.NEAR] > 0.0 and used._guide.searched  # what reset must forget
     used.reset()
-    assert used._guide.state[6] == 0.0 and not used._guide.searched
+    assert used._guide.state[g.NEAR] == 0.0 and not used._guide.searched
     new = lq.QPController(robot, dt=0.01, ddq_max=np.full(5, 20.0), solver=solver)
     start = np.array([0.2, -0.3, 0.6, 0.1, 0.4])
     target = robot.fk(np.array([0.5, -0.2, 0.3, 0.2, 0.1]))

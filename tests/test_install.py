@@ -151,13 +151,15 @@ def test_the_kernel_cache_is_keyed_by_every_source_file(tmp_path: Path) -> None:
     assert _jit.source_hash(copy) != before
     import numba
 
+    if os.environ.get("NUMBA_CACHE_DIR") == numba.config.CACHE_DIR and "numba-" not in numba.config.CACHE_DIR:
+        pytest.skip("NUMBA_CACHE_DIR was set by the user: numba caches where it says")
     assert Path(numba.config.CACHE_DIR).name == f"numba-{_jit.source_hash(PACKAGE)}"
 
 
 def test_a_helper_edited_in_another_file_is_compiled_anew(tmp_path: Path) -> None:
     """Two runs of a copied package in fresh processes: a kernel that inlines a helper of another
-    module (step_core -> qp/linalg.py's kth_singular_value) gives the new helper's answer after the
-    helper is edited, with the first run's cache on disk."""
+    module (qp/step.py's step_core -> qp/damping.py's damping_lambda) gives the edited helper's
+    answer (the damping doubled) with the first run's cache on disk."""
     copy = tmp_path / "pkg"
     shutil.copytree(PACKAGE, copy / "lynx_qp", ignore=shutil.ignore_patterns("__pycache__"))
     code = (

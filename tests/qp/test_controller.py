@@ -55,59 +55,95 @@ def _states(robot: lq.LynxArm, count: int = 8) -> list[tuple[np.ndarray, np.ndar
 
 
 def _run(controller: lq.QPController, states: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> np.ndarray:
+    return _run_with_solvers(controller, states)[0]
+
+
+def _run_with_solvers(
+    controller: lq.QPController, states: list[tuple[np.ndarray, np.ndarray, np.ndarray]]
+) -> tuple[np.ndarray, set[str]]:
+    """Every state's solve and track dq (reset first), and the solvers that answered."""
     controller.reset()
-    answers = []
+    answers, solvers = [], set()
     for q, v, target in states:
-        answers.append(controller.solve(q, v, np.zeros(3)).dq.copy())
-        answers.append(controller.track(q, target).dq.copy())
-    return np.array(answers)
+        for solution in (controller.solve(q, v, np.zeros(3)), controller.track(q, target)):
+            answers.append(solution.dq.copy())
+            solvers.add(solution.solver)
+    return np.array(answers), solvers
 
 
 def test_every_option_has_a_case() -> None:
     assert set(CASES) == set(qc._OPTIONS)
 
 
+GUIDED = ("guide", "frame", "dt")
+"""Options whose change the guide must see too: those cases run with the guide on."""
+
+
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_an_option_assigned_after_construction_acts_as_a_fresh_controller(name: str, robot: lq.LynxArm) -> None:
     value, keywords = CASES[name]
-    base = {"guide": False} if name != "guide" else {}
+    base = {} if name in GUIDED else {"guide": False}
     states = _states(robot)
     changed = lq.QPController(robot, 0.01, **base)
-    _run(changed, states)  # used before the change
+    before = _run(changed, states)  # used before the change
     setattr(changed, name, value)
+    after, solvers = _run_with_solvers(changed, states)  # before any other object is built
     fresh = lq.QPController(robot, **{"dt": 0.01, **base, **keywords})
-    np.testing.assert_allclose(_run(changed, states), _run(fresh, states), atol=1e-12, rtol=0)
+    expected, expected_solvers = _run_with_solvers(fresh, states)
+    np.testing.assert_allclose(after, expected, atol=1e-12, rtol=0)
+    assert solvers == expected_solvers
     if name == "solver":
-        assert changed.solve(Q0, np.zeros(3)).solver in ("osqp", "unconstrained")
+        assert "osqp" in solvers and "compiled" not in solvers
+    elif name == "try_unconstrained":
+        assert "unconstrained" not in solvers
+    elif name != "strict":  # strict changes what an infeasible step does (below)
+        assert np.max(np.abs(after - before)) > 1e-9, "the option changed nothing on these states"
     if name == "dt":
         assert changed.dt == 0.05
 
 
-@pytest.mark.parametrize(
-    "change",
-    [
-        lambda c: setattr(c.damping, "floor", 0.05),
-        lambda c: setattr(c.damping, "threshold", 0.2),
-        lambda c: setattr(c.posture, "weight", 1.0),
-        lambda c: setattr(c.posture, "q_rest", np.zeros(5)),
-        lambda c: c.tasks.append(_elbow_task()),
-        lambda c: c.limits.append(_Row()),
-        lambda c: setattr(c.tasks[0], "gain", 1.0) if c.tasks else None,
-    ],
-)
-def test_a_held_terms_parameter_changed_in_place_takes_effect(change: Any, robot: lq.LynxArm) -> None:
+class _Impossible(lq.Limit):
+    """Rows that cannot hold together: dq_0 >= 1 and dq_0 <= -1."""
+
+    def compute_inequalities(self, state: lq.StepState) -> tuple[np.ndarray, np.ndarray]:
+        return np.array([[-1.0, 0, 0, 0, 0], [1.0, 0, 0, 0, 0]]), np.array([-1.0, -1.0])
+
+
+def test_strict_assigned_after_construction_raises_on_rows_that_cannot_hold(robot: lq.LynxArm) -> None:
+    controller = lq.QPController(robot, limits=[_Impossible()])
+    assert controller.solve(Q0, np.zeros(3)).status == "infeasible"
+    controller.strict = True
+    with pytest.raises(lq.InfeasibleError):
+        controller.solve(Q0, np.zeros(3))
+    controller.strict = False
+    assert controller.solve(Q0, np.zeros(3)).status != "optimal"
+
+
+CHANGES = {
+    "damping.floor": lambda c: setattr(c.damping, "floor", 0.05),
+    "damping.threshold": lambda c: setattr(c.damping, "threshold", 0.2),
+    "posture.weight": lambda c: setattr(c.posture, "weight", 1.0),
+    "posture.q_rest": lambda c: setattr(c.posture, "q_rest", np.zeros(5)),
+    "tasks.append": lambda c: c.tasks.append(_elbow_task()),
+    "limits.append": lambda c: c.limits.append(_Row()),
+    "tasks[0].gain": lambda c: setattr(c.tasks[0], "gain", 1.0),
+    "posture = None": lambda c: setattr(c, "posture", None),
+}
+
+
+@pytest.mark.parametrize("change", sorted(CHANGES))
+def test_a_held_terms_parameter_changed_in_place_takes_effect(change: str, robot: lq.LynxArm) -> None:
     states = _states(robot)
 
     def build() -> lq.QPController:
         return lq.QPController(robot, 0.01, guide=False, posture=lq.PostureTask(Q0, weight=1e-3), tasks=[_elbow_task()])
 
     changed = build()
-    _run(changed, states)
     before = _run(changed, states)
-    change(changed)
+    CHANGES[change](changed)
+    after = _run(changed, states)  # before any other object is built
     fresh = build()
-    change(fresh)  # the same change made before the first step
-    after = _run(changed, states)
+    CHANGES[change](fresh)  # the same change made before the first step
     np.testing.assert_allclose(after, _run(fresh, states), atol=1e-12, rtol=0)
     assert np.max(np.abs(after - before)) > 1e-6  # the change changed something
 
@@ -138,24 +174,38 @@ def test_weights_per_call_equal_weights_built_in(robot: lq.LynxArm) -> None:
         np.testing.assert_allclose(per_call.track(q, target, weights=W).dq, built.track(q, target).dq, atol=1e-15)
 
 
-def test_the_guide_keeps_a_free_axis_free(robot: lq.LynxArm) -> None:
-    """frame="tool", weight 0 on the tool's z rotation: a target turned 0.4 rad about that axis is
-    left turned, with and without the guide."""
+def _free_turn_left(robot: lq.LynxArm, guide: bool, offset: np.ndarray) -> tuple[float, float]:
+    """frame="tool", weight 0 on the tool's z rotation, a target turned 0.4 rad about that axis and
+    moved by offset [m]: (the z turn left after 4 s, the position error [m])."""
     q = np.array([0.2, 0.3, -0.4, 0.5, 0.1])
-    T = robot.fk(q)
     turn = np.eye(4)
     turn[:3, :3] = lq.lie.so3_exp(np.array([0.0, 0.0, 0.4]))
-    target = T @ turn
-    residuals = []
-    for guide in (True, False):
-        controller = lq.QPController(robot, 0.01, frame="tool", weights=[1, 1, 1, 1, 1, 0], guide=guide)
-        x = q.copy()
-        for _ in range(400):
-            x = x + controller.track(x, target).dq * 0.01
-        reached = robot.fk(x)
-        residuals.append(np.abs(lq.lie.so3_log(reached[:3, :3].T @ target[:3, :3])[2]))
-    assert residuals[0] == pytest.approx(residuals[1], abs=0.02)
-    assert residuals[0] > 0.3
+    target = robot.fk(q) @ turn
+    target[:3, 3] += offset
+    controller = lq.QPController(robot, 0.01, frame="tool", weights=[1, 1, 1, 1, 1, 0], guide=guide)
+    x = q.copy()
+    for _ in range(400):
+        x = x + controller.track(x, target).dq * 0.01
+    reached = robot.fk(x)
+    return abs(lq.lie.so3_log(reached[:3, :3].T @ target[:3, :3])[2]), float(
+        np.linalg.norm(reached[:3, 3] - target[:3, 3])
+    )
+
+
+def test_the_guide_keeps_a_free_axis_free(robot: lq.LynxArm) -> None:
+    """The issue's case: the target differs from the pose only about the free axis."""
+    (guided, _), (plain, _) = (_free_turn_left(robot, guide, np.zeros(3)) for guide in (True, False))
+    assert guided == pytest.approx(plain, abs=0.02) and guided > 0.3
+
+
+@pytest.mark.xfail(strict=True, reason="known: the guide's multi-start search picks an answer whatever its free axes")
+def test_the_guide_keeps_a_free_axis_free_while_it_searches(robot: lq.LynxArm) -> None:
+    """5 mm off as well: beyond the guide's engage, so it searches solve_ik's starts; the answer it
+    takes turns the free axis (0.07 rad left of 0.40 measured)."""
+    guided, error = _free_turn_left(robot, True, np.array([0.004, -0.003, 0.002]))
+    plain, _ = _free_turn_left(robot, False, np.array([0.004, -0.003, 0.002]))
+    assert error < 1e-4
+    assert guided == pytest.approx(plain, abs=0.02)
 
 
 def test_terms_added_to_the_live_lists_are_checked(robot: lq.LynxArm) -> None:
@@ -168,9 +218,15 @@ def test_terms_added_to_the_live_lists_are_checked(robot: lq.LynxArm) -> None:
 
 
 def test_rest_false_or_none_turns_the_rest_pull_off(robot: lq.LynxArm) -> None:
-    assert lq.QPController(robot).rest is None  # off by default in the library
+    near = np.array([0.0, 0.1, -np.pi / 2 + 0.02, 0.1, 0.0])  # near the singular stretch: the pull acts
+    v = np.array([0.05, 0.0, 0.0])
+    plain = lq.QPController(robot, guide=False)
+    assert plain.rest is None  # off by default in the library
     assert lq.QPController(robot, rest=False).rest is None
-    controller = lq.QPController(robot, rest=np.zeros(5))
+    controller = lq.QPController(robot, rest=np.full(5, 0.5), guide=False)
     assert isinstance(controller.rest, lq.RestPostureTask)
+    pulled = controller.solve(near, v).dq
+    assert np.max(np.abs(pulled - plain.solve(near, v).dq)) > 1e-6  # on: it changes the step
     controller.rest = False
     assert controller.rest is None
+    np.testing.assert_allclose(controller.solve(near, v).dq, plain.solve(near, v).dq, atol=1e-15)

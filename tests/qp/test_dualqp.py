@@ -55,6 +55,12 @@ def test_unconstrained_minimiser_when_nothing_binds() -> None:
     x = np.zeros(2)
     assert dual_qp(H, c, np.full(2, -10.0), np.full(2, 10.0), np.zeros((0, 2)), np.zeros(0), x) == OPTIMAL
     np.testing.assert_allclose(x, [1.0, 1.0])
-    # one row x0 + x1 <= 1 binding: the minimiser of the projected problem
+
+
+def test_one_binding_row_gives_the_projected_minimiser() -> None:
+    """x0 + x1 <= 1 binding: min (x0 - 1)^2 + 2 (x1 - 1)^2 on the line x0 + x1 = 1."""
+    H = np.diag([2.0, 4.0])
+    c = np.array([-2.0, -4.0])
+    x = np.zeros(2)
     assert dual_qp(H, c, np.full(2, -10.0), np.full(2, 10.0), np.array([[1.0, 1.0]]), np.array([1.0]), x) == OPTIMAL
     np.testing.assert_allclose(x, [1.0 / 3.0, 2.0 / 3.0], atol=1e-14)

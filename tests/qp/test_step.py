@@ -54,8 +54,11 @@ def test_a_frame_task_on_an_inner_link_reaches_its_target_while_the_tip_holds(
     q_goal = arm.random_configurations(1, rng, margin=0.3)[0]
     q0 = np.clip(q_goal + rng.normal(scale=0.05, size=arm.n), arm.q_min + 0.1, arm.q_max - 0.1)
     goal = lq.Configuration(arm, q_goal)
-    # the elbow to its goal position, the tip to its goal position: both reachable at q_goal
-    elbow = lq.FrameTask(inner, goal.pose(inner), orientation_weight=0.0)
+    # the elbow to its goal position, its orientation asked turned (unreachable with the tip's
+    # pose) but weighted 0: free; the tip to its goal position
+    turned = goal.pose(inner).copy()
+    turned[:3, :3] = lq.lie.so3_exp(np.array([0.0, 0.0, 0.7])) @ turned[:3, :3]
+    elbow = lq.FrameTask(inner, turned, orientation_weight=0.0)
     tip = lq.FrameTask(None, goal.pose(None), orientation_weight=0.0)
     q = _converge(arm, q0, [tip, elbow])
     reached = lq.Configuration(arm, q)
@@ -121,6 +124,9 @@ def test_status_is_a_flag_with_the_records_words() -> None:
     assert str(status) == "outside_limits+solver_fallback" and status == "outside_limits+solver_fallback"
     assert str(lq.Status.OPTIMAL) == "optimal" and lq.Status.OPTIMAL == "optimal"
     assert lq.Status.SOLVER_FALLBACK in status and lq.Status.INFEASIBLE not in status
+    assert status != "optimal" and lq.Status.OPTIMAL != "infeasible" and status != "outside_limits"
+    assert lq.Status.INFEASIBLE != lq.Status.OUTSIDE_LIMITS and "outside_limits" in status
+    assert {lq.Status.OPTIMAL: 1}.get("optimal") == 1  # a word finds its status in a dict
 
 
 def test_a_users_limits_join_the_joint_limits_and_never_replace_them(robot: lq.LynxArm) -> None:
