@@ -24,7 +24,7 @@ from .base import Limit, Parameters, StepState, Task, check_terms, reach_scale
 from .damping import AdaptiveDamping, ConstantDamping
 from .guide import STATE_SIZE, Guide
 from .limits import JointLimits, as_ddq_max, as_position_gain, check_dt
-from .solution import Solution
+from .solution import Solution, Status, status_of
 from .solvers import COMPILED, make_backend
 from .tasks import (
     F_W,
@@ -40,6 +40,14 @@ _POSITION_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
 _NO_OMEGA = np.full(3, np.nan)
 _NO_TWIST = np.zeros(6)
 _NO_GUIDE = np.zeros(STATE_SIZE)
+_F8 = np.dtype(np.float64)  # `dtype is _F8`: the quick test of a plain float64 array
+_UNCOMMON = core.FALLBACK | core.INFEASIBLE
+_solve_entry = core.solve_entry
+_track_entry = core.track_entry
+_LIMIT_BITS = 1 | 2  # limits.OUTSIDE, limits.RELAXED
+_SOLVED = core.SOLVED_BOX | core.SOLVED_ROWS
+_SHIFT = core.WEIGHTED_SHIFT
+_STATUS_OF: dict[int, Status] = {bits: status_of(bits) for bits in range(4)}
 _clock = time.perf_counter
 FRAMES = ("base", "tool")
 
@@ -157,6 +165,7 @@ class QPController:
         self._q_shape = (robot.n,)
         self._dq_prev = np.zeros(robot.n)
         self._no_extras = core.empty_extras(robot.n)
+        self._out_shape = (4 + 2 * robot.n, robot.n)
         self._generation = -1
         self._guide_slot: FloatArray | None = None
         self._dt = check_dt(dt)
@@ -467,6 +476,11 @@ class QPController:
         start: float,
     ) -> Solution:  # fmt: skip
         flags, sigma, lam, _ = result
+        if self._backend is None and not self._has_user and not flags & _UNCOMMON:  # the common step, inline
+            status = _STATUS_OF[flags & _LIMIT_BITS]
+            solver = COMPILED if flags & _SOLVED else "unconstrained"
+            elapsed = _clock() - start
+            return Solution(out[0], status, elapsed, sigma, lam, None, None, solver, out, flags >> _SHIFT)
         notes: tuple[str, ...] = self._notes if self._has_user else ()
         if self._backend is None:
             if self._strict and flags & core.INFEASIBLE:
@@ -498,19 +512,19 @@ class QPController:
         start = _clock()
         if self._generation != Parameters.generation:
             self._repack()
-        q_now = q if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == self._q_shape else self._q(q)
-        v_now = v if type(v) is np.ndarray and v.dtype == np.float64 and v.shape == (3,) else _vector3("v", v)
+        q_now = q if type(q) is np.ndarray and q.dtype is _F8 and q.shape == self._q_shape else self._q(q)
+        v_now = v if type(v) is np.ndarray and v.dtype is _F8 and v.shape == (3,) else _vector3("v", v)
         omega_now = (  # NaN: the angular weights 0
             _NO_OMEGA if omega is None
-            else omega if type(omega) is np.ndarray and omega.dtype == np.float64 and omega.shape == (3,)
+            else omega if type(omega) is np.ndarray and omega.dtype is _F8 and omega.shape == (3,)
             else _vector3("omega", omega)
         )  # fmt: skip
         w = self._weights if weights is None else _weights(weights)
         extras = self._no_extras
         if self._has_user:
             extras = self._extras(q_now, v_now, omega_now, w, None, None)
-        out = np.empty((4 + 2 * self._n, self._n))
-        result = core.solve_entry(self._table, q_now, v_now, omega_now, w, self._program, self._params, *extras, out)
+        out = np.empty(self._out_shape)
+        result = _solve_entry(self._table, q_now, v_now, omega_now, w, self._program, self._params, *extras, out)
         if result[0] & (core.BAD_INPUT | core.TOO_FAST | core.BAD_WEIGHTS):
             self._q(q)
             as_weights(w)
@@ -530,12 +544,12 @@ class QPController:
         start = _clock()
         if self._generation != Parameters.generation:
             self._repack()
-        q_now = q if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == self._q_shape else self._q(q)
-        if not (type(target) is np.ndarray and target.dtype == np.float64 and target.shape == (4, 4)):
+        q_now = q if type(q) is np.ndarray and q.dtype is _F8 and q.shape == self._q_shape else self._q(q)
+        if not (type(target) is np.ndarray and target.dtype is _F8 and target.shape == (4, 4)):
             target = as_pose("target", target)
         if twist_ff is None:
             ff = _NO_TWIST
-        elif type(twist_ff) is np.ndarray and twist_ff.dtype == np.float64 and twist_ff.shape == (6,):
+        elif type(twist_ff) is np.ndarray and twist_ff.dtype is _F8 and twist_ff.shape == (6,):
             ff = twist_ff  # its finiteness is checked in the compiled step
         else:
             ff = as_vector("twist_ff", twist_ff, 6)
@@ -543,8 +557,8 @@ class QPController:
         extras = self._no_extras
         if self._has_user:
             extras = self._extras(q_now, target, ff, w, target, None if twist_ff is None else ff)
-        out = np.empty((4 + 2 * self._n, self._n))
-        result = core.track_entry(
+        out = np.empty(self._out_shape)
+        result = _track_entry(
             self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, *extras, out
         )
         if result[0] & core.GUIDE_BUSY:
@@ -580,7 +594,7 @@ _OPTIONS = (
 
 def _vector3(name: str, value: ArrayLike) -> FloatArray:
     """value as a (3,) float64 array (NaN and inf are judged by the compiled step)."""
-    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (3,):
+    if type(value) is np.ndarray and value.dtype is _F8 and value.shape == (3,):
         return value
     array = as_float_array(name, value)
     if array.shape != (3,):
@@ -590,7 +604,7 @@ def _vector3(name: str, value: ArrayLike) -> FloatArray:
 
 def _weights(value: ArrayLike) -> FloatArray:
     """Per-call weights: a float64 (6,) array as it is (the compiled step checks it); else as_weights."""
-    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (6,):
+    if type(value) is np.ndarray and value.dtype is _F8 and value.shape == (6,):
         return value
     return as_weights(value)
 

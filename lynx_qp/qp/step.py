@@ -224,8 +224,8 @@ measure = njit(R2, R1, I2, R1, W1)(measure)
 
 
 def _step_core(
-    table: FloatArray, q: FloatArray, program: NDArray[np.int64], params: FloatArray, E2: FloatArray, E1: FloatArray,
-    out: FloatArray,
+    table: FloatArray, q: FloatArray, F: FloatArray, program: NDArray[np.int64], params: FloatArray, E2: FloatArray,
+    E1: FloatArray, out: FloatArray,
 ) -> tuple[int, float, float, float]:  # fmt: skip
     """One step: dq, lb, ub, c, the tasks' H and the whole H into out (4 + 2n, n) rows 0, 1, 2,
     3, 4:4+n, 4+n:; returns (flags, sigma_min (may be LAZY), damping lambda, singular proximity).
@@ -233,8 +233,9 @@ def _step_core(
     params: the header (HEADER: the options [try the unconstrained minimiser first, rows on,
     assemble only (stop once out's QP is written: another solver takes it), user terms on,
     the guide decided, keep dq], the damping's parameters), dq_prev (n,) [rad/s], then the
-    terms' parameters (pack_program). E2 (n + m, n): a user's H, then rows G; E1 (3n + m,): a
-    user's c, lb, ub, then h (empty_extras when none).
+    terms' parameters (pack_program). F (n + 1, 4, 4): the chain frames at q (frames_into). E2
+    (n + m, n): a user's H, then rows G; E1 (3n + m,): a user's c, lb, ub, then h (empty_extras
+    when none).
     """
     n = q.shape[0]
     options = params[:HEADER]
@@ -246,8 +247,6 @@ def _step_core(
     extra_lb = E1[n : 2 * n]
     extra_ub = E1[2 * n : 3 * n]
     h = E1[3 * n :]
-    F = np.empty((n + 1, 4, 4))
-    frames_into(table, q, F)
     H = np.zeros((n, n))
     c = np.zeros(n)
     primary = np.zeros(6)
@@ -374,16 +373,27 @@ def step_core(
     table: FloatArray, q: FloatArray, program: NDArray[np.int64], params: FloatArray, E2: FloatArray, E1: FloatArray,
     out: FloatArray,
 ) -> tuple[int, float, float, float]:  # fmt: skip
-    """_step_core, then, when the header's KEEP is set (the compiled solver answered), dq copied
-    into params' dq_prev (the acceleration limit's reference for the next step)."""
-    result = _step_core(table, q, program, params, E2, E1, out)
+    """The chain frames at q, _step_core, then, when the header's KEEP is set (the compiled solver
+    answered), dq copied into params' dq_prev (the acceleration limit's reference for the next step)."""
+    n = q.shape[0]
+    F = np.empty((n + 1, 4, 4))
+    frames_into(table, q, F)
+    return step_with_frames(table, q, F, program, params, E2, E1, out)
+
+
+def step_with_frames(
+    table: FloatArray, q: FloatArray, F: FloatArray, program: NDArray[np.int64], params: FloatArray, E2: FloatArray,
+    E1: FloatArray, out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """step_core with the chain frames F (n + 1, 4, 4) at q already computed."""
+    result = _step_core(table, q, F, program, params, E2, E1, out)
     if params[KEEP] != 0.0 and params[ASSEMBLE] == 0.0:
-        n = q.shape[0]
-        for i in range(n):
+        for i in range(q.shape[0]):
             params[HEADER + i] = out[0, i]
     return result
 
 
+step_with_frames = helper(step_with_frames)
 step_core = njit(R2, R1, I2, W1, R2, R1, W2)(step_core)
 
 
@@ -451,7 +461,9 @@ def finish(
         notes = tuple(flag for flag in extra_flags if flag != "solver_inaccurate")
     else:
         key = flags & _STATUS_BITS
-        status = _STATUSES.get(key) or _STATUSES.setdefault(key, status_of(key))
+        if key not in _STATUSES:  # (Status.OPTIMAL is falsy: no `get(key) or ...`)
+            _STATUSES[key] = status_of(key)
+        status = _STATUSES[key]
         notes = ()
     elapsed = time.perf_counter() - start
     return Solution(out[0], status, elapsed, sigma, lam, None, None, solver, out, flags >> WEIGHTED_SHIFT, notes)
@@ -749,14 +761,12 @@ def track_entry(
     refused = track_checks(q, target, ff, w)
     if refused:
         return refused, math.nan, math.nan, 0.0
-    if guide[GUIDE_ON] != 0.0 and params[DECIDED] == 0.0:
-        T = np.empty((4, 4))
-        J = np.empty((6, n))
-        frame_pose_jacobian_into(table, q, n, np.zeros(3), T, J, np.empty((8, 3)))
-        if guide_check(T, target, w, guide):
-            return GUIDE_BUSY, math.nan, math.nan, 0.0
+    F = np.empty((n + 1, 4, 4))
+    frames_into(table, q, F)
+    if guide[GUIDE_ON] != 0.0 and params[DECIDED] == 0.0 and guide_check(F[n], target, w, guide):
+        return GUIDE_BUSY, math.nan, math.nan, 0.0  # F[n]: the end effector's pose (the chain's last frame)
     track_command(target, ff, w, program, params)
-    result = step_core(table, q, program, params, E2, E1, out)
+    result = step_with_frames(table, q, F, program, params, E2, E1, out)
     guide[GUIDE_NEAR] = result[3]
     return result
 
