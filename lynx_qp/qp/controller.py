@@ -40,7 +40,6 @@ _POSITION_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
 _NO_OMEGA = np.full(3, np.nan)
 _NO_TWIST = np.zeros(6)
 _NO_GUIDE = np.zeros(STATE_SIZE)
-_F8 = np.dtype(np.float64)  # `dtype is _F8`: the quick test of a plain float64 array
 _UNCOMMON = core.FALLBACK | core.INFEASIBLE
 _solve_entry = core.solve_entry
 _track_entry = core.track_entry
@@ -512,11 +511,11 @@ class QPController:
         start = _clock()
         if self._generation != Parameters.generation:
             self._repack()
-        q_now = q if type(q) is np.ndarray and q.dtype is _F8 and q.shape == self._q_shape else self._q(q)
-        v_now = v if type(v) is np.ndarray and v.dtype is _F8 and v.shape == (3,) else _vector3("v", v)
+        q_now = q if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == self._q_shape else self._q(q)
+        v_now = v if type(v) is np.ndarray and v.dtype == np.float64 and v.shape == (3,) else _vector3("v", v)
         omega_now = (  # NaN: the angular weights 0
             _NO_OMEGA if omega is None
-            else omega if type(omega) is np.ndarray and omega.dtype is _F8 and omega.shape == (3,)
+            else omega if type(omega) is np.ndarray and omega.dtype == np.float64 and omega.shape == (3,)
             else _vector3("omega", omega)
         )  # fmt: skip
         w = self._weights if weights is None else _weights(weights)
@@ -544,12 +543,12 @@ class QPController:
         start = _clock()
         if self._generation != Parameters.generation:
             self._repack()
-        q_now = q if type(q) is np.ndarray and q.dtype is _F8 and q.shape == self._q_shape else self._q(q)
-        if not (type(target) is np.ndarray and target.dtype is _F8 and target.shape == (4, 4)):
+        q_now = q if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == self._q_shape else self._q(q)
+        if not (type(target) is np.ndarray and target.dtype == np.float64 and target.shape == (4, 4)):
             target = as_pose("target", target)
         if twist_ff is None:
             ff = _NO_TWIST
-        elif type(twist_ff) is np.ndarray and twist_ff.dtype is _F8 and twist_ff.shape == (6,):
+        elif type(twist_ff) is np.ndarray and twist_ff.dtype == np.float64 and twist_ff.shape == (6,):
             ff = twist_ff  # its finiteness is checked in the compiled step
         else:
             ff = as_vector("twist_ff", twist_ff, 6)
@@ -594,7 +593,7 @@ _OPTIONS = (
 
 def _vector3(name: str, value: ArrayLike) -> FloatArray:
     """value as a (3,) float64 array (NaN and inf are judged by the compiled step)."""
-    if type(value) is np.ndarray and value.dtype is _F8 and value.shape == (3,):
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (3,):
         return value
     array = as_float_array(name, value)
     if array.shape != (3,):
@@ -604,7 +603,7 @@ def _vector3(name: str, value: ArrayLike) -> FloatArray:
 
 def _weights(value: ArrayLike) -> FloatArray:
     """Per-call weights: a float64 (6,) array as it is (the compiled step checks it); else as_weights."""
-    if type(value) is np.ndarray and value.dtype is _F8 and value.shape == (6,):
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (6,):
         return value
     return as_weights(value)
 
