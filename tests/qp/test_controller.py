@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import lynx_qp as lq
-from lynx_qp.qp import controller as qc
+from lynx_qp.qp.options import OPTIONS
 
 Q0 = np.array([0.1, 0.2, -0.3, 0.4, 0.2])
 
@@ -72,7 +72,7 @@ def _run_with_solvers(
 
 
 def test_every_option_has_a_case() -> None:
-    assert set(CASES) == set(qc._OPTIONS)
+    assert set(CASES) == set(OPTIONS)
 
 
 GUIDED = ("guide", "frame", "dt")
