@@ -32,9 +32,11 @@ class Status(enum.Flag):
     """The rows G dq <= h could not all hold within the bounds: the dq breaking them least."""
 
     def __str__(self) -> str:
-        if not self:
-            return "optimal"
-        return "+".join(member.name.lower() for member in Status if member and member in self)  # type: ignore[union-attr]
+        word = _WORDS.get(self._value_)
+        if word is None:  # made once per combination of flags, then looked up (records write it every step)
+            members = [m.name.lower() for m in Status if m and m._value_ & self._value_ == m._value_]  # type: ignore[union-attr]
+            word = _WORDS[self._value_] = "+".join(members) if members else "optimal"
+        return word
 
     def __eq__(self, other: object) -> bool:
         if isinstance(other, str):
@@ -48,6 +50,9 @@ class Status(enum.Flag):
         if isinstance(other, str):
             return other in str(self).split("+")
         return isinstance(other, Status) and super().__contains__(other)
+
+
+_WORDS: dict[int, str] = {}
 
 
 def status_of(flags: int, notes: tuple[str, ...] = ()) -> Status:
