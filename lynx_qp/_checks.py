@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .exceptions import InvalidInputError
+from .lie import pose_defects
 
 
 def _describe(value: object) -> str:
@@ -153,15 +154,13 @@ def as_pose(name: str, value: ArrayLike) -> NDArray[np.float64]:
     if T.shape != (4, 4):
         raise InvalidInputError(f"{name} must be a (4, 4) pose; got shape {T.shape}")
     check_finite(name, T)
+    _, bottom, orthonormality, determinant = pose_defects(T)
     if np.max(np.abs(T[:3, 3])) > MAX_POSITION:
         raise InvalidInputError(
             f"{name}'s position must be within {MAX_POSITION:g} m of the base on each axis; got {T[:3, 3].tolist()}"
         )
-    if np.max(np.abs(T[3] - np.array([0.0, 0.0, 0.0, 1.0]))) > 1e-9:
+    if bottom > 1e-9:
         raise InvalidInputError(f"{name}'s last row must be [0, 0, 0, 1]; got {T[3].tolist()}")
-    R = T[:3, :3]
-    orthonormality = float(np.max(np.abs(R.T @ R - np.eye(3))))
-    determinant = float(np.linalg.det(R))
     if orthonormality > 1e-6 or determinant < 0.0:
         raise InvalidInputError(
             f"{name}'s rotation is not a rotation: max |R^T R - I| = {orthonormality:.3g}, det R = "

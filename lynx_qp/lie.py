@@ -101,6 +101,29 @@ def pose_error(T: FloatArray, T_target: FloatArray, gain: float) -> FloatArray:
 pose_error = njit(R2, R2, f8)(pose_error)
 
 
+def pose_defects(T: FloatArray) -> tuple[bool, float, float, float]:
+    """(all 16 entries finite, max |last row - [0 0 0 1]|, max |R^T R - I|, det R) of a (4, 4) matrix."""
+    total = 0.0
+    for i in range(4):
+        for j in range(4):
+            total += T[i, j]
+    bottom = max(abs(T[3, 0]), abs(T[3, 1]), abs(T[3, 2]), abs(T[3, 3] - 1.0))
+    worst = 0.0
+    for i in range(3):
+        for j in range(3):
+            dot = T[0, i] * T[0, j] + T[1, i] * T[1, j] + T[2, i] * T[2, j]
+            worst = max(worst, abs(dot - (1.0 if i == j else 0.0)))
+    det = (
+        T[0, 0] * (T[1, 1] * T[2, 2] - T[1, 2] * T[2, 1])
+        - T[0, 1] * (T[1, 0] * T[2, 2] - T[1, 2] * T[2, 0])
+        + T[0, 2] * (T[1, 0] * T[2, 1] - T[1, 1] * T[2, 0])
+    )
+    return math.isfinite(total), bottom, worst, det
+
+
+pose_defects = njit(R2)(pose_defects)
+
+
 def orientation_error(R_target: ArrayLike, R: ArrayLike) -> FloatArray:
     """Rotation vector (3,) [rad] of R_target R^T in the base frame: the turn from R to R_target."""
     E = np.asarray(R_target, dtype=np.float64) @ np.asarray(R, dtype=np.float64).T

@@ -35,7 +35,6 @@ from .tasks import (
 )
 
 FloatArray = NDArray[np.float64]
-_POSITION_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
 _NO_OMEGA = np.full(3, np.nan)
 _NO_TWIST = np.zeros(6)
 _NO_GUIDE = np.zeros(STATE_SIZE)

@@ -22,7 +22,6 @@ from .solvers import make_backend
 from .tasks import MAX_GAIN, FrameTask, GuideTask, PostureTask, RestPostureTask
 
 FloatArray = NDArray[np.float64]
-_POSITION_AXES = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
 FRAMES = ("base", "tool")
 
 
@@ -158,7 +157,6 @@ class Options:
         weights = np.ones(6) if value is None else as_weights(value).copy()
         weights.flags.writeable = False
         self._weights = weights
-        self._position_weights = weights * _POSITION_AXES
         self._stale()
 
     @property

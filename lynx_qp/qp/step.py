@@ -30,6 +30,7 @@ from .._jit import I2, R1, R2, W1, W2, helper, njit
 from ..configuration import Configuration
 from ..exceptions import InfeasibleError, InvalidInputError
 from ..kinematics import frame_from_frames, frame_pose_jacobian_into, frames_into
+from ..lie import pose_defects
 from .base import Limit, StepState, Task, check_terms, collect
 from .boxqp import OPTIMAL, box_qp
 from .damping import DAMPING_SIZE, AdaptiveDamping, ConstantDamping, damping_lambda, singular_proximity
@@ -686,29 +687,6 @@ def solve_prepare(
 solve_prepare = njit(R2, R1, R1, R1, R1, I2, W1, W2, W2, W1)(solve_prepare)
 
 
-def _pose_defects(T: FloatArray) -> tuple[bool, float, float, float]:
-    """(all 16 entries finite, max |last row - [0 0 0 1]|, max |R^T R - I|, det R) of a (4, 4) matrix."""
-    total = 0.0
-    for i in range(4):
-        for j in range(4):
-            total += T[i, j]
-    bottom = max(abs(T[3, 0]), abs(T[3, 1]), abs(T[3, 2]), abs(T[3, 3] - 1.0))
-    worst = 0.0
-    for i in range(3):
-        for j in range(3):
-            dot = T[0, i] * T[0, j] + T[1, i] * T[1, j] + T[2, i] * T[2, j]
-            worst = max(worst, abs(dot - (1.0 if i == j else 0.0)))
-    det = (
-        T[0, 0] * (T[1, 1] * T[2, 2] - T[1, 2] * T[2, 1])
-        - T[0, 1] * (T[1, 0] * T[2, 2] - T[1, 2] * T[2, 0])
-        + T[0, 2] * (T[1, 0] * T[2, 1] - T[1, 1] * T[2, 0])
-    )
-    return math.isfinite(total), bottom, worst, det
-
-
-_pose_defects = helper(_pose_defects)
-
-
 def track_checks(q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray) -> int:
     """track's checks: 0, or BAD_INPUT (q or ff not finite, the target not a pose within
     MAX_POSITION), BAD_WEIGHTS."""
@@ -718,7 +696,7 @@ def track_checks(q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArra
         total += q[i]
     for i in range(6):
         total += ff[i]
-    finite, bottom, orthonormality, determinant = _pose_defects(target)
+    finite, bottom, orthonormality, determinant = pose_defects(target)
     far = max(abs(target[0, 3]), abs(target[1, 3]), abs(target[2, 3])) > MAX_POSITION
     if not math.isfinite(total) or not finite or bottom > 1e-9 or orthonormality > 1e-6 or determinant < 0.0 or far:
         return BAD_INPUT
