@@ -1,12 +1,15 @@
-"""The one place that imports numba: `njit` compiles a per-step kernel once, at import.
+"""The one place that imports numba: `njit` compiles a per-step kernel once, when first used.
 
 Each kernel gets one explicit signature whose arrays have any layout ("A") and, where the
 kernel only reads them, are read-only: one compiled version serves C, Fortran, strided and
-frozen arrays alike, so no call in a control loop ever triggers a compilation. Compiled code
-is cached on disk beside the module where that folder (or numba's user-wide cache) is
-writable; where nothing is (a read-only install, no HOME), the kernels compile in memory at
-every import instead of failing. The command line prints a notice before a compilation that
-the cache cannot spare.
+frozen arrays alike, so once a call form has run, no call in a control loop triggers a
+compilation. A kernel compiles at its first call (or when a kernel calling it compiles), so a
+program pays only for the kernels it uses. Division by zero gives inf or NaN as in numpy
+(error_model "numpy": no exception branches to compile; the kernels test their results).
+Compiled code is cached on disk beside the module where that folder (or numba's user-wide
+cache) is writable; where nothing is (a read-only install, no HOME), the kernels compile in
+memory in every process instead of failing. The command line prints a notice before a
+compilation that the cache cannot spare.
 
 Kernels are compiled by assignment, `f = njit(...)(f)`, not with a decorator: the mutation
 tester (mutmut) leaves decorated functions alone, and these are the ones it most must see
@@ -106,7 +109,10 @@ C1 = types.Array(f8, 1, "C")
 
 compile_seconds = 0.0
 """Seconds spent compiling or loading kernels in this process (loading from the cache: ms)."""
+NOTICE = "lynx-qp: compiling the numba kernels this command uses (once per install; up to half a minute)..."
 _noticed = False
+_depth = 0
+_clock = time.perf_counter
 
 
 def _cached(function: Callable[..., Any]) -> bool:
@@ -133,29 +139,59 @@ def helper(function: F) -> F:
     """Compile a helper that only kernels call (its types come from the callers; cached with them)."""
     if numba.config.DISABLE_JIT:  # type: ignore[attr-defined]
         return function
-    return cast(F, numba.njit(cache=True, nogil=True)(function))
+    return cast(F, numba.njit(cache=True, nogil=True, error_model="numpy")(function))
+
+
+def inline(function: F) -> F:
+    """A helper whose body is inlined into each kernel that calls it (numba IR inlining): a thin
+    layer between kernels costs no separate compile, which would repeat the code generation of
+    everything beneath it."""
+    if numba.config.DISABLE_JIT:  # type: ignore[attr-defined]
+        return function
+    return cast(F, numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")(function))
 
 
 def njit(*argument_types: Any) -> Callable[[F], F]:
-    """Compile a function now for `argument_types`, nopython, no GIL, cached if possible."""
+    """Compile a function for `argument_types` (nopython, no GIL, cached if possible) when it is
+    first called or first compiled into a caller: a program compiles only the kernels it uses.
+    It is compiled for those types alone, so a call with another array layout converts
+    instead of compiling again."""
 
     def decorate(function: F) -> F:
-        global compile_seconds, _noticed
-        disabled = numba.config.DISABLE_JIT  # type: ignore[attr-defined]  # set by numba from the environment
-        if not _noticed and not disabled and from_cli() and not _cached(function):
-            print(
-                "lynx-qp: compiling the numba kernels (up to half a minute, once per install)...",
-                file=sys.stderr,
-                flush=True,
-            )
-            _noticed = True
-        start = time.perf_counter()
+        if numba.config.DISABLE_JIT:  # type: ignore[attr-defined]  # set by numba from the environment
+            return function
         signature = tuple(argument_types)
         try:
-            compiled = numba.njit(signature, cache=True, nogil=True)(function)
+            dispatcher = numba.njit(cache=True, nogil=True, error_model="numpy")(function)
         except RuntimeError:  # "cannot cache ... no locator available": nowhere writable
-            compiled = numba.njit(signature, cache=False, nogil=True)(function)
-        compile_seconds += time.perf_counter() - start
-        return cast(F, compiled)
+            dispatcher = numba.njit(cache=False, nogil=True, error_model="numpy")(function)
+        dispatcher.compile = _compile_once(dispatcher, signature)  # type: ignore[method-assign]  # per kernel
+        return cast(F, dispatcher)
 
     return decorate
+
+
+def _compile_once(dispatcher: Any, signature: tuple[Any, ...]) -> Callable[..., Any]:
+    """`dispatcher.compile` made to build `signature` whatever types it is asked for, once; the
+    notice and compile_seconds count the outermost compilation (a kernel compiles those it calls)."""
+    compile_declared = type(dispatcher).compile
+
+    def compile_signature(_requested: Any = None) -> Any:
+        global compile_seconds, _noticed, _depth
+        if signature in dispatcher.overloads:
+            return dispatcher.overloads[signature].entry_point
+        if not _noticed and from_cli() and not _cached(dispatcher.py_func):
+            print(NOTICE, file=sys.stderr, flush=True)
+            _noticed = True
+        start = _clock() if _depth == 0 else 0.0
+        _depth += 1
+        try:
+            entry = compile_declared(dispatcher, signature)
+        finally:
+            _depth -= 1
+            if _depth == 0:
+                compile_seconds += _clock() - start
+        dispatcher.disable_compile()
+        return entry
+
+    return compile_signature

@@ -61,18 +61,28 @@ def test_a_moving_target_never_searches_and_a_held_one_once_one_start_a_call(
 ) -> None:
     searches: list[int] = []
     starts: list[int] = []
-    real_search, real_lm = ik.IKSearch.__init__, ik.bounded_lm
+    polished: list[int] = []  # bounded_lm runs of ik.toward_free_axes, per call
+    polishing = [False]
+    real_search, real_lm, real_polish = ik.IKSearch.__init__, ik.bounded_lm, ik.toward_free_axes
 
     def counted_search(self: ik.IKSearch, *args: object, **kwargs: object) -> None:
         searches.append(1)
         real_search(self, *args, **kwargs)  # type: ignore[arg-type]
 
     def counted_lm(*args: object) -> object:
-        starts[-1] += 1
+        (polished if polishing[0] else starts)[-1] += 1
         return real_lm(*args)
+
+    def counted_polish(*args: object) -> object:
+        polishing[0] = True
+        try:
+            return real_polish(*args)  # type: ignore[arg-type]
+        finally:
+            polishing[0] = False
 
     monkeypatch.setattr(ik.IKSearch, "__init__", counted_search)
     monkeypatch.setattr(ik, "bounded_lm", counted_lm)
+    monkeypatch.setattr(ik, "toward_free_axes", counted_polish)
     controller = lq.QPController(robot, dt=0.01, weights=POSITION)
     q = np.array([0.1, 0.2, 0.3, 0.1, 0.0])
     start = robot.fk(q)
@@ -81,6 +91,7 @@ def test_a_moving_target_never_searches_and_a_held_one_once_one_start_a_call(
         target = start.copy()
         target[:3, 3] += [0.0005 * k, 0.0, 0.0]
         starts.append(0)
+        polished.append(0)
         q = q + controller.track(q, target, feed_forward).dq * 0.01
     assert np.linalg.norm(robot.fk(q)[:3, 3] - target[:3, 3]) < 1e-3
     assert searches == [] and max(starts) == 0
@@ -88,9 +99,11 @@ def test_a_moving_target_never_searches_and_a_held_one_once_one_start_a_call(
     seen_guide = False
     for _ in range(200):
         starts.append(0)
+        polished.append(0)
         q = q + controller.track(q, target).dq * 0.01
         seen_guide |= controller.guide is not None and controller.guide.q_guide is not None
     assert searches == [1] and max(starts) == 1  # one search, never more than one start a call
+    assert 0 < max(polished) <= ik.NULL_SPACE_STEPS  # and a start's answer re-converged a bounded few times
     assert sum(starts[100:]) == ik.STARTS  # every start (the pose is not near a singularity: no following)
     assert seen_guide
     assert np.linalg.norm(robot.fk(q)[:3, 3] - target[:3, 3]) < 1e-4

@@ -15,13 +15,28 @@ import lynx_qp
 
 PACKAGE = Path(lynx_qp.__file__).resolve().parent
 
-# Every public call pattern, with arrays of every layout and kind a user may pass; the first
-# pass through the loop is excluded from the timing.
+# Every public call pattern, with arrays of every layout and kind a user may pass: the first pass
+# compiles what the calls use (nothing is compiled at import), the loop after it nothing more.
 MIXED_LOOP = r"""
 import sys
 import numpy as np
 import lynx_qp as lq
 assert lq.__file__.startswith(sys.argv[1]), lq.__file__
+import numba
+from lynx_qp.qp import controller  # noqa: F401  (the kernels' modules loaded: their kernels defined)
+
+
+def signatures():  # compiled versions of every kernel of the package: a compile adds one
+    total = 0
+    for name, module in list(sys.modules.items()):
+        if name.startswith("lynx_qp"):
+            for value in vars(module).values():
+                if isinstance(value, numba.core.dispatcher.Dispatcher):
+                    total += len(value.overloads)
+    return total
+
+
+at_import = signatures()
 robot = lq.lynx()
 other = lq.SerialArm(robot.dh, robot.q_min, robot.q_max)
 controller = lq.QPController(robot, 0.01)
@@ -53,19 +68,9 @@ calls = [
     lambda x: lq.dls_velocity(robot, x, [0.01, 0, 0], [np.nan] * 3),
     lambda x: lq.singular_values(robot.jacobian(x)),
 ]
-import numba
-
-
-def signatures():  # compiled versions of every kernel of the package: a compile in the loop adds one
-    total = 0
-    for name, module in list(sys.modules.items()):
-        if name.startswith("lynx_qp"):
-            for value in vars(module).values():
-                if isinstance(value, numba.core.dispatcher.Dispatcher):
-                    total += len(value.overloads)
-    return total
-
-
+for x in views:
+    for call in calls:
+        call(x)
 before = signatures()
 for step in range(200):
     x = views[step % len(views)]
@@ -73,7 +78,7 @@ for step in range(200):
         result = call(x)
 sol = controller.solve(q, [0.01, 0, 0])
 assert np.isfinite(sol.dq).all() and sol.status == "optimal", sol
-print(f"kernels {before}, compiled in the loop {signatures() - before}")
+print(f"at import {at_import}, kernels {before}, compiled in the loop {signatures() - before}")
 """
 
 
@@ -108,8 +113,9 @@ def test_read_only_install_without_home_imports_and_steps_without_compiling(tmp_
     result = _run_read_only(source, mount, MIXED_LOOP)
     assert result.returncode == 0, result.stderr[-3000:]
     assert "Read-only file system" not in result.stderr
-    kernels, compiled = (int(part.split()[-1]) for part in result.stdout.strip().split(", "))
-    assert kernels > 20 and compiled == 0, result.stdout  # no call pattern compiles on the step path
+    at_import, kernels, compiled = (int(part.split()[-1]) for part in result.stdout.strip().split(", "))
+    assert at_import == 0, result.stdout  # kernels compile when first used, not at import
+    assert kernels > 20 and compiled == 0, result.stdout  # once used, no call pattern compiles again
     assert not list(source.rglob("__pycache__")), "something was written into the read-only install"
 
 

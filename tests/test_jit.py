@@ -1,6 +1,6 @@
-"""lynx_qp._jit: what `njit` asks numba for (one signature, nopython, no GIL, cached, or in
-memory where nothing is writable), the compile notice (once, only from the command line, only
-when the cache cannot spare it) and where `_cached` looks for numba's index."""
+"""lynx_qp._jit: what `njit` asks numba for (one signature compiled when first used, nopython,
+no GIL, cached, or in memory where nothing is writable), the compile notice (once, only from the
+command line, only when the cache cannot spare it) and where `_cached` looks for numba's index."""
 
 from __future__ import annotations
 
@@ -15,35 +15,66 @@ import pytest
 from lynx_qp import _jit
 
 TAG = f"py{sys.version_info.major}{sys.version_info.minor}"
-NOTICE = "lynx-qp: compiling the numba kernels (up to half a minute, once per install)...\n"
+NOTICE = _jit.NOTICE + "\n"
+JIT_ON = pytest.mark.skipif(
+    bool(numba.config.DISABLE_JIT), reason="NUMBA_DISABLE_JIT: nothing compiles (mutation run B)"
+)
 
 
 def _double(x: float) -> float:
     return 2.0 * x
 
 
-@pytest.mark.skipif(bool(numba.config.DISABLE_JIT), reason="NUMBA_DISABLE_JIT: nothing compiles (mutation run B)")
-def test_a_kernel_compiles_for_its_one_signature_without_the_gil() -> None:
+def _kernel(name: str, body: str = "return 2.0 * x") -> Any:
+    """A fresh function (its own name: numba's cache of one test does not serve another)."""
+    namespace: dict[str, Any] = {}
+    exec(f"def {name}(x):\n    {body}\n", namespace)
+    return namespace[name]
+
+
+@JIT_ON
+def test_a_kernel_compiles_when_first_called_for_its_one_signature_without_the_gil() -> None:
     before = _jit.compile_seconds
-    compiled: Any = _jit.njit(_jit.f8)(_double)
+    compiled: Any = _jit.njit(_jit.f8)(_kernel("lazy_double"))
+    assert compiled.signatures == []  # nothing compiled when defined
     assert compiled(1.5) == 3.0
+    assert compiled(2) == 4.0  # an int converts to the one signature: no second compilation
     assert compiled.signatures == [(_jit.f8,)]
     assert compiled.targetoptions["nogil"] is True and compiled.targetoptions["nopython"] is True
+    assert compiled.targetoptions["error_model"] == "numpy"
     assert _jit.compile_seconds > before
 
 
+@JIT_ON
+def test_a_kernel_compiled_into_a_caller_gets_its_signature_not_the_callers_types() -> None:
+    inner: Any = _jit.njit(_jit.f8)(_kernel("inner_double"))
+    namespace: dict[str, Any] = {"inner": inner}
+    exec("def outer(x):\n    return inner(x) + 1.0\n", namespace)
+    outer: Any = _jit.njit(_jit.i8)(namespace["outer"])
+    assert outer(3) == 7.0
+    assert inner.signatures == [(_jit.f8,)]  # compiled for its own signature, the int converted
+
+
+class _FakeDispatcher:
+    def __init__(self, function: Any) -> None:
+        self.function = function
+
+    def compile(self, signature: Any) -> None:
+        raise AssertionError("nothing is compiled when a kernel is defined")
+
+
 class _Recorder:
-    """Stands in for numba.njit: records each call's signature and options."""
+    """Stands in for numba.njit: records each call's options, refuses to cache when asked to."""
 
     def __init__(self, fail_cached: bool) -> None:
-        self.calls: list[tuple[Any, dict[str, Any]]] = []
+        self.calls: list[dict[str, Any]] = []
         self.fail_cached = fail_cached
 
-    def __call__(self, signature: Any, **options: Any) -> Any:
-        self.calls.append((signature, options))
+    def __call__(self, **options: Any) -> Any:
+        self.calls.append(options)
         if options["cache"] and self.fail_cached:
             raise RuntimeError("cannot cache function: no locator available")
-        return lambda function: ("compiled", function)
+        return lambda function: _FakeDispatcher(function)
 
 
 @pytest.mark.parametrize("writable", [True, False])
@@ -52,35 +83,36 @@ def test_njit_caches_where_it_can_and_compiles_in_memory_where_it_cannot(
 ) -> None:
     recorder = _Recorder(fail_cached=not writable)
     monkeypatch.setattr(numba, "njit", recorder)
-    assert _jit.njit(_jit.f8, _jit.R1)(_double) == ("compiled", _double)
-    expected = [((_jit.f8, _jit.R1), {"cache": True, "nogil": True})]
+    monkeypatch.setattr(numba.config, "DISABLE_JIT", False)
+    assert _jit.njit(_jit.f8, _jit.R1)(_double).function is _double
+    expected = [{"cache": True, "nogil": True, "error_model": "numpy"}]
     if not writable:
-        expected.append(((_jit.f8, _jit.R1), {"cache": False, "nogil": True}))
+        expected.append({"cache": False, "nogil": True, "error_model": "numpy"})
     assert recorder.calls == expected
 
 
+@JIT_ON
 @pytest.mark.parametrize(
-    ("command_line", "cached", "disabled", "notice"),
-    [(True, False, False, True), (False, False, False, False), (True, True, False, False), (True, False, True, False)],
+    ("command_line", "cached", "notice"), [(True, False, True), (False, False, False), (True, True, False)]
 )
 def test_the_compile_notice(
     command_line: bool,
     cached: bool,
-    disabled: bool,
     notice: bool,
     monkeypatch: pytest.MonkeyPatch,
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    monkeypatch.setattr(numba, "njit", _Recorder(fail_cached=False))
-    monkeypatch.setattr(numba.config, "DISABLE_JIT", disabled)
     monkeypatch.setattr(_jit, "from_cli", lambda: command_line)
     asked: list[Any] = []
     monkeypatch.setattr(_jit, "_cached", lambda function: asked.append(function) or cached)
     monkeypatch.setattr(_jit, "_noticed", False)
-    _jit.njit(_jit.f8)(_double)
-    _jit.njit(_jit.f8)(_double)  # a second kernel: the notice is not repeated
+    first: Any = _jit.njit(_jit.f8)(_kernel(f"notice_a_{command_line}_{cached}"))
+    second: Any = _jit.njit(_jit.f8)(_kernel(f"notice_b_{command_line}_{cached}"))
+    assert capsys.readouterr().err == ""  # defining a kernel compiles nothing, says nothing
+    first(1.0)
+    second(1.0)  # a second kernel: the notice is not repeated
     assert capsys.readouterr().err == (NOTICE if notice else "")
-    assert all(function is _double for function in asked)
+    assert all(function is first.py_func or function is second.py_func for function in asked)
 
 
 class _Stream:
@@ -98,32 +130,40 @@ class _Stream:
         self.flushed = self.text
 
 
+@JIT_ON
 def test_the_notice_is_on_screen_before_the_compilation_starts(monkeypatch: pytest.MonkeyPatch) -> None:
+    from numba.core.dispatcher import Dispatcher
+
     stream = _Stream()
     seen_by_numba: list[str] = []
+    compile_for_real = Dispatcher.compile
 
-    def njit(signature: Any, **options: Any) -> Any:
+    def compile(self: Any, signature: Any) -> Any:
         seen_by_numba.append(stream.flushed)
-        return lambda function: function
+        return compile_for_real(self, signature)
 
-    monkeypatch.setattr(numba, "njit", njit)
-    monkeypatch.setattr(numba.config, "DISABLE_JIT", False)
+    monkeypatch.setattr(Dispatcher, "compile", compile)
     monkeypatch.setattr(_jit, "from_cli", lambda: True)
     monkeypatch.setattr(_jit, "_cached", lambda function: False)
     monkeypatch.setattr(_jit, "_noticed", False)
     monkeypatch.setattr(_jit.sys, "stderr", stream)
-    _jit.njit(_jit.f8)(_double)
-    assert seen_by_numba == [NOTICE]
+    kernel: Any = _jit.njit(_jit.f8)(_kernel("notice_first"))
+    kernel(1.0)
+    assert seen_by_numba[:1] == [NOTICE]
 
 
-def test_compile_seconds_adds_up_the_time_of_every_kernel(monkeypatch: pytest.MonkeyPatch) -> None:
-    clock = iter([10.0, 12.5, 20.0, 21.25])  # two kernels: 2.5 s and 1.25 s
-    monkeypatch.setattr(numba, "njit", _Recorder(fail_cached=False))
-    monkeypatch.setattr(_jit.time, "perf_counter", lambda: next(clock))
+@JIT_ON
+def test_compile_seconds_counts_the_outermost_compilation_once(monkeypatch: pytest.MonkeyPatch) -> None:
+    inner: Any = _jit.njit(_jit.f8)(_kernel("seconds_inner"))
+    namespace: dict[str, Any] = {"inner": inner}
+    exec("def seconds_outer(x):\n    return inner(x)\n", namespace)
+    outer: Any = _jit.njit(_jit.f8)(namespace["seconds_outer"])
+    clock = iter([10.0, 12.5, 20.0, 21.25])  # read at the outer kernel's start and end only
+    monkeypatch.setattr(_jit, "_clock", lambda: next(clock))
     monkeypatch.setattr(_jit, "compile_seconds", 100.0)
-    _jit.njit(_jit.f8)(_double)
-    _jit.njit(_jit.f8)(_double)
-    assert _jit.compile_seconds == 103.75
+    outer(1.0)  # compiles inner inside: not counted again
+    assert _jit.compile_seconds == 102.5
+    assert inner.signatures == [(_jit.f8,)]
 
 
 def _module(folder: Path) -> Any:

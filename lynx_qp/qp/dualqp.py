@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import R1, R2, W1, helper, njit
+from .._jit import R1, R2, W1, inline, njit
 from .linalg import cholesky, gram_rows, solve_lower, solve_upper
 
 FloatArray = NDArray[np.float64]
@@ -168,7 +168,7 @@ def _row(G: FloatArray, n: int, j: int, out: FloatArray) -> None:
             out[s] = G[j - 2 * n, s]
 
 
-_row = helper(_row)
+_row = inline(_row)
 
 
 def _row_dot(G: FloatArray, n: int, j: int, x: FloatArray) -> float:
@@ -183,7 +183,7 @@ def _row_dot(G: FloatArray, n: int, j: int, x: FloatArray) -> float:
     return total
 
 
-_row_dot = helper(_row_dot)
+_row_dot = inline(_row_dot)
 
 
 def _is_active(active: NDArray[np.int64], k: int, j: int) -> bool:
@@ -193,7 +193,7 @@ def _is_active(active: NDArray[np.int64], k: int, j: int) -> bool:
     return False
 
 
-_is_active = helper(_is_active)
+_is_active = inline(_is_active)
 
 
 def _drop(active: NDArray[np.int64], u: FloatArray, V: FloatArray, index: int, k: int, n: int) -> None:
@@ -206,7 +206,7 @@ def _drop(active: NDArray[np.int64], u: FloatArray, V: FloatArray, index: int, k
     u[k - 1] = u[k]
 
 
-_drop = helper(_drop)
+_drop = inline(_drop)
 
 
 def _refine(
@@ -256,7 +256,7 @@ def _refine(
     return OPTIMAL
 
 
-_refine = helper(_refine)
+_refine = inline(_refine)
 
 
 dual_qp = njit(R2, R1, R1, R1, R2, R1, W1)(dual_qp)

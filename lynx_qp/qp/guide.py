@@ -191,12 +191,12 @@ class Guide:
             self.searched = True
         search = self.search
         search.advance(1)
-        found = search.last_q if search.last_residual <= 1e-9 else None
+        found = self._free_axes_of(q, search.last_q) if search.last_residual <= 1e-9 else None
         if found is not None and (task.q_guide is None or self._travel(q, found) < self._travel(q, task.q_guide)):
             task.set_guide(found)
         if search.done:
             if task.q_guide is None:  # out of reach: the closest point found
-                task.set_guide(search.best_q)
+                task.set_guide(self._free_axes_of(q, search.best_q))
             self.search = None
 
     def _follow(self, q: FloatArray, target: FloatArray, w: FloatArray) -> None:
@@ -228,6 +228,13 @@ class Guide:
             if np.any(np.abs(velocity) > robot.dq_max):  # a jump to another branch
                 velocity = None
         task.set_guide(found, velocity)
+
+    def _free_axes_of(self, q: FloatArray, answer: FloatArray | None) -> FloatArray | None:
+        """A search's answer with the axes its weights leave free brought back to q's (ik.toward_free_axes)."""
+        search = self.search
+        if answer is None or search is None:
+            return answer
+        return ik.toward_free_axes(self.robot, answer, q, search.target, search.w, 1e-9, search.local)
 
     def _travel(self, q: FloatArray, q_goal: FloatArray) -> float:
         """Seconds from q to q_goal at the joints' speed limits (the slowest joint's)."""

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import R2, W2, f8, helper, i8, njit
+from .._jit import R2, W2, f8, i8, inline, njit
 
 FloatArray = NDArray[np.float64]
 ZERO_EIGENVALUE = 1e-13
@@ -57,11 +57,16 @@ def kth_singular_value(H: FloatArray, k: int) -> float:
                         A[r, q] = h + s * (g - h * tau)
                         A[q, r] = A[r, q]
     values = np.empty(n)
-    for i in range(n):
-        values[i] = A[i, i]
-    values.sort()
+    for i in range(n):  # the eigenvalues in ascending order (insertion: n is small)
+        value = A[i, i]
+        j = i
+        while j > 0 and values[j - 1] > value:
+            values[j] = values[j - 1]
+            j -= 1
+        values[j] = value
     value = values[n - k]
-    if value <= ZERO_EIGENVALUE * values[n - 1]:
+    largest = values[n - 1]
+    if value <= ZERO_EIGENVALUE * largest:
         return 0.0
     return math.sqrt(value)
 
@@ -101,7 +106,7 @@ def solve_lower(L: FloatArray, b: FloatArray, out: FloatArray, m: int) -> None:
         out[i] = total / L[i, i]
 
 
-solve_lower = helper(solve_lower)
+solve_lower = inline(solve_lower)
 
 
 def solve_upper(L: FloatArray, b: FloatArray, out: FloatArray, m: int) -> None:
@@ -113,7 +118,7 @@ def solve_upper(L: FloatArray, b: FloatArray, out: FloatArray, m: int) -> None:
         out[i] = total / L[i, i]
 
 
-solve_upper = helper(solve_upper)
+solve_upper = inline(solve_upper)
 
 
 def gram_rows(A: FloatArray, k: int, M: FloatArray) -> None:
@@ -127,4 +132,4 @@ def gram_rows(A: FloatArray, k: int, M: FloatArray) -> None:
             M[b, a] = total
 
 
-gram_rows = helper(gram_rows)
+gram_rows = inline(gram_rows)

@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._checks import MAX_POSITION, MAX_WEIGHT, as_vector
-from .._jit import I2, R1, R2, W1, W2, helper, njit
+from .._jit import I2, R1, R2, W1, W2, helper, inline, njit
 from ..configuration import Configuration
 from ..exceptions import InfeasibleError, InvalidInputError
 from ..kinematics import frame_from_frames, frame_pose_jacobian_into, frames_into
@@ -98,7 +98,9 @@ def task_sigma_min(rows: FloatArray, k: int, H: FloatArray, threshold: float) ->
     m = n if k > n else k
     M = np.empty((m, m))
     if k > n:
-        M[:, :] = H
+        for i in range(n):
+            for j in range(n):
+                M[i, j] = H[i, j]
     else:
         gram_rows(rows, k, M)
     if cholesky(M, threshold * threshold, 0.0, np.zeros((m, m))):
@@ -106,7 +108,7 @@ def task_sigma_min(rows: FloatArray, k: int, H: FloatArray, threshold: float) ->
     return kth_singular_value(H, m)
 
 
-task_sigma_min = helper(task_sigma_min)
+task_sigma_min = inline(task_sigma_min)
 
 
 def _safe_answer(
@@ -165,7 +167,7 @@ def frame_count(program: NDArray[np.int64]) -> int:
     return count
 
 
-frame_count = helper(frame_count)
+frame_count = inline(frame_count)
 
 
 def frame_terms(
@@ -193,12 +195,13 @@ def frame_terms(
         frame_from_frames(table, F, int(p[F_K]), X, T, J)
         weighted += frame_objective(T, J, p, H, c, xi, rows, weighted)
         if first:
-            primary[:] = xi
+            for i in range(6):
+                primary[i] = xi[i]
             first = False
     return weighted
 
 
-frame_terms = helper(frame_terms)
+frame_terms = inline(frame_terms)
 
 
 def measure(
@@ -394,7 +397,7 @@ def step_with_frames(
     return result
 
 
-step_with_frames = helper(step_with_frames)
+step_with_frames = inline(step_with_frames)
 step_core = njit(R2, R1, I2, W1, R2, R1, W2)(step_core)
 
 
@@ -651,7 +654,7 @@ def solve_command(
     return 0
 
 
-solve_command = helper(solve_command)
+solve_command = inline(solve_command)
 
 
 def solve_entry(
@@ -663,7 +666,9 @@ def solve_entry(
     refused = solve_command(q, v, omega, w, program, params)
     if refused:
         return refused, math.nan, math.nan, 0.0
-    return step_core(table, q, program, params, E2, E1, out)
+    F = np.empty((q.shape[0] + 1, 4, 4))
+    frames_into(table, q, F)
+    return step_with_frames(table, q, F, program, params, E2, E1, out)
 
 
 solve_entry = njit(R2, R1, R1, R1, R1, I2, W1, R2, R1, W2)(solve_entry)
@@ -705,7 +710,7 @@ def track_checks(q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArra
     return 0
 
 
-track_checks = helper(track_checks)
+track_checks = inline(track_checks)
 
 
 def track_command(
@@ -724,7 +729,7 @@ def track_command(
         params[o + F_W + i] = w[i]
 
 
-track_command = helper(track_command)
+track_command = inline(track_command)
 
 
 def track_entry(

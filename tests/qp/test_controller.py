@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import lynx_qp as lq
+from lynx_qp import ik
 from lynx_qp.qp.options import OPTIONS
 
 Q0 = np.array([0.1, 0.2, -0.3, 0.4, 0.2])
@@ -198,14 +199,32 @@ def test_the_guide_keeps_a_free_axis_free(robot: lq.LynxArm) -> None:
     assert guided == pytest.approx(plain, abs=0.02) and guided > 0.3
 
 
-@pytest.mark.xfail(strict=True, reason="known: the guide's multi-start search picks an answer whatever its free axes")
 def test_the_guide_keeps_a_free_axis_free_while_it_searches(robot: lq.LynxArm) -> None:
-    """5 mm off as well: beyond the guide's engage, so it searches solve_ik's starts; the answer it
-    takes turns the free axis (0.07 rad left of 0.40 measured)."""
-    guided, error = _free_turn_left(robot, True, np.array([0.004, -0.003, 0.002]))
-    plain, _ = _free_turn_left(robot, False, np.array([0.004, -0.003, 0.002]))
-    assert error < 1e-4
-    assert guided == pytest.approx(plain, abs=0.02)
+    """5 mm off as well, out of the arm's plane: out of reach, so the guide searches solve_ik's
+    starts and pulls toward the closest point found; a random start's free wrist roll (0.07 rad
+    left of 0.40 before the fix) must not become the arm's."""
+    offset = np.array([0.004, -0.003, 0.002])
+    guided, guided_error = _free_turn_left(robot, True, offset)
+    plain, plain_error = _free_turn_left(robot, False, offset)
+    assert guided == pytest.approx(plain, abs=0.02) and guided > 0.3
+    assert guided_error <= plain_error + 1e-4  # as close as the arm gets without the guide
+
+
+def test_a_search_answer_takes_the_free_axes_of_the_arm(robot: lq.LynxArm) -> None:
+    """ik.toward_free_axes: a random start's answer (the roll joint free under these weights,
+    in the tool's axes) gets q's roll back and keeps meeting the weighted axes."""
+    q = np.array([0.2, 0.3, -0.4, 0.5, 0.1])
+    w = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 0.0])
+    target = robot.fk(np.array([0.25, 0.35, -0.5, 0.45, 0.0]))
+    answer, residual = ik.bounded_lm(
+        robot.chain.table, np.array([0.3, 0.2, -0.3, 0.4, 1.2]), target, w, robot.q_min, robot.q_max, 1e-9,
+        ik.ITERATIONS, True,
+    )  # fmt: skip
+    assert residual <= 1e-9 and abs(answer[4] - 1.2) < 1e-9  # LM never turns the free roll
+    moved = ik.toward_free_axes(robot, answer, q, target, w, 1e-9, True)
+    assert abs(moved[4] - q[4]) < 1e-6
+    reached = robot.fk(moved)
+    np.testing.assert_allclose(reached[:3, 3], target[:3, 3], atol=1e-9)
 
 
 def test_terms_added_to_the_live_lists_are_checked(robot: lq.LynxArm) -> None:
