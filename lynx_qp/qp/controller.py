@@ -41,6 +41,9 @@ _NO_GUIDE = np.zeros(STATE_SIZE)
 _UNCOMMON = core.FALLBACK | core.INFEASIBLE
 _solve_entry = core.solve_entry
 _track_entry = core.track_entry
+_solve_plain = core.solve_plain
+_track_plain = core.track_plain
+_F8 = np.dtype(np.float64)
 _LIMIT_BITS = 1 | 2  # limits.OUTSIDE, limits.RELAXED
 _SOLVED = core.SOLVED_BOX | core.SOLVED_ROWS
 _SHIFT = core.WEIGHTED_SHIFT
@@ -242,19 +245,21 @@ class QPController(Options):
         start = _clock()
         if self._generation != Parameters.generation:
             self._repack()
-        q_now = q if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == self._q_shape else self._q(q)
-        v_now = v if type(v) is np.ndarray and v.dtype == np.float64 and v.shape == (3,) else _vector3("v", v)
+        q_now = q if type(q) is np.ndarray and q.dtype == _F8 and q.shape == self._q_shape else self._q(q)
+        v_now = v if type(v) is np.ndarray and v.dtype == _F8 and v.shape == (3,) else _vector3("v", v)
         omega_now = (  # NaN: the angular weights 0
             _NO_OMEGA if omega is None
-            else omega if type(omega) is np.ndarray and omega.dtype == np.float64 and omega.shape == (3,)
+            else omega if type(omega) is np.ndarray and omega.dtype == _F8 and omega.shape == (3,)
             else _vector3("omega", omega)
         )  # fmt: skip
         w = self._weights if weights is None else _weights(weights)
-        extras = self._no_extras
+        out = np.empty(self._out_shape)
         if self._has_user:
             extras = self._extras(q_now, v_now, omega_now, w, None, None)
-        out = np.empty(self._out_shape)
-        result = _solve_entry(self._table, q_now, v_now, omega_now, w, self._program, self._params, *extras, out)
+            result = _solve_entry(self._table, q_now, v_now, omega_now, w, self._program, self._params, *extras, out)
+        else:
+            extras = self._no_extras
+            result = _solve_plain(self._table, q_now, v_now, omega_now, w, self._program, self._params, out)
         if result[0] & (core.BAD_INPUT | core.TOO_FAST | core.BAD_WEIGHTS):
             self._q(q)
             as_weights(w)
@@ -274,23 +279,27 @@ class QPController(Options):
         start = _clock()
         if self._generation != Parameters.generation:
             self._repack()
-        q_now = q if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == self._q_shape else self._q(q)
-        if not (type(target) is np.ndarray and target.dtype == np.float64 and target.shape == (4, 4)):
+        q_now = q if type(q) is np.ndarray and q.dtype == _F8 and q.shape == self._q_shape else self._q(q)
+        if not (type(target) is np.ndarray and target.dtype == _F8 and target.shape == (4, 4)):
             target = as_pose("target", target)
         if twist_ff is None:
             ff = _NO_TWIST
-        elif type(twist_ff) is np.ndarray and twist_ff.dtype == np.float64 and twist_ff.shape == (6,):
+        elif type(twist_ff) is np.ndarray and twist_ff.dtype == _F8 and twist_ff.shape == (6,):
             ff = twist_ff  # its finiteness is checked in the compiled step
         else:
             ff = as_vector("twist_ff", twist_ff, 6)
         w = self._weights if weights is None else _weights(weights)
-        extras = self._no_extras
+        out = np.empty(self._out_shape)
         if self._has_user:
             extras = self._extras(q_now, target, ff, w, target, None if twist_ff is None else ff)
-        out = np.empty(self._out_shape)
-        result = _track_entry(
-            self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, *extras, out
-        )
+            result = _track_entry(
+                self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, *extras, out
+            )
+        else:
+            extras = self._no_extras
+            result = _track_plain(
+                self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, out
+            )
         if result[0] & core.GUIDE_BUSY:
             assert self._guide is not None
             self._guide.decide(q_now, target, w)

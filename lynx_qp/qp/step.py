@@ -674,6 +674,18 @@ def solve_entry(
 solve_entry = njit(R2, R1, R1, R1, R1, I2, W1, R2, R1, W2)(solve_entry)
 
 
+def solve_plain(
+    table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
+    params: FloatArray, out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """solve_entry without a user's terms (two arguments fewer to pass: the common call's cost)."""
+    n = q.shape[0]
+    return solve_entry(table, q, v, omega, w, program, params, np.zeros((n, n)), np.zeros(3 * n), out)
+
+
+solve_plain = njit(R2, R1, R1, R1, R1, I2, W1, W2)(solve_plain)
+
+
 def solve_prepare(
     table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
     params: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray,
@@ -755,6 +767,18 @@ def track_entry(
 
 
 track_entry = njit(R2, R1, R2, R1, R1, I2, W1, W1, R2, R1, W2)(track_entry)
+
+
+def track_plain(
+    table: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, program: NDArray[np.int64],
+    params: FloatArray, guide: FloatArray, out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """track_entry without a user's terms (as solve_plain)."""
+    n = q.shape[0]
+    return track_entry(table, q, target, ff, w, program, params, guide, np.zeros((n, n)), np.zeros(3 * n), out)
+
+
+track_plain = njit(R2, R1, R2, R1, R1, I2, W1, W1, W2)(track_plain)
 
 
 def track_prepare(
