@@ -158,37 +158,50 @@ bounded_lm = njit(R2, R1, R2, R1, R1, R1, f8, i8, boolean)(bounded_lm)
 
 NULL_SPACE_STEPS = 3
 """How many times toward_free_axes moves along the free directions and re-converges."""
-FREE_AXES_SLACK = 1.01
-"""The weighted residual toward_free_axes may add to an answer out of reach (a factor)."""
+FREE_AXES_SLACK = 1e-5
+"""The weighted residual toward_free_axes may add to an answer out of reach [m, or rad]."""
+
+
+def free_step(
+    robot: SerialArm, q: FloatArray, q_ref: FloatArray, target: FloatArray, w: FloatArray, local: bool
+) -> tuple[FloatArray, float]:
+    """(the part of q_ref - q (n,) in the null space of the weighted Jacobian rows at q: what
+    the weights leave free, to first order; the weighted residual |W e(q)| toward target)."""
+    n = robot.n
+    T, J, work = np.empty((4, 4)), np.empty((6, n)), np.empty((8, 3))
+    residual = float(np.linalg.norm(_weighted_error(robot.chain.table, q, target, w, T, J, work, local)))
+    weighted = w > 0.0
+    rows = w[weighted, None] * J[weighted]
+    away = q_ref - q
+    return away - np.linalg.pinv(rows, rcond=1e-10) @ (rows @ away), residual
 
 
 def toward_free_axes(
     robot: SerialArm, q: FloatArray, q_ref: FloatArray, target: FloatArray, w: FloatArray, tol: float, local: bool
 ) -> FloatArray:
     """q (an answer of bounded_lm toward target with weights w (6,)) moved toward q_ref (n,) in
-    the directions the weighted axes leave free (the null space of the weighted Jacobian rows),
-    then re-converged by bounded_lm, while the weighted residual stays within max(tol, 1.01 times
-    its value at q) (out of reach, the free axes still change the weighted residual a little:
-    the log map couples them): a random start fixes the free axes arbitrarily (a free wrist roll
-    keeps the start's value); this gives them q_ref's instead, as a controller leaving them
-    free would."""
+    the directions the weighted axes leave free (free_step), re-converged by bounded_lm where
+    the move changed the weighted axes, while the weighted residual stays within max(tol, its
+    value at q + FREE_AXES_SLACK) (out of reach, the free axes still change the weighted residual
+    a little: the log map couples them). A random start fixes the free axes
+    arbitrarily (a free wrist roll keeps the start's value); this gives them q_ref's instead, as
+    a controller leaving them free would."""
     table = robot.chain.table
     n = robot.n
     T, J, work = np.empty((4, 4)), np.empty((6, n)), np.empty((8, 3))
-    bound = max(tol, FREE_AXES_SLACK * float(np.linalg.norm(_weighted_error(table, q, target, w, T, J, work, local))))
-    weighted = w > 0.0
+    step, residual = free_step(robot, q, q_ref, target, w, local)
+    bound = max(tol, residual + FREE_AXES_SLACK)
     for _ in range(NULL_SPACE_STEPS):
-        _weighted_error(table, q, target, w, T, J, work, local)
-        rows = w[weighted, None] * J[weighted]
-        away = q_ref - q
-        step = away - np.linalg.pinv(rows, rcond=1e-10) @ (rows @ away)
         if not np.max(np.abs(step)) > 1e-12:
             break
         trial = np.clip(q + step, robot.q_min, robot.q_max)
-        trial, residual = bounded_lm(table, trial, target, w, robot.q_min, robot.q_max, tol, ITERATIONS, local)
+        residual = float(np.linalg.norm(_weighted_error(table, trial, target, w, T, J, work, local)))
+        if not residual <= bound:  # the step moved the weighted axes (it is first order): re-converge
+            trial, residual = bounded_lm(table, trial, target, w, robot.q_min, robot.q_max, tol, ITERATIONS, local)
         if not residual <= bound:
             break
         q = trial
+        step, _ = free_step(robot, q, q_ref, target, w, local)
     return q
 
 

@@ -43,6 +43,10 @@ _solve_entry = core.solve_entry
 _track_entry = core.track_entry
 _solve_plain = core.solve_plain
 _track_plain = core.track_plain
+_solve_rows = core.solve_rows
+_track_rows = core.track_rows
+_REFUSED = core.BAD_INPUT | core.TOO_FAST | core.BAD_WEIGHTS
+_NO_RHS = np.zeros(0)
 _F8 = np.dtype(np.float64)
 _LIMIT_BITS = 1 | 2  # limits.OUTSIDE, limits.RELAXED
 _SOLVED = core.SOLVED_BOX | core.SOLVED_ROWS
@@ -162,6 +166,11 @@ class QPController(Options):
         self._user_tasks = [task for task in self._tasks if not core.is_builtin(task)]
         self._user_limits = [limit for limit in self._limits if not core.is_builtin(limit)]
         self._has_user = bool(self._user_tasks or self._user_limits)
+        rows_only = (
+            self._backend is None and not self._user_tasks
+            and all(isinstance(limit, Limit) and _rows_only(type(limit)) for limit in self._user_limits)
+        )  # fmt: skip
+        self._row_makers = [limit.compute_inequalities for limit in self._user_limits] if rows_only else None
         self._notes: tuple[str, ...] = ()
         params = self._params
         params[core.TRY] = 1.0 if self._try_unconstrained else 0.0
@@ -189,32 +198,49 @@ class QPController(Options):
         state (step.solve_prepare / track_prepare: the command written, T, J, sigma_min, damping,
         proximity, the primary task's command). a, b: solve's v and omega, or track's target and
         ff. A refused input gives no extras (the entry kernel then names it)."""
-        n = self._n
-        T, J, xi = np.empty((4, 4)), np.empty((6, n)), np.empty(6)
-        prepare = core.solve_prepare if target is None else core.track_prepare
-        refused, sigma, lam, proximity = prepare(self._table, q, a, b, w, self._program, self._params, T, J, xi)
-        if refused:
+        state = _StateOnDemand(self, q, a, b, w, target, ff)
+        if state.refused():
             return self._no_extras
-        o = self._primary_offset
-        state = StepState(
-            q, T, J, self._dt, self._dq_prev.copy(), sigma_min=sigma, damping=lam, singular_proximity=proximity,
-            xi=xi, weights=self._params[o + F_W : o + F_W + 6].copy(), target=target, twist_ff=ff,
-            configuration=Configuration.of_checked(self._robot, q),
-        )  # fmt: skip
-        E2, E1, self._notes = core.user_terms(self._user_tasks, self._user_limits, state, n)
+        E2, E1, self._notes = core.user_terms(self._user_tasks, self._user_limits, state, self._n)
         return E2, E1
+
+    def _rows(
+        self, q: FloatArray, a: FloatArray, b: FloatArray, w: FloatArray, target: FloatArray | None,
+        ff: FloatArray | None,
+    ) -> tuple[FloatArray, FloatArray] | None:  # fmt: skip
+        """The rows of a user's limits that give rows alone (compute_inequalities), stacked, for
+        step.solve_rows / track_rows (which check them); None where one gave something else (the
+        general path then checks and names it)."""
+        state = _StateOnDemand(self, q, a, b, w, target, ff)
+        blocks = []
+        for make in self._row_makers:  # type: ignore[union-attr]  # set when rows_only
+            got = make(state)
+            if got is None:
+                continue
+            if not (type(got) is tuple and len(got) == 2):
+                return None
+            G, h = got
+            if not (type(G) is np.ndarray and G.dtype == _F8 and G.ndim == 2 and type(h) is np.ndarray
+                    and h.dtype == _F8 and h.ndim == 1):  # fmt: skip
+                return None
+            blocks.append((G, h))
+        if len(blocks) == 1:
+            return blocks[0]
+        if not blocks:
+            return np.zeros((0, self._n)), _NO_RHS
+        return np.concatenate([G for G, _ in blocks]), np.concatenate([h for _, h in blocks])
 
     def _finish(
         self, out: FloatArray, result: tuple[int, float, float, float], extras: tuple[FloatArray, FloatArray],
         start: float,
     ) -> Solution:  # fmt: skip
         flags, sigma, lam, _ = result
-        if self._backend is None and not self._has_user and not flags & _UNCOMMON:  # the common step, inline
+        if self._backend is None and not self._notes and not flags & _UNCOMMON:  # the common step, inline
             status = _STATUS_OF[flags & _LIMIT_BITS]
             solver = COMPILED if flags & _SOLVED else "unconstrained"
             elapsed = _clock() - start
             return Solution(out[0], status, elapsed, sigma, lam, None, None, solver, out, flags >> _SHIFT)
-        notes: tuple[str, ...] = self._notes if self._has_user else ()
+        notes = self._notes
         if self._backend is None:
             if self._strict and flags & core.INFEASIBLE:
                 raise InfeasibleError(
@@ -254,13 +280,21 @@ class QPController(Options):
         )  # fmt: skip
         w = self._weights if weights is None else _weights(weights)
         out = np.empty(self._out_shape)
-        if self._has_user:
-            extras = self._extras(q_now, v_now, omega_now, w, None, None)
-            result = _solve_entry(self._table, q_now, v_now, omega_now, w, self._program, self._params, *extras, out)
-        else:
-            extras = self._no_extras
+        extras = self._no_extras
+        if not self._has_user:
             result = _solve_plain(self._table, q_now, v_now, omega_now, w, self._program, self._params, out)
-        if result[0] & (core.BAD_INPUT | core.TOO_FAST | core.BAD_WEIGHTS):
+        else:
+            rows = None if self._row_makers is None else self._rows(q_now, v_now, omega_now, w, None, None)
+            if rows is not None:
+                result = _solve_rows(
+                    self._table, q_now, v_now, omega_now, w, self._program, self._params, rows[0], rows[1], out
+                )
+            if rows is None or result[0] & _REFUSED:  # the general path (its checks name a fault)
+                extras = self._extras(q_now, v_now, omega_now, w, None, None)
+                result = _solve_entry(
+                    self._table, q_now, v_now, omega_now, w, self._program, self._params, *extras, out
+                )
+        if result[0] & _REFUSED:
             self._q(q)
             as_weights(w)
             _too_fast(v_now, omega_now)
@@ -290,16 +324,26 @@ class QPController(Options):
             ff = as_vector("twist_ff", twist_ff, 6)
         w = self._weights if weights is None else _weights(weights)
         out = np.empty(self._out_shape)
-        if self._has_user:
-            extras = self._extras(q_now, target, ff, w, target, None if twist_ff is None else ff)
-            result = _track_entry(
-                self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, *extras, out
-            )
-        else:
-            extras = self._no_extras
+        extras = self._no_extras
+        rows = None
+        if not self._has_user:
             result = _track_plain(
                 self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, out
             )
+        else:
+            user_ff = None if twist_ff is None else ff
+            rows = None if self._row_makers is None else self._rows(q_now, target, ff, w, target, user_ff)
+            if rows is not None:
+                result = _track_rows(
+                    self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, rows[0],
+                    rows[1], out,
+                )  # fmt: skip
+            if rows is None or result[0] & _REFUSED:  # the general path (its checks name a fault)
+                rows = None
+                extras = self._extras(q_now, target, ff, w, target, user_ff)
+                result = _track_entry(
+                    self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, *extras, out
+                )
         if result[0] & core.GUIDE_BUSY:
             assert self._guide is not None
             self._guide.decide(q_now, target, w)
@@ -307,11 +351,17 @@ class QPController(Options):
                 self._repack()
             self._write_guide()
             self._params[core.DECIDED] = 1.0
-            result = core.track_entry(
-                self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, *extras, out
-            )
+            if rows is not None:
+                result = _track_rows(
+                    self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, rows[0],
+                    rows[1], out,
+                )  # fmt: skip
+            else:
+                result = core.track_entry(
+                    self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, *extras, out
+                )
             self._params[core.DECIDED] = 0.0
-        if result[0] & (core.BAD_INPUT | core.BAD_WEIGHTS):  # raise in the words of the checks
+        if result[0] & _REFUSED:  # raise in the words of the checks
             self._q(q)
             as_weights(w)
             as_vector("twist_ff", ff, 6)
@@ -323,6 +373,63 @@ class QPController(Options):
 
     def __repr__(self) -> str:
         return f"QPController({self._robot!r}, dt={self._dt}, damping={self._damping!r}, solver={self._solver!r})"
+
+
+def _rows_only(kind: type[Limit]) -> bool:
+    """Whether a Limit subclass gives rows alone: compute_inequalities, the rest Limit's."""
+    return kind.compute_constraints is Limit.compute_constraints and kind.compute_bounds is Limit.compute_bounds
+
+
+class _StateOnDemand(StepState):
+    """The StepState a user's term sees in a controller's step: q, dt, dq_prev, target and
+    twist_ff set; T, J, xi, weights, sigma_min, damping, singular_proximity and configuration
+    computed when first read (step.solve_prepare / track_prepare), so a term that reads none of
+    them costs no kinematics. a, b: solve's v and omega, or track's target and feed-forward."""
+
+    __slots__ = ("_a", "_b", "_configuration", "_controller", "_values", "_w")
+
+    def __init__(
+        self, controller: QPController, q: FloatArray, a: FloatArray, b: FloatArray, w: FloatArray,
+        target: FloatArray | None, ff: FloatArray | None,
+    ) -> None:  # fmt: skip
+        self.q = q
+        self.dt = controller._dt
+        self.dq_prev = controller._dq_prev.copy()  # now: the step overwrites the controller's
+        self.target = target
+        self.twist_ff = ff
+        self._controller = controller
+        self._a, self._b, self._w = a, b, w
+        self._values: tuple[Any, ...] | None = None
+        self._configuration: Configuration | None = None
+
+    def _prepared(self) -> tuple[Any, ...]:
+        if self._values is None:
+            c = self._controller
+            T, J, xi = np.empty((4, 4)), np.empty((6, c._n)), np.empty(6)
+            prepare = core.solve_prepare if self.target is None else core.track_prepare
+            refused, sigma, lam, proximity = prepare(c._table, self.q, self._a, self._b, self._w, c._program, c._params,
+                                                     T, J, xi)  # fmt: skip
+            o = c._primary_offset
+            self._values = (refused, T, J, xi, c._params[o + F_W : o + F_W + 6].copy(), sigma, lam, proximity)
+        return self._values
+
+    def refused(self) -> bool:
+        """Whether the step's checks refuse its inputs (the entry kernel then names them)."""
+        return bool(self._prepared()[0])
+
+    T = property(lambda self: self._prepared()[1])
+    J = property(lambda self: self._prepared()[2])
+    xi = property(lambda self: self._prepared()[3])
+    weights = property(lambda self: self._prepared()[4])
+    sigma_min = property(lambda self: self._prepared()[5])
+    damping = property(lambda self: self._prepared()[6])
+    singular_proximity = property(lambda self: self._prepared()[7])
+
+    @property
+    def configuration(self) -> Configuration:
+        if self._configuration is None:
+            self._configuration = Configuration.of_checked(self._controller._robot, self.q)
+        return self._configuration
 
 
 def _vector3(name: str, value: ArrayLike) -> FloatArray:

@@ -191,9 +191,9 @@ class Guide:
             self.searched = True
         search = self.search
         search.advance(1)
-        found = self._free_axes_of(q, search.last_q) if search.last_residual <= 1e-9 else None
-        if found is not None and (task.q_guide is None or self._travel(q, found) < self._travel(q, task.q_guide)):
-            task.set_guide(found)
+        found = search.last_q if search.last_residual <= 1e-9 else None
+        if found is not None and (task.q_guide is None or self._free_travel(q, found) < self._travel(q, task.q_guide)):
+            task.set_guide(self._free_axes_of(q, found))
         if search.done:
             if task.q_guide is None:  # out of reach: the closest point found
                 task.set_guide(self._free_axes_of(q, search.best_q))
@@ -230,11 +230,20 @@ class Guide:
         task.set_guide(found, velocity)
 
     def _free_axes_of(self, q: FloatArray, answer: FloatArray | None) -> FloatArray | None:
-        """A search's answer with the axes its weights leave free brought back to q's (ik.toward_free_axes)."""
+        """A search's answer with the axes its weights leave free brought back to q's
+        (ik.toward_free_axes; run only for the answer taken: it costs a few LM runs)."""
         search = self.search
         if answer is None or search is None:
             return answer
         return ik.toward_free_axes(self.robot, answer, q, search.target, search.w, 1e-9, search.local)
+
+    def _free_travel(self, q: FloatArray, answer: FloatArray) -> float:
+        """_travel to a search's answer as it would be with its free axes brought back to q's
+        (to first order: ik.free_step), so a random start's free axes do not rank it."""
+        search = self.search
+        assert search is not None
+        step, _ = ik.free_step(self.robot, answer, q, search.target, search.w, search.local)
+        return self._travel(q, answer + step)
 
     def _travel(self, q: FloatArray, q_goal: FloatArray) -> float:
         """Seconds from q to q_goal at the joints' speed limits (the slowest joint's)."""

@@ -31,7 +31,7 @@ from ..configuration import Configuration
 from ..exceptions import InfeasibleError, InvalidInputError
 from ..kinematics import frame_from_frames, frame_pose_jacobian_into, frames_into
 from ..lie import pose_defects
-from .base import Limit, StepState, Task, check_terms, collect
+from .base import Limit, StepState, Task, check_terms, collect, rows_valid
 from .boxqp import OPTIMAL, box_qp
 from .damping import DAMPING_SIZE, AdaptiveDamping, ConstantDamping, damping_lambda, singular_proximity
 from .dualqp import INFEASIBLE as ROWS_INFEASIBLE
@@ -686,6 +686,43 @@ def solve_plain(
 solve_plain = njit(R2, R1, R1, R1, R1, I2, W1, W2)(solve_plain)
 
 
+def rows_extras(G: FloatArray, h: FloatArray, n: int) -> tuple[bool, FloatArray, FloatArray]:
+    """A user's rows G dq <= h (G (m, n), h (m,)) as the step's extras (E2, E1: no H, c or
+    bounds); False (and empty extras) when the shapes disagree, G is not finite or h holds NaN."""
+    m = G.shape[0]
+    if G.shape[1] != n or h.shape[0] != m or not rows_valid(G, h):
+        return False, np.zeros((n, n)), np.zeros(3 * n)
+    E2 = np.zeros((n + m, n))
+    E1 = np.empty(3 * n + m)
+    for i in range(n):
+        E1[i] = 0.0
+        E1[n + i] = -math.inf
+        E1[2 * n + i] = math.inf
+    for r in range(m):
+        E1[3 * n + r] = h[r]
+        for j in range(n):
+            E2[n + r, j] = G[r, j]
+    return True, E2, E1
+
+
+rows_extras = inline(rows_extras)
+
+
+def solve_rows(
+    table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
+    params: FloatArray, G: FloatArray, h: FloatArray, out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """solve_entry with a user's rows G dq <= h alone (rows_extras; BAD_INPUT, nothing done, when
+    they are not valid rows: the caller's checks then name the fault)."""
+    valid, E2, E1 = rows_extras(G, h, q.shape[0])
+    if not valid:
+        return BAD_INPUT, math.nan, math.nan, 0.0
+    return solve_entry(table, q, v, omega, w, program, params, E2, E1, out)
+
+
+solve_rows = njit(R2, R1, R1, R1, R1, I2, W1, R2, R1, W2)(solve_rows)
+
+
 def solve_prepare(
     table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
     params: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray,
@@ -779,6 +816,20 @@ def track_plain(
 
 
 track_plain = njit(R2, R1, R2, R1, R1, I2, W1, W1, W2)(track_plain)
+
+
+def track_rows(
+    table: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, program: NDArray[np.int64],
+    params: FloatArray, guide: FloatArray, G: FloatArray, h: FloatArray, out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """track_entry with a user's rows alone (as solve_rows)."""
+    valid, E2, E1 = rows_extras(G, h, q.shape[0])
+    if not valid:
+        return BAD_INPUT, math.nan, math.nan, 0.0
+    return track_entry(table, q, target, ff, w, program, params, guide, E2, E1, out)
+
+
+track_rows = njit(R2, R1, R2, R1, R1, I2, W1, W1, R2, R1, W2)(track_rows)
 
 
 def track_prepare(

@@ -249,3 +249,103 @@ def test_rest_false_or_none_turns_the_rest_pull_off(robot: lq.LynxArm) -> None:
     controller.rest = False
     assert controller.rest is None
     np.testing.assert_allclose(controller.solve(near, v).dq, plain.solve(near, v).dq, atol=1e-15)
+
+
+class _Rows(lq.Limit):
+    """A user's limit of rows alone (the controller's rows path): |dq_0 + dq_1| and dq_2 bounded;
+    reads the step's J when `reads` (a row along the first Jacobian row)."""
+
+    def __init__(self, bound: float, reads: bool = False) -> None:
+        self.bound, self.reads, self.seen = bound, reads, []
+
+    def compute_inequalities(self, state: lq.StepState) -> tuple[np.ndarray, np.ndarray]:
+        G = np.array([[1.0, 1.0, 0.0, 0.0, 0.0], [-1.0, -1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0, 0.0]])
+        if self.reads:
+            self.seen.append((state.J.copy(), state.sigma_min, state.configuration.pose(None)))
+            G = np.vstack([G, state.J[:1]])
+        return G, np.full(G.shape[0], self.bound)
+
+
+class _SameRowsGeneral(_Rows):
+    """The same rows through compute_constraints (the general path: collect, checks, extras)."""
+
+    def compute_constraints(self, state: lq.StepState) -> lq.Constraints:
+        G, h = self.compute_inequalities(state)
+        return lq.Constraints(G=G, h=h)
+
+
+@pytest.mark.parametrize("reads", [False, True])
+def test_rows_alone_give_the_general_paths_answer(robot: lq.LynxArm, reads: bool) -> None:
+    for bound in (1.5, 0.02):  # loose (unconstrained answer) and binding (the dual QP)
+        fast = lq.QPController(robot, limits=[_Rows(bound, reads), _Rows(2 * bound)])
+        general = lq.QPController(robot, limits=[_SameRowsGeneral(bound, reads), _SameRowsGeneral(2 * bound)])
+        for k, (q, v, target) in enumerate(_states(robot)):
+            a, b = fast.solve(q, v), general.solve(q, v)
+            if k == 0:  # the two paths are what they are meant to be
+                assert fast._row_makers is not None and general._row_makers is None
+            np.testing.assert_allclose(a.dq, b.dq, atol=1e-15)
+            assert (a.status, a.solver) == (b.status, b.solver)
+            a, b = fast.track(q, target), general.track(q, target)  # the guide searches too: a far target
+            np.testing.assert_allclose(a.dq, b.dq, atol=1e-15)
+            assert (a.status, a.solver) == (b.status, b.solver)
+        if bound < 1:
+            assert {fast.solve(q, v * 50).solver for q, v, _ in _states(robot)} == {"compiled"}
+
+
+def test_a_rows_limit_sees_the_steps_state_when_it_reads_it(robot: lq.LynxArm) -> None:
+    limit = _Rows(1.5, reads=True)
+    controller = lq.QPController(robot, limits=[limit])
+    q = np.array([0.3, -0.4, 0.5, -0.6, 0.7])
+    controller.solve(q, [0.01, 0.0, 0.0])
+    J, sigma, pose = limit.seen[-1]
+    np.testing.assert_allclose(J, robot.jacobian(q), atol=1e-12)
+    np.testing.assert_allclose(pose, robot.fk(q), atol=1e-12)
+    assert sigma == pytest.approx(lq.singular_values(robot.jacobian(q)[:3])[-1], rel=1e-9)
+
+
+def test_a_rows_limit_that_reads_nothing_costs_no_kinematics(
+    robot: lq.LynxArm, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from lynx_qp.qp import step as core
+
+    calls: list[int] = []
+    real = core.solve_prepare
+    monkeypatch.setattr(core, "solve_prepare", lambda *args: calls.append(1) or real(*args))
+    q = np.array([0.3, -0.4, 0.5, -0.6, 0.7])
+    lq.QPController(robot, limits=[_Rows(1.5)]).solve(q, [0.01, 0.0, 0.0])
+    assert calls == []
+    lq.QPController(robot, limits=[_Rows(1.5, reads=True)]).solve(q, [0.01, 0.0, 0.0])
+    assert calls == [1]
+
+
+@pytest.mark.parametrize(
+    ("rows", "message"),
+    [
+        ((np.full((1, 5), np.nan), np.zeros(1)), "G holds NaN or inf"),
+        ((np.zeros((1, 4)), np.zeros(1)), r"G of shape \(1, 4\)"),
+        ((np.zeros((2, 5)), np.zeros(3)), r"h of shape \(3,\)"),
+        ((np.zeros((1, 5)), np.array([np.nan])), "h holds NaN"),
+    ],
+)
+def test_bad_rows_on_the_rows_path_are_named(robot: lq.LynxArm, rows: tuple[Any, Any], message: str) -> None:
+    class Bad(lq.Limit):
+        def compute_inequalities(self, state: lq.StepState) -> tuple[Any, Any]:
+            return rows
+
+    controller = lq.QPController(robot, limits=[Bad()])  # the rows path: its kernel refuses, the checks name
+    q = np.array([0.3, -0.4, 0.5, -0.6, 0.7])
+    with pytest.raises(lq.InvalidInputError, match=message):
+        controller.solve(q, [0.01, 0.0, 0.0])
+    with pytest.raises(lq.InvalidInputError, match=message):
+        controller.track(q, robot.fk(q))
+
+
+def test_a_one_row_list_takes_the_general_path(robot: lq.LynxArm) -> None:
+    class Listed(lq.Limit):
+        def compute_inequalities(self, state: lq.StepState) -> tuple[Any, Any]:
+            return [1.0, 1.0, 0.0, 0.0, 0.0], [0.01]  # lists, one row as a vector: checked and converted
+
+    q, v = np.array([0.3, -0.4, 0.5, -0.6, 0.7]), np.array([0.3, 0.1, 0.0])
+    row = np.array([1.0, 1.0, 0.0, 0.0, 0.0])
+    assert row @ lq.QPController(robot).solve(q, v).dq > 0.01  # the row binds
+    assert row @ lq.QPController(robot, limits=[Listed()]).solve(q, v).dq <= 0.01 + 1e-9
