@@ -12,6 +12,7 @@ does, the best start is returned: the closest point that the starts found within
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import kinematics
 from ._checks import as_configuration, as_pose, as_weights
-from ._jit import R1, R2, W2, boolean, f8, i8, njit
+from ._jit import R1, R2, W1, W2, boolean, f8, i8, njit
 from .arm import SerialArm
 from .exceptions import InvalidInputError
 from .lie import pose_error
@@ -156,10 +157,60 @@ def bounded_lm(
 bounded_lm = njit(R2, R1, R2, R1, R1, R1, f8, i8, boolean)(bounded_lm)
 
 
-NULL_SPACE_STEPS = 3
+NULL_SPACE_STEPS = 2
 """How many times toward_free_axes moves along the free directions and re-converges."""
 FREE_AXES_SLACK = 1e-5
 """The weighted residual toward_free_axes may add to an answer out of reach [m, or rad]."""
+
+
+def _free_step(
+    table: FloatArray, q: FloatArray, q_ref: FloatArray, goal: FloatArray, w: FloatArray, local: bool, step: FloatArray
+) -> float:  # fmt: skip
+    """free_step's kernel: step (n,) written, the residual returned."""
+    n = q.shape[0]
+    T = np.empty((4, 4))
+    J = np.empty((6, n))
+    r = _weighted_error(table, q, goal, w, T, J, np.empty((8, 3)), local)
+    residual = 0.0
+    for i in range(6):
+        residual += r[i] * r[i]
+    k = 0
+    rows = np.empty((6, n))
+    for i in range(6):
+        if w[i] > 0.0:
+            for j in range(n):
+                rows[k, j] = w[i] * J[i, j]
+            k += 1
+    for j in range(n):
+        step[j] = q_ref[j] - q[j]
+    if k == 0:
+        return math.sqrt(residual)
+    M = np.empty((k, k))
+    b = np.empty(k)
+    largest = 0.0
+    for a in range(k):
+        total = 0.0
+        for j in range(n):
+            total += rows[a, j] * step[j]
+        b[a] = total
+        for c in range(k):
+            dot = 0.0
+            for j in range(n):
+                dot += rows[a, j] * rows[c, j]
+            M[a, c] = dot
+        largest = max(largest, M[a, a])
+    for a in range(k):  # rank-deficient rows (a singular pose): damped, as a truncated pinv would
+        M[a, a] += 1e-10 * largest + 1e-300
+    y = np.linalg.solve(M, b)
+    for j in range(n):
+        total = 0.0
+        for a in range(k):
+            total += rows[a, j] * y[a]
+        step[j] -= total
+    return math.sqrt(residual)
+
+
+_free_step = njit(R2, R1, R1, R2, R1, boolean, W1)(_free_step)
 
 
 def free_step(
@@ -167,13 +218,9 @@ def free_step(
 ) -> tuple[FloatArray, float]:
     """(the part of q_ref - q (n,) in the null space of the weighted Jacobian rows at q: what
     the weights leave free, to first order; the weighted residual |W e(q)| toward target)."""
-    n = robot.n
-    T, J, work = np.empty((4, 4)), np.empty((6, n)), np.empty((8, 3))
-    residual = float(np.linalg.norm(_weighted_error(robot.chain.table, q, target, w, T, J, work, local)))
-    weighted = w > 0.0
-    rows = w[weighted, None] * J[weighted]
-    away = q_ref - q
-    return away - np.linalg.pinv(rows, rcond=1e-10) @ (rows @ away), residual
+    step = np.empty(robot.n)
+    residual = _free_step(robot.chain.table, q, q_ref, target, w, local, step)
+    return step, residual
 
 
 def toward_free_axes(

@@ -15,13 +15,20 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._jit import R1, R2, f8, njit
+from ._jit import R1, R2, W1, f8, i8, njit
 
 FloatArray = NDArray[np.float64]
 
 
 def so3_log(E: FloatArray) -> FloatArray:
-    """log(E) as a rotation vector (3,) [rad] of a rotation matrix E (3, 3).
+    """log(E) as a rotation vector (3,) [rad] of a rotation matrix E (3, 3) (so3_log_into)."""
+    out = np.empty(3)
+    so3_log_into(E, out, 0)
+    return out
+
+
+def so3_log_into(E: FloatArray, out: FloatArray, at: int) -> None:
+    """log(E) of a rotation matrix E (3, 3) written into out[at : at + 3] [rad].
 
     The angle by atan2 of the skew and symmetric parts (exact to rounding at every angle);
     near a half turn the axis comes from the symmetric part and the sign from the skew part.
@@ -32,13 +39,12 @@ def so3_log(E: FloatArray) -> FloatArray:
     sin_angle = math.sqrt(sx * sx + sy * sy + sz * sz)
     cos_angle = (E[0, 0] + E[1, 1] + E[2, 2] - 1.0) / 2.0
     angle = math.atan2(sin_angle, cos_angle)
-    out = np.empty(3)
     if cos_angle > -0.9:  # angle below ~2.69 rad: the skew part fixes the axis well
         factor = 1.0 if sin_angle < 1e-300 else angle / sin_angle
-        out[0] = factor * sx
-        out[1] = factor * sy
-        out[2] = factor * sz
-        return out
+        out[at] = factor * sx
+        out[at + 1] = factor * sy
+        out[at + 2] = factor * sz
+        return
     # (E + E^T) / 2 = cos I + (1 - cos) a a^T: the column of the largest diagonal entry gives a
     best = 0
     for i in range(3):
@@ -47,14 +53,14 @@ def so3_log(E: FloatArray) -> FloatArray:
     scale = 1.0 - cos_angle
     for i in range(3):
         symmetric = (E[i, best] + E[best, i]) / 2.0
-        out[i] = (symmetric - (cos_angle if i == best else 0.0)) / scale
-    norm = math.sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2])
-    sign = 1.0 if out[0] * sx + out[1] * sy + out[2] * sz >= 0.0 else -1.0
+        out[at + i] = (symmetric - (cos_angle if i == best else 0.0)) / scale
+    norm = math.sqrt(out[at] * out[at] + out[at + 1] * out[at + 1] + out[at + 2] * out[at + 2])
+    sign = 1.0 if out[at] * sx + out[at + 1] * sy + out[at + 2] * sz >= 0.0 else -1.0
     for i in range(3):
-        out[i] *= sign * angle / norm
-    return out
+        out[at + i] *= sign * angle / norm
 
 
+so3_log_into = njit(R2, W1, i8)(so3_log_into)
 so3_log = njit(R2)(so3_log)
 
 
@@ -85,19 +91,26 @@ so3_exp = njit(R1)(so3_exp)
 
 
 def pose_error(T: FloatArray, T_target: FloatArray, gain: float) -> FloatArray:
-    """gain [p* - p; log(R* R^T)] (6,) from pose T (4, 4) to T_target (4, 4), base frame [m, rad]."""
+    """gain [p* - p; log(R* R^T)] (6,) from pose T (4, 4) to T_target (4, 4), base frame [m, rad]
+    (pose_error_into)."""
+    twist = np.empty(6)
+    pose_error_into(T, T_target, gain, twist)
+    return twist
+
+
+def pose_error_into(T: FloatArray, T_target: FloatArray, gain: float, twist: FloatArray) -> None:
+    """pose_error written into twist (6,)."""
     E = np.empty((3, 3))
     for i in range(3):
         for j in range(3):
             E[i, j] = T_target[i, 0] * T[j, 0] + T_target[i, 1] * T[j, 1] + T_target[i, 2] * T[j, 2]
-    rotation = so3_log(E)
-    twist = np.empty(6)
+    so3_log_into(E, twist, 3)
     for i in range(3):
         twist[i] = gain * (T_target[i, 3] - T[i, 3])
-        twist[3 + i] = gain * rotation[i]
-    return twist
+        twist[3 + i] *= gain
 
 
+pose_error_into = njit(R2, R2, f8, W1)(pose_error_into)
 pose_error = njit(R2, R2, f8)(pose_error)
 
 

@@ -21,7 +21,7 @@ TASKS = Path(__file__).resolve().parents[1] / "tasks"
 REACH_MEASURED = {
     "pinv": (1.0, 0.545, 0.6145, 11, []),
     "dls": (11 / 12, 0.76, 1.095, 11, [3]),
-    "qp": (1.0, 1.06, 1.27, 0, []),
+    "qp": (1.0, 0.99, 1.2645, 0, []),
     "qp, guide off": (0.75, 1.29, 1.832, 0, [0, 2, 3]),
     "mink": (0.75, 1.28, 1.754, 2, [0, 2, 3]),  # its 2 violations: overshoots of 1e-6 rad, counted at 1e-9
 }

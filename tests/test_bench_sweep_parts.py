@@ -21,7 +21,7 @@ ROW_KEYS = [
 SEED_1 = {
     "pinv": {"final_limit_gap_rad": 0.12785930008544444, "final_sigma_min": 0.07671908351556307,
              "violation": True, "recovery_s": 0.0, "peak_joint_speed_ratio": 10.925810321329703},
-    "qp": {"final_limit_gap_rad": 0.5894346945590466, "final_sigma_min": 0.09017815552734913,
+    "qp": {"final_limit_gap_rad": 0.591890972294282, "final_sigma_min": 0.0900456721644801,
            "violation": False, "recovery_s": 0.33, "peak_joint_speed_ratio": 1.0},
 }  # fmt: skip
 

@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from .. import ik
 from .._jit import R1, R2, W1, boolean, f8, njit
 from ..arm import SerialArm
-from ..lie import pose_error
+from ..lie import pose_error_into
 from .tasks import GuideTask
 
 FloatArray = NDArray[np.float64]
@@ -35,13 +35,13 @@ FOLLOW_WAIT = 10
 def axis_error(T: FloatArray, target: FloatArray, w: FloatArray, local: bool) -> float:
     """The largest error on an axis of weight > 0 from pose T (4, 4) to target (4, 4): [m] on the
     position axes, [rad] x ANGLE_LENGTH on the angular ones; in T's own axes when `local`."""
-    error = pose_error(T, target, 1.0)
+    error = np.empty(6)
+    pose_error_into(T, target, 1.0, error)
     if local:
-        rotated = np.empty(6)
+        e0, e1, e2, e3, e4, e5 = error[0], error[1], error[2], error[3], error[4], error[5]
         for r in range(3):
-            rotated[r] = T[0, r] * error[0] + T[1, r] * error[1] + T[2, r] * error[2]
-            rotated[3 + r] = T[0, r] * error[3] + T[1, r] * error[4] + T[2, r] * error[5]
-        error = rotated
+            error[r] = T[0, r] * e0 + T[1, r] * e1 + T[2, r] * e2
+            error[3 + r] = T[0, r] * e3 + T[1, r] * e4 + T[2, r] * e5
     worst = 0.0
     for i in range(6):
         if w[i] > 0.0:

@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._checks import MAX_WEIGHT, as_bounded, as_float_array, as_pose, as_vector, check_finite
 from .._jit import R1, R2, W1, W2, f8, i8, njit
 from ..exceptions import InvalidInputError
-from ..lie import pose_error
+from ..lie import pose_error_into
 from .base import LYNX_REACH, Checked, Parameters, StepState, Task, reach_scale
 
 FloatArray = NDArray[np.float64]
@@ -57,9 +57,10 @@ def frame_objective(
         for i in range(4):
             for j in range(4):
                 target[i, j] = p[F_TARGET + 4 * i + j]
-        twist = pose_error(T, target, p[F_GAIN])
-        for i in range(6):
-            xi[i] = twist[i] if ff_in_task_axes else twist[i] + p[F_FF + i]
+        pose_error_into(T, target, p[F_GAIN], xi)
+        if not ff_in_task_axes:
+            for i in range(6):
+                xi[i] += p[F_FF + i]
     else:
         for i in range(6):
             xi[i] = 0.0 if ff_in_task_axes else p[F_FF + i]
