@@ -157,7 +157,11 @@ class QPController(Options):
         terms.append(self._joint_limits)
         terms += [limit for limit in self._limits if core.is_builtin(limit)]
         previous = self._dq_prev.copy()
-        self._program, self._params = core.pack_program(robot, dt, terms)
+        self._program, params = core.pack_program(robot, dt, terms)
+        guide_state = _NO_GUIDE if self._guide is None else self._guide.state
+        self._model, self._params, self._guide_state = core.pack_model(self._table, self._program, params, guide_state)
+        if self._guide is not None:
+            self._guide.state = self._guide_state  # the step reads and writes it inside the model
         self._guide_slot = None
         if self._guide is not None:
             index = next(k for k, term in enumerate(terms) if term is self._guide.task)
@@ -182,7 +186,6 @@ class QPController(Options):
         self._dq_prev = params[core.HEADER : core.HEADER + n]  # the acceleration reference, in the program
         self._dq_prev[:] = previous
         self._primary_offset = int(self._program[0, 1])
-        self._guide_state = _NO_GUIDE if self._guide is None else self._guide.state
         self._generation = Parameters.generation
 
     def _extras(
@@ -282,13 +285,11 @@ class QPController(Options):
         out = np.empty(self._out_shape)
         extras = self._no_extras
         if not self._has_user:
-            result = _solve_plain(self._table, q_now, v_now, omega_now, w, self._program, self._params, out)
+            result = _solve_plain(self._model, q_now, v_now, omega_now, w, out)
         else:
             rows = None if self._row_makers is None else self._rows(q_now, v_now, omega_now, w, None, None)
             if rows is not None:
-                result = _solve_rows(
-                    self._table, q_now, v_now, omega_now, w, self._program, self._params, rows[0], rows[1], out
-                )
+                result = _solve_rows(self._model, q_now, v_now, omega_now, w, rows[0], rows[1], out)
             if rows is None or result[0] & _REFUSED:  # the general path (its checks name a fault)
                 extras = self._extras(q_now, v_now, omega_now, w, None, None)
                 result = _solve_entry(
@@ -327,17 +328,12 @@ class QPController(Options):
         extras = self._no_extras
         rows = None
         if not self._has_user:
-            result = _track_plain(
-                self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, out
-            )
+            result = _track_plain(self._model, q_now, target, ff, w, out)
         else:
             user_ff = None if twist_ff is None else ff
             rows = None if self._row_makers is None else self._rows(q_now, target, ff, w, target, user_ff)
             if rows is not None:
-                result = _track_rows(
-                    self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, rows[0],
-                    rows[1], out,
-                )  # fmt: skip
+                result = _track_rows(self._model, q_now, target, ff, w, rows[0], rows[1], out)
             if rows is None or result[0] & _REFUSED:  # the general path (its checks name a fault)
                 rows = None
                 extras = self._extras(q_now, target, ff, w, target, user_ff)
@@ -352,10 +348,7 @@ class QPController(Options):
             self._write_guide()
             self._params[core.DECIDED] = 1.0
             if rows is not None:
-                result = _track_rows(
-                    self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, rows[0],
-                    rows[1], out,
-                )  # fmt: skip
+                result = _track_rows(self._model, q_now, target, ff, w, rows[0], rows[1], out)
             else:
                 result = core.track_entry(
                     self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, *extras, out

@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._checks import MAX_POSITION, MAX_WEIGHT, as_vector
-from .._jit import I2, R1, R2, W1, W2, helper, inline, njit
+from .._jit import C1, I2, R1, R2, W1, W2, helper, inline, njit
 from ..configuration import Configuration
 from ..exceptions import InfeasibleError, InvalidInputError
 from ..kinematics import frame_from_frames, frame_pose_jacobian_into, frames_into
@@ -674,55 +674,6 @@ def solve_entry(
 solve_entry = njit(R2, R1, R1, R1, R1, I2, W1, R2, R1, W2)(solve_entry)
 
 
-def solve_plain(
-    table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
-    params: FloatArray, out: FloatArray,
-) -> tuple[int, float, float, float]:  # fmt: skip
-    """solve_entry without a user's terms (two arguments fewer to pass: the common call's cost)."""
-    n = q.shape[0]
-    return solve_entry(table, q, v, omega, w, program, params, np.zeros((n, n)), np.zeros(3 * n), out)
-
-
-solve_plain = njit(R2, R1, R1, R1, R1, I2, W1, W2)(solve_plain)
-
-
-def rows_extras(G: FloatArray, h: FloatArray, n: int) -> tuple[bool, FloatArray, FloatArray]:
-    """A user's rows G dq <= h (G (m, n), h (m,)) as the step's extras (E2, E1: no H, c or
-    bounds); False (and empty extras) when the shapes disagree, G is not finite or h holds NaN."""
-    m = G.shape[0]
-    if G.shape[1] != n or h.shape[0] != m or not rows_valid(G, h):
-        return False, np.zeros((n, n)), np.zeros(3 * n)
-    E2 = np.zeros((n + m, n))
-    E1 = np.empty(3 * n + m)
-    for i in range(n):
-        E1[i] = 0.0
-        E1[n + i] = -math.inf
-        E1[2 * n + i] = math.inf
-    for r in range(m):
-        E1[3 * n + r] = h[r]
-        for j in range(n):
-            E2[n + r, j] = G[r, j]
-    return True, E2, E1
-
-
-rows_extras = inline(rows_extras)
-
-
-def solve_rows(
-    table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
-    params: FloatArray, G: FloatArray, h: FloatArray, out: FloatArray,
-) -> tuple[int, float, float, float]:  # fmt: skip
-    """solve_entry with a user's rows G dq <= h alone (rows_extras; BAD_INPUT, nothing done, when
-    they are not valid rows: the caller's checks then name the fault)."""
-    valid, E2, E1 = rows_extras(G, h, q.shape[0])
-    if not valid:
-        return BAD_INPUT, math.nan, math.nan, 0.0
-    return solve_entry(table, q, v, omega, w, program, params, E2, E1, out)
-
-
-solve_rows = njit(R2, R1, R1, R1, R1, I2, W1, R2, R1, W2)(solve_rows)
-
-
 def solve_prepare(
     table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
     params: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray,
@@ -806,32 +757,6 @@ def track_entry(
 track_entry = njit(R2, R1, R2, R1, R1, I2, W1, W1, R2, R1, W2)(track_entry)
 
 
-def track_plain(
-    table: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, program: NDArray[np.int64],
-    params: FloatArray, guide: FloatArray, out: FloatArray,
-) -> tuple[int, float, float, float]:  # fmt: skip
-    """track_entry without a user's terms (as solve_plain)."""
-    n = q.shape[0]
-    return track_entry(table, q, target, ff, w, program, params, guide, np.zeros((n, n)), np.zeros(3 * n), out)
-
-
-track_plain = njit(R2, R1, R2, R1, R1, I2, W1, W1, W2)(track_plain)
-
-
-def track_rows(
-    table: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, program: NDArray[np.int64],
-    params: FloatArray, guide: FloatArray, G: FloatArray, h: FloatArray, out: FloatArray,
-) -> tuple[int, float, float, float]:  # fmt: skip
-    """track_entry with a user's rows alone (as solve_rows)."""
-    valid, E2, E1 = rows_extras(G, h, q.shape[0])
-    if not valid:
-        return BAD_INPUT, math.nan, math.nan, 0.0
-    return track_entry(table, q, target, ff, w, program, params, guide, E2, E1, out)
-
-
-track_rows = njit(R2, R1, R2, R1, R1, I2, W1, W1, R2, R1, W2)(track_rows)
-
-
 def track_prepare(
     table: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, program: NDArray[np.int64],
     params: FloatArray, T: FloatArray, J: FloatArray, xi: FloatArray,
@@ -848,3 +773,127 @@ def track_prepare(
 
 
 track_prepare = njit(R2, R1, R2, R1, R1, I2, W1, W2, W2, W1)(track_prepare)
+
+
+MODEL_TAIL = 7
+"""A model buffer's last entries: where its parts are (pack_model)."""
+
+
+def pack_model(
+    table: FloatArray, program: NDArray[np.int64], params: FloatArray, guide: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """One buffer (C-contiguous) holding a controller's chain table, program, parameters and guide
+    state, so its step passes one array where it passed four: (model, its params view, its guide
+    view). Layout: params, the program (as floats), the table (row-major), the guide state, then
+    MODEL_TAIL entries [params size, program at, program rows, table at, table rows, table
+    columns, guide at]."""
+    P, rows, (t_rows, t_cols), g = params.size, program.shape[0], table.shape, guide.size
+    program_at = P
+    table_at = program_at + 2 * rows
+    guide_at = table_at + t_rows * t_cols
+    model = np.empty(guide_at + g + MODEL_TAIL)
+    model[:P] = params
+    model[program_at:table_at] = program.reshape(-1)
+    model[table_at:guide_at] = table.reshape(-1)
+    model[guide_at : guide_at + g] = guide
+    model[-MODEL_TAIL:] = (P, program_at, rows, table_at, t_rows, t_cols, guide_at)
+    return model, model[:P], model[guide_at : guide_at + g]
+
+
+def model_parts(model: FloatArray) -> tuple[FloatArray, NDArray[np.int64], FloatArray, FloatArray]:
+    """(table, program, params, guide) of a pack_model buffer (views, the program a copy)."""
+    end = model.shape[0] - MODEL_TAIL
+    size, program_at, rows = int(model[end]), int(model[end + 1]), int(model[end + 2])
+    table_at, t_rows, t_cols, guide_at = (
+        int(model[end + 3]),
+        int(model[end + 4]),
+        int(model[end + 5]),
+        int(model[end + 6]),
+    )
+    program = np.empty((rows, 2), dtype=np.int64)
+    for t in range(rows):
+        program[t, 0] = int(model[program_at + 2 * t])
+        program[t, 1] = int(model[program_at + 2 * t + 1])
+    table = model[table_at : table_at + t_rows * t_cols].reshape((t_rows, t_cols))
+    return table, program, model[:size], model[guide_at:end]
+
+
+model_parts = inline(model_parts)
+
+
+def solve_plain(
+    model: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, out: FloatArray
+) -> tuple[int, float, float, float]:
+    """solve_entry for a controller's model (pack_model) without a user's terms: the common call,
+    with the fewest arguments to pass."""
+    table, program, params, _ = model_parts(model)
+    n = q.shape[0]
+    return solve_entry(table, q, v, omega, w, program, params, np.zeros((n, n)), np.zeros(3 * n), out)
+
+
+solve_plain = njit(C1, R1, R1, R1, R1, W2)(solve_plain)
+
+
+def rows_extras(G: FloatArray, h: FloatArray, n: int) -> tuple[bool, FloatArray, FloatArray]:
+    """A user's rows G dq <= h (G (m, n), h (m,)) as the step's extras (E2, E1: no H, c or
+    bounds); False (and empty extras) when the shapes disagree, G is not finite or h holds NaN."""
+    m = G.shape[0]
+    if G.shape[1] != n or h.shape[0] != m or not rows_valid(G, h):
+        return False, np.zeros((n, n)), np.zeros(3 * n)
+    E2 = np.zeros((n + m, n))
+    E1 = np.empty(3 * n + m)
+    for i in range(n):
+        E1[i] = 0.0
+        E1[n + i] = -math.inf
+        E1[2 * n + i] = math.inf
+    for r in range(m):
+        E1[3 * n + r] = h[r]
+        for j in range(n):
+            E2[n + r, j] = G[r, j]
+    return True, E2, E1
+
+
+rows_extras = inline(rows_extras)
+
+
+def solve_rows(
+    model: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, G: FloatArray, h: FloatArray,
+    out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """solve_plain with a user's rows G dq <= h alone (rows_extras; BAD_INPUT, nothing done, when
+    they are not valid rows: the caller's checks then name the fault)."""
+    valid, E2, E1 = rows_extras(G, h, q.shape[0])
+    if not valid:
+        return BAD_INPUT, math.nan, math.nan, 0.0
+    table, program, params, _ = model_parts(model)
+    return solve_entry(table, q, v, omega, w, program, params, E2, E1, out)
+
+
+solve_rows = njit(C1, R1, R1, R1, R1, R2, R1, W2)(solve_rows)
+
+
+def track_plain(
+    model: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, out: FloatArray
+) -> tuple[int, float, float, float]:
+    """track_entry for a controller's model without a user's terms (as solve_plain)."""
+    table, program, params, guide = model_parts(model)
+    n = q.shape[0]
+    return track_entry(table, q, target, ff, w, program, params, guide, np.zeros((n, n)), np.zeros(3 * n), out)
+
+
+track_plain = njit(C1, R1, R2, R1, R1, W2)(track_plain)
+
+
+def track_rows(
+    model: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, G: FloatArray,
+    h: FloatArray, out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """track_plain with a user's rows alone (as solve_rows)."""
+    valid, E2, E1 = rows_extras(G, h, q.shape[0])
+    if not valid:
+        return BAD_INPUT, math.nan, math.nan, 0.0
+    table, program, params, guide = model_parts(model)
+    return track_entry(table, q, target, ff, w, program, params, guide, E2, E1, out)
+
+
+track_rows = njit(C1, R1, R2, R1, R1, R2, R1, W2)(track_rows)
