@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import sys
 import types
 from typing import TYPE_CHECKING, Any
@@ -100,8 +101,10 @@ command line's --help) stays light while numba and the kernels load on demand.""
 
 def __getattr__(name: str) -> Any:
     home = _HOMES.get(name)
-    if home is None:
-        raise AttributeError(f"module 'lynx_qp' has no attribute {name!r}")
+    if home is None:  # a submodule (lq.lie, lq.qp, ...), imported on first use as well
+        if name.startswith("_") or importlib.util.find_spec(f"{__name__}.{name}") is None:
+            raise AttributeError(f"module 'lynx_qp' has no attribute {name!r}")
+        return importlib.import_module(f".{name}", __name__)
     value = getattr(importlib.import_module(home, __name__), name)
     globals()[name] = value  # the next look-up is a plain module attribute
     return value

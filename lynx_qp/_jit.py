@@ -179,19 +179,21 @@ def _compile_once(dispatcher: Any, signature: tuple[Any, ...]) -> Callable[..., 
     def compile_signature(_requested: Any = None) -> Any:
         global compile_seconds, _noticed, _depth
         if signature in dispatcher.overloads:
-            return dispatcher.overloads[signature].entry_point
+            return dispatcher
         if not _noticed and from_cli() and not _cached(dispatcher.py_func):
             print(NOTICE, file=sys.stderr, flush=True)
             _noticed = True
         start = _clock() if _depth == 0 else 0.0
         _depth += 1
         try:
-            entry = compile_declared(dispatcher, signature)
+            compile_declared(dispatcher, signature)
         finally:
             _depth -= 1
             if _depth == 0:
                 compile_seconds += _clock() - start
         dispatcher.disable_compile()
-        return entry
+        # the dispatcher, not the entry point: numba calls what compile returns with the first
+        # call's arguments, unchecked; the dispatcher converts them or refuses them (TypeError)
+        return dispatcher
 
     return compile_signature

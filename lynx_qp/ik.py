@@ -228,16 +228,16 @@ def toward_free_axes(
 ) -> FloatArray:
     """q (an answer of bounded_lm toward target with weights w (6,)) moved toward q_ref (n,) in
     the directions the weighted axes leave free (free_step), re-converged by bounded_lm where
-    the move changed the weighted axes, while the weighted residual stays within max(tol, its
-    value at q + FREE_AXES_SLACK) (out of reach, the free axes still change the weighted residual
-    a little: the log map couples them). A random start fixes the free axes
+    the move changed the weighted axes, while the weighted residual stays within tol (an answer
+    that reaches the target) or its value at q + FREE_AXES_SLACK (one out of reach, where the free
+    axes still change the weighted residual a little: the log map couples them). A random start fixes the free axes
     arbitrarily (a free wrist roll keeps the start's value); this gives them q_ref's instead, as
     a controller leaving them free would."""
     table = robot.chain.table
     n = robot.n
     T, J, work = np.empty((4, 4)), np.empty((6, n)), np.empty((8, 3))
     step, residual = free_step(robot, q, q_ref, target, w, local)
-    bound = max(tol, residual + FREE_AXES_SLACK)
+    bound = tol if residual <= tol else residual + FREE_AXES_SLACK  # a reached answer stays reached
     for _ in range(NULL_SPACE_STEPS):
         if not np.max(np.abs(step)) > 1e-12:
             break

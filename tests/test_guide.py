@@ -461,3 +461,29 @@ def test_after_reset_a_used_controller_steps_exactly_as_a_new_one(robot: lq.Lynx
         np.testing.assert_array_equal(a.dq, b.dq)
         assert a.status == b.status
         q_used, q_new = q_used + a.dq * 0.01, q_new + b.dq * 0.01
+
+
+def test_the_per_call_check_skips_the_error_only_where_the_rules_ignore_it(robot: lq.LynxArm) -> None:
+    """guide_check's shortcut (a new target, nothing to follow or search: quiet without the error)
+    decides as the full rule (quiet on the computed error) over every state flag combination."""
+    rng = np.random.default_rng(3)
+    T = robot.fk(np.array([0.2, 0.3, -0.4, 0.5, 0.1]))
+    w = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+    seen = set()
+    for _ in range(400):
+        state = np.zeros(g.STATE_SIZE)
+        state[g.ON] = 1.0
+        state[g.ENGAGE], state[g.RELEASE], state[g.TOLERANCE] = 1e-3, 1e-4, 1e-4
+        state[g.IDLE], state[g.SEARCHED], state[g.FOLLOW] = rng.integers(0, 2, size=3)
+        state[g.NEAR] = rng.choice([0.0, 0.5])
+        target = T.copy()
+        target[:3, 3] += rng.choice([0.0, 5e-5, 5e-4, 5e-3]) * rng.normal(size=3)
+        held = rng.random() < 0.5
+        state[g.HELD_TARGET : g.HELD_TARGET + 16] = target.reshape(16) if held else np.nan
+        state[g.HELD_WEIGHTS : g.HELD_WEIGHTS + 6] = w
+        full = state.copy()
+        same = g.remember(target, w, full)
+        expected = not g.quiet(full, g.axis_error(T, target, w, False), same)
+        assert g.guide_check(T, target, w, state) == expected
+        seen.add((same, expected))
+    assert seen == {(True, True), (True, False), (False, True), (False, False)}

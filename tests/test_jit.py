@@ -46,6 +46,19 @@ def test_a_kernel_compiles_when_first_called_for_its_one_signature_without_the_g
 
 
 @JIT_ON
+def test_a_kernels_first_call_checks_its_arguments_as_every_later_one() -> None:
+    """The first call compiles, then runs through the dispatcher's type check: an int64 array is
+    refused on the first call as on the second (it was read as float64 bits, unchecked)."""
+    import numpy as np
+
+    compiled: Any = _jit.njit(_jit.R1)(_kernel("first_call_sum", "return x[0] + x[1]"))
+    for _ in range(2):
+        with pytest.raises(TypeError):
+            compiled(np.array([1, 2]))
+    assert compiled(np.array([1.0, 2.0])) == 3.0
+
+
+@JIT_ON
 def test_a_kernel_compiled_into_a_caller_gets_its_signature_not_the_callers_types() -> None:
     inner: Any = _jit.njit(_jit.f8)(_kernel("inner_double"))
     namespace: dict[str, Any] = {"inner": inner}

@@ -46,6 +46,7 @@ _track_plain = core.track_plain
 _solve_rows = core.solve_rows
 _track_rows = core.track_rows
 _REFUSED = core.BAD_INPUT | core.TOO_FAST | core.BAD_WEIGHTS
+_GUIDE_BUSY = core.GUIDE_BUSY
 _NO_RHS = np.zeros(0)
 _F8 = np.dtype(np.float64)
 _LIMIT_BITS = 1 | 2  # limits.OUTSIDE, limits.RELAXED
@@ -340,7 +341,7 @@ class QPController(Options):
                 result = _track_entry(
                     self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, *extras, out
                 )
-        if result[0] & core.GUIDE_BUSY:
+        if result[0] & _GUIDE_BUSY:
             assert self._guide is not None
             self._guide.decide(q_now, target, w)
             if self._generation != Parameters.generation:
@@ -377,7 +378,9 @@ class _StateOnDemand(StepState):
     """The StepState a user's term sees in a controller's step: q, dt, dq_prev, target and
     twist_ff set; T, J, xi, weights, sigma_min, damping, singular_proximity and configuration
     computed when first read (step.solve_prepare / track_prepare), so a term that reads none of
-    them costs no kinematics. a, b: solve's v and omega, or track's target and feed-forward."""
+    them costs no kinematics. Read them during the step (a state kept and read later gives them
+    at q as it is then: q is the caller's array). a, b: solve's v and omega, or track's target
+    and feed-forward."""
 
     __slots__ = ("_a", "_b", "_configuration", "_controller", "_values", "_w")
 

@@ -9,6 +9,8 @@ and writes, plus the search in progress.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -99,11 +101,16 @@ quiet = njit(R1, f8, boolean)(quiet)
 
 def guide_check(T: FloatArray, target: FloatArray, w: FloatArray, state: FloatArray) -> bool:
     """The per-call test: the axis error and whether the target is held (kept in state[ERROR],
-    state[SAME]; a new target remembered); True when the rules have something to decide."""
-    error = axis_error(T, target, w, state[LOCAL] != 0.0)
+    state[SAME]; a new target remembered); True when the rules have something to decide. A new
+    target with nothing to follow or search is quiet whatever the error (the common call: a
+    moving reference away from singularities), so its error is not computed (ERROR: NaN)."""
     same = remember(target, w, state)
-    state[ERROR] = error
     state[SAME] = 1.0 if same else 0.0
+    if not same and state[IDLE] != 0.0 and state[SEARCHED] == 0.0 and not (state[FOLLOW] != 0.0 and state[NEAR] > 0.0):
+        state[ERROR] = math.nan
+        return False
+    error = axis_error(T, target, w, state[LOCAL] != 0.0)
+    state[ERROR] = error
     return not quiet(state, error, same)
 
 
@@ -243,7 +250,7 @@ class Guide:
         search = self.search
         assert search is not None
         step, _ = ik.free_step(self.robot, answer, q, search.target, search.w, search.local)
-        return self._travel(q, answer + step)
+        return self._travel(q, np.clip(answer + step, self.robot.q_min, self.robot.q_max))
 
     def _travel(self, q: FloatArray, q_goal: FloatArray) -> float:
         """Seconds from q to q_goal at the joints' speed limits (the slowest joint's)."""

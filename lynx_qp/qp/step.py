@@ -657,7 +657,7 @@ def solve_command(
 solve_command = inline(solve_command)
 
 
-def solve_entry(
+def solve_step(
     table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
     params: FloatArray, E2: FloatArray, E1: FloatArray, out: FloatArray,
 ) -> tuple[int, float, float, float]:  # fmt: skip
@@ -669,6 +669,17 @@ def solve_entry(
     F = np.empty((q.shape[0] + 1, 4, 4))
     frames_into(table, q, F)
     return step_with_frames(table, q, F, program, params, E2, E1, out)
+
+
+solve_step = inline(solve_step)
+
+
+def solve_entry(
+    table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
+    params: FloatArray, E2: FloatArray, E1: FloatArray, out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """solve_step compiled on its own: the entry of a step with a user's terms (E2, E1)."""
+    return solve_step(table, q, v, omega, w, program, params, E2, E1, out)
 
 
 solve_entry = njit(R2, R1, R1, R1, R1, I2, W1, R2, R1, W2)(solve_entry)
@@ -732,7 +743,7 @@ def track_command(
 track_command = inline(track_command)
 
 
-def track_entry(
+def track_step(
     table: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, program: NDArray[np.int64],
     params: FloatArray, guide: FloatArray, E2: FloatArray, E1: FloatArray, out: FloatArray,
 ) -> tuple[int, float, float, float]:  # fmt: skip
@@ -752,6 +763,17 @@ def track_entry(
     result = step_with_frames(table, q, F, program, params, E2, E1, out)
     guide[GUIDE_NEAR] = result[3]
     return result
+
+
+track_step = inline(track_step)
+
+
+def track_entry(
+    table: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, program: NDArray[np.int64],
+    params: FloatArray, guide: FloatArray, E2: FloatArray, E1: FloatArray, out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """track_step compiled on its own (as solve_entry)."""
+    return track_step(table, q, target, ff, w, program, params, guide, E2, E1, out)
 
 
 track_entry = njit(R2, R1, R2, R1, R1, I2, W1, W1, R2, R1, W2)(track_entry)
@@ -828,7 +850,7 @@ def solve_plain(
     with the fewest arguments to pass."""
     table, program, params, _ = model_parts(model)
     n = q.shape[0]
-    return solve_entry(table, q, v, omega, w, program, params, np.zeros((n, n)), np.zeros(3 * n), out)
+    return solve_step(table, q, v, omega, w, program, params, np.zeros((n, n)), np.zeros(3 * n), out)
 
 
 solve_plain = njit(C1, R1, R1, R1, R1, W2)(solve_plain)
@@ -866,7 +888,7 @@ def solve_rows(
     if not valid:
         return BAD_INPUT, math.nan, math.nan, 0.0
     table, program, params, _ = model_parts(model)
-    return solve_entry(table, q, v, omega, w, program, params, E2, E1, out)
+    return solve_step(table, q, v, omega, w, program, params, E2, E1, out)
 
 
 solve_rows = njit(C1, R1, R1, R1, R1, R2, R1, W2)(solve_rows)
@@ -878,7 +900,7 @@ def track_plain(
     """track_entry for a controller's model without a user's terms (as solve_plain)."""
     table, program, params, guide = model_parts(model)
     n = q.shape[0]
-    return track_entry(table, q, target, ff, w, program, params, guide, np.zeros((n, n)), np.zeros(3 * n), out)
+    return track_step(table, q, target, ff, w, program, params, guide, np.zeros((n, n)), np.zeros(3 * n), out)
 
 
 track_plain = njit(C1, R1, R2, R1, R1, W2)(track_plain)
@@ -893,7 +915,7 @@ def track_rows(
     if not valid:
         return BAD_INPUT, math.nan, math.nan, 0.0
     table, program, params, guide = model_parts(model)
-    return track_entry(table, q, target, ff, w, program, params, guide, E2, E1, out)
+    return track_step(table, q, target, ff, w, program, params, guide, E2, E1, out)
 
 
 track_rows = njit(C1, R1, R2, R1, R1, R2, R1, W2)(track_rows)

@@ -227,6 +227,45 @@ def test_a_search_answer_takes_the_free_axes_of_the_arm(robot: lq.LynxArm) -> No
     np.testing.assert_allclose(reached[:3, 3], target[:3, 3], atol=1e-9)
 
 
+def test_a_search_answer_keeps_reaching_as_its_free_axes_come_back(robot: lq.LynxArm) -> None:
+    """Position only: the free directions are not exactly free (the move turns the position to
+    second order), so the answer is re-converged; it must still reach (residual <= tol), and come
+    nearer the arm's q. The arm's q a little off the answer: the first-order move then misses by
+    less than FREE_AXES_SLACK, which an answer out of reach may keep but a reached one may not."""
+    w = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+    rng = np.random.default_rng(5)
+    checked = 0
+    for start in robot.random_configurations(12, rng, margin=0.1):
+        target = robot.fk(robot.random_configurations(1, rng, margin=0.1)[0])
+        answer, residual = ik.bounded_lm(
+            robot.chain.table, start, target, w, robot.q_min, robot.q_max, 1e-9, ik.ITERATIONS, False
+        )
+        if residual > 1e-9:
+            continue
+        q = np.clip(answer + rng.normal(scale=0.02, size=5), robot.q_min, robot.q_max)
+        moved = ik.toward_free_axes(robot, answer, q, target, w, 1e-9, False)
+        _, moved_residual = ik.free_step(robot, moved, q, target, w, False)
+        assert moved_residual <= 1e-9
+        assert np.linalg.norm(moved - q) <= np.linalg.norm(answer - q) + 1e-12
+        checked += 1
+    assert checked >= 6
+
+
+def test_the_guide_ranks_an_answer_by_its_travel_with_the_free_axes_brought_back(robot: lq.LynxArm) -> None:
+    """_free_travel: an answer whose free roll is far from the arm's ranks as near as its weighted
+    axes make it, not by the roll (the guide would else keep a worse answer)."""
+    controller = lq.QPController(robot, frame="tool", weights=[1, 1, 1, 1, 1, 0])
+    q = np.array([0.2, 0.3, -0.4, 0.5, 0.1])
+    w = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 0.0])
+    answer = q.copy()
+    answer[4] = 2.0  # the same pose but the free roll
+    guide = controller._guide
+    assert guide is not None
+    guide.search = ik.IKSearch(robot, robot.fk(q), w, q, 1e-9, ik.STARTS, first=False, local=True)
+    assert guide._travel(q, answer) > 0.5
+    assert guide._free_travel(q, answer) < 1e-6
+
+
 def test_terms_added_to_the_live_lists_are_checked(robot: lq.LynxArm) -> None:
     controller = lq.QPController(robot)
     with pytest.raises(lq.InvalidInputError, match=r"tasks\[0\] must have a compute_objective"):
@@ -308,14 +347,23 @@ def test_a_rows_limit_that_reads_nothing_costs_no_kinematics(
 ) -> None:
     from lynx_qp.qp import step as core
 
-    calls: list[int] = []
-    real = core.solve_prepare
-    monkeypatch.setattr(core, "solve_prepare", lambda *args: calls.append(1) or real(*args))
+    calls: list[str] = []
+    real_solve, real_track = core.solve_prepare, core.track_prepare
+    monkeypatch.setattr(core, "solve_prepare", lambda *args: calls.append("solve") or real_solve(*args))
+    monkeypatch.setattr(core, "track_prepare", lambda *args: calls.append("track") or real_track(*args))
     q = np.array([0.3, -0.4, 0.5, -0.6, 0.7])
-    lq.QPController(robot, limits=[_Rows(1.5)]).solve(q, [0.01, 0.0, 0.0])
-    assert calls == []
-    lq.QPController(robot, limits=[_Rows(1.5, reads=True)]).solve(q, [0.01, 0.0, 0.0])
-    assert calls == [1]
+    target = robot.fk(q)
+    target[:3, 3] += 0.01
+    for guide in (False, True):
+        reads_nothing = lq.QPController(robot, limits=[_Rows(1.5)], guide=guide)
+        reads_nothing.solve(q, [0.01, 0.0, 0.0])
+        reads_nothing.track(q, target)
+        assert calls == []  # the general path would have measured the state: it runs the rows path
+        reads = lq.QPController(robot, limits=[_Rows(1.5, reads=True)], guide=guide)
+        reads.solve(q, [0.01, 0.0, 0.0])
+        reads.track(q, target)
+        assert calls == ["solve", "track"]
+        calls.clear()
 
 
 @pytest.mark.parametrize(
