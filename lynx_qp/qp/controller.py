@@ -296,11 +296,16 @@ class QPController(Options):
                 result = _solve_entry(
                     self._table, q_now, v_now, omega_now, w, self._program, self._params, *extras, out
                 )
-        if result[0] & _REFUSED:
+        flags = result[0]
+        if flags & _REFUSED:
             self._q(q)
             as_weights(w)
             _too_fast(v_now, omega_now)
-        return self._finish(out, result, extras, start)
+        if flags & _UNCOMMON or self._backend is not None or self._notes:
+            return self._finish(out, result, extras, start)
+        solver = COMPILED if flags & _SOLVED else "unconstrained"  # the common step (as _finish's)
+        return Solution(out[0], _STATUS_OF[flags & _LIMIT_BITS], _clock() - start, result[1], result[2], None, None,
+                        solver, out, flags >> _SHIFT)  # fmt: skip
 
     def track(
         self, q: ArrayLike, target: ArrayLike, twist_ff: ArrayLike | None = None, weights: ArrayLike | None = None
