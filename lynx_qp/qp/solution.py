@@ -85,8 +85,7 @@ class Solution:
     minimiser met every bound and row: no solver call) or "fallback".
     """
 
-    __slots__ = ("_lb", "_out", "_sigma_min", "_ub", "_weighted", "damping", "dq", "notes", "solve_time_s", "solver",
-                 "status")  # fmt: skip
+    __slots__ = ("_out", "_sigma_min", "_weighted", "damping", "dq", "notes", "solve_time_s", "solver", "status")
 
     def __init__(
         self,
@@ -95,22 +94,18 @@ class Solution:
         solve_time_s: float,
         sigma_min: float,
         damping: float,
-        lb: FloatArray | None,
-        ub: FloatArray | None,
         solver: str,
-        out: FloatArray | None = None,
+        out: FloatArray,
         weighted: int = 0,
         notes: tuple[str, ...] = (),
     ) -> None:
-        """lb, ub None: rows 1 and 2 of `out` (the compiled step's), whose rows 4:4+n hold the
-        tasks' H for a LAZY sigma_min (with `weighted`: min(k, n))."""
+        """out: the compiled step's (4 + 2n, n) rows: dq, lb, ub, c, the tasks' H (for a LAZY
+        sigma_min, with `weighted`: min(k, n)), the whole H."""
         self.dq = dq
         self.status = status
         self.solve_time_s = solve_time_s
         self._sigma_min = sigma_min
         self.damping = damping
-        self._lb = lb
-        self._ub = ub
         self.solver = solver
         self._out = out
         self._weighted = weighted
@@ -119,7 +114,7 @@ class Solution:
     @property
     def sigma_min(self) -> float:
         """The smallest weighted singular value of the step's tasks (see the class)."""
-        if self._sigma_min == LAZY and self._out is not None:
+        if self._sigma_min == LAZY:
             n = self._out.shape[1]
             self._sigma_min = float(kth_singular_value(self._out[4 : 4 + n], self._weighted))
         return self._sigma_min
@@ -127,12 +122,12 @@ class Solution:
     @property
     def lb(self) -> FloatArray:
         """(n,) lower bounds of dq [rad/s]."""
-        return self._out[1] if self._lb is None and self._out is not None else self._lb  # type: ignore[return-value]
+        return self._out[1]
 
     @property
     def ub(self) -> FloatArray:
         """(n,) upper bounds of dq [rad/s]."""
-        return self._out[2] if self._ub is None and self._out is not None else self._ub  # type: ignore[return-value]
+        return self._out[2]
 
     @property
     def label(self) -> str:

@@ -470,7 +470,7 @@ def finish(
         status = _STATUSES[key]
         notes = ()
     elapsed = time.perf_counter() - start
-    return Solution(out[0], status, elapsed, sigma, lam, None, None, solver, out, flags >> WEIGHTED_SHIFT, notes)
+    return Solution(out[0], status, elapsed, sigma, lam, solver, out, flags >> WEIGHTED_SHIFT, notes)
 
 
 _STATUS_BITS = 1 | 2 | FALLBACK | INFEASIBLE
