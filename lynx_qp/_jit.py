@@ -178,8 +178,6 @@ def _compile_once(dispatcher: Any, signature: tuple[Any, ...]) -> Callable[..., 
 
     def compile_signature(_requested: Any = None) -> Any:
         global compile_seconds, _noticed, _depth
-        if signature in dispatcher.overloads:
-            return dispatcher
         if not _noticed and from_cli() and not _cached(dispatcher.py_func):
             print(NOTICE, file=sys.stderr, flush=True)
             _noticed = True

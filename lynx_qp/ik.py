@@ -234,21 +234,19 @@ def toward_free_axes(
     arbitrarily (a free wrist roll keeps the start's value); this gives them q_ref's instead, as
     a controller leaving them free would."""
     table = robot.chain.table
-    n = robot.n
-    T, J, work = np.empty((4, 4)), np.empty((6, n)), np.empty((8, 3))
     step, residual = free_step(robot, q, q_ref, target, w, local)
     bound = tol if residual <= tol else residual + FREE_AXES_SLACK  # a reached answer stays reached
     for _ in range(NULL_SPACE_STEPS):
         if not np.max(np.abs(step)) > 1e-12:
             break
         trial = np.clip(q + step, robot.q_min, robot.q_max)
-        residual = float(np.linalg.norm(_weighted_error(table, trial, target, w, T, J, work, local)))
+        next_step, residual = free_step(robot, trial, q_ref, target, w, local)
         if not residual <= bound:  # the step moved the weighted axes (it is first order): re-converge
             trial, residual = bounded_lm(table, trial, target, w, robot.q_min, robot.q_max, tol, ITERATIONS, local)
+            next_step, _ = free_step(robot, trial, q_ref, target, w, local)
         if not residual <= bound:
             break
-        q = trial
-        step, _ = free_step(robot, q, q_ref, target, w, local)
+        q, step = trial, next_step
     return q
 
 

@@ -177,7 +177,6 @@ class QPController(Options):
         )  # fmt: skip
         self._row_makers = [limit.compute_inequalities for limit in self._user_limits] if rows_only else None
         self._notes: tuple[str, ...] = ()
-        self._inline_finish = self._backend is None  # the common Solution built in the step itself
         params = self._params
         params[core.TRY] = 1.0 if self._try_unconstrained else 0.0
         params[core.ROWS] = 1.0
@@ -302,7 +301,7 @@ class QPController(Options):
             self._q(q)
             as_weights(w)
             _too_fast(v_now, omega_now)
-        if flags & _UNCOMMON or not self._inline_finish or self._notes:
+        if flags & _UNCOMMON or self._backend is not None or self._notes:
             return self._finish(out, result, extras, start)
         solver = COMPILED if flags & _SOLVED else "unconstrained"  # the common step (as _finish's)
         return Solution(out[0], _STATUS_OF[flags & _LIMIT_BITS], _clock() - start, result[1], result[2], solver, out,
