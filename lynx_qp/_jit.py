@@ -97,8 +97,10 @@ R1 = types.Array(f8, 1, "A", readonly=True)
 R2 = types.Array(f8, 2, "A", readonly=True)
 R3 = types.Array(f8, 3, "A", readonly=True)
 I1 = types.Array(i8, 1, "A", readonly=True)
+"""A read-only int64 vector of any layout (I2: a matrix)."""
 I2 = types.Array(i8, 2, "A", readonly=True)
-"""A read-only int64 vector of any layout."""
+WI1 = types.Array(i8, 1, "A")
+"""A writable int64 vector of any layout."""
 W1 = types.Array(f8, 1, "A")
 """A writable float64 vector of any layout."""
 W2 = types.Array(f8, 2, "A")

@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import R1, R2, W1, inline, njit
+from .._jit import I1, R1, R2, W1, W2, WI1, i8, inline, njit
 from .linalg import cholesky, gram_rows, solve_lower, solve_upper
 
 FloatArray = NDArray[np.float64]
@@ -168,7 +168,7 @@ def _row(G: FloatArray, n: int, j: int, out: FloatArray) -> None:
             out[s] = G[j - 2 * n, s]
 
 
-_row = inline(_row)
+_row = njit(R2, i8, i8, W1)(_row)
 
 
 def _row_dot(G: FloatArray, n: int, j: int, x: FloatArray) -> float:
@@ -183,7 +183,7 @@ def _row_dot(G: FloatArray, n: int, j: int, x: FloatArray) -> float:
     return total
 
 
-_row_dot = inline(_row_dot)
+_row_dot = njit(R2, i8, i8, R1)(_row_dot)
 
 
 def _is_active(active: NDArray[np.int64], k: int, j: int) -> bool:
@@ -193,7 +193,7 @@ def _is_active(active: NDArray[np.int64], k: int, j: int) -> bool:
     return False
 
 
-_is_active = inline(_is_active)
+_is_active = njit(I1, i8, i8)(_is_active)
 
 
 def _drop(active: NDArray[np.int64], u: FloatArray, V: FloatArray, index: int, k: int, n: int) -> None:
@@ -206,7 +206,7 @@ def _drop(active: NDArray[np.int64], u: FloatArray, V: FloatArray, index: int, k
     u[k - 1] = u[k]
 
 
-_drop = inline(_drop)
+_drop = njit(WI1, W1, W2, i8, i8, i8)(_drop)
 
 
 def _refine(

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import R2, W2, f8, i8, inline, njit
+from .._jit import R1, R2, W1, W2, f8, i8, njit
 
 FloatArray = NDArray[np.float64]
 ZERO_EIGENVALUE = 1e-13
@@ -106,7 +106,7 @@ def solve_lower(L: FloatArray, b: FloatArray, out: FloatArray, m: int) -> None:
         out[i] = total / L[i, i]
 
 
-solve_lower = inline(solve_lower)
+solve_lower = njit(R2, R1, W1, i8)(solve_lower)
 
 
 def solve_upper(L: FloatArray, b: FloatArray, out: FloatArray, m: int) -> None:
@@ -118,7 +118,7 @@ def solve_upper(L: FloatArray, b: FloatArray, out: FloatArray, m: int) -> None:
         out[i] = total / L[i, i]
 
 
-solve_upper = inline(solve_upper)
+solve_upper = njit(R2, R1, W1, i8)(solve_upper)
 
 
 def gram_rows(A: FloatArray, k: int, M: FloatArray) -> None:
@@ -132,4 +132,4 @@ def gram_rows(A: FloatArray, k: int, M: FloatArray) -> None:
             M[b, a] = total
 
 
-gram_rows = inline(gram_rows)
+gram_rows = njit(R2, i8, W2)(gram_rows)

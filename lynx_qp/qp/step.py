@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._checks import MAX_POSITION, MAX_WEIGHT, as_vector
-from .._jit import C1, I2, R1, R2, W1, W2, helper, inline, njit
+from .._jit import C1, I2, R1, R2, W1, W2, helper, i8, inline, njit
 from ..configuration import Configuration
 from ..exceptions import InfeasibleError, InvalidInputError
 from ..kinematics import frame_from_frames, frame_pose_jacobian_into, frames_into
@@ -83,6 +83,9 @@ HEADER = DAMPING + DAMPING_SIZE
 """params' header: the options and the damping's parameters; dq_prev (n,) follows, then the terms."""
 ROW_TOLERANCE = 1e-9
 """A row G dq <= h + this counts as met by the unconstrained minimiser."""
+QP_FIRST, SAFE, SAFE_IDENTITY = 0, 1, 2
+"""solve_with_rows' modes: the QP, then the safe answer if it fails; the safe answer at once;
+the safe answer with H = I and c = 0 (H or c not finite)."""
 
 
 def task_sigma_min(rows: FloatArray, k: int, H: FloatArray, threshold: float) -> float:
@@ -109,53 +112,6 @@ def task_sigma_min(rows: FloatArray, k: int, H: FloatArray, threshold: float) ->
 
 
 task_sigma_min = inline(task_sigma_min)
-
-
-def _safe_answer(
-    H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, G: FloatArray, h: FloatArray, dq: FloatArray
-) -> None:
-    """dq within the box that breaks the rows G dq <= h least, the objective (H positive definite)
-    deciding among those: first the least squared violation s* (a QP in (dq, s), G dq - s <= h,
-    s >= 0, dq barely regularised), then the objective's minimiser under the rows relaxed by s*
-    (when the rows can hold, s* is 0 to rounding and they hold). Without rows: dq = clip(0)."""
-    n = c.shape[0]
-    m = h.shape[0]
-    if m == 0:
-        for i in range(n):
-            dq[i] = min(max(0.0, lb[i]), ub[i])
-        return
-    size = n + m
-    He = np.zeros((size, size))
-    ce = np.zeros(size)
-    lbe = np.empty(size)
-    ube = np.empty(size)
-    Ge = np.zeros((m, size))
-    for i in range(n):
-        He[i, i] = 1e-12
-        lbe[i] = lb[i]
-        ube[i] = ub[i]
-    for r in range(m):
-        He[n + r, n + r] = 1.0
-        lbe[n + r] = 0.0
-        ube[n + r] = math.inf
-        for j in range(n):
-            Ge[r, j] = G[r, j]
-        Ge[r, n + r] = -1.0
-    x = np.zeros(size)
-    if dual_qp(He, ce, lbe, ube, Ge, h, x) != OPTIMAL:
-        for i in range(n):
-            dq[i] = min(max(0.0, lb[i]), ub[i])
-        return
-    relaxed = np.empty(m)
-    for r in range(m):
-        slack = x[n + r]
-        relaxed[r] = h[r] + (slack * (1.0 + 1e-9) + 1e-12 if slack > 1e-12 else 0.0)  # rounding: no slack
-    if dual_qp(H, c, lb, ub, G, relaxed, dq) != OPTIMAL:
-        for i in range(n):
-            dq[i] = x[i]
-
-
-_safe_answer = helper(_safe_answer)
 
 
 def frame_count(program: NDArray[np.int64]) -> int:
@@ -228,8 +184,8 @@ measure = njit(R2, R1, I2, R1, W1)(measure)
 
 
 def _step_core(
-    table: FloatArray, q: FloatArray, F: FloatArray, program: NDArray[np.int64], params: FloatArray, E2: FloatArray,
-    E1: FloatArray, out: FloatArray,
+    table: FloatArray, q: FloatArray, F: FloatArray, program: NDArray[np.int64], params: FloatArray,
+    E2: FloatArray | None, E1: FloatArray | None, out: FloatArray,
 ) -> tuple[int, float, float, float]:  # fmt: skip
     """One step: dq, lb, ub, c, the tasks' H and the whole H into out (4 + 2n, n) rows 0, 1, 2,
     3, 4:4+n, 4+n:; returns (flags, sigma_min (may be LAZY), damping lambda, singular proximity).
@@ -239,18 +195,13 @@ def _step_core(
     the guide decided, keep dq], the damping's parameters), dq_prev (n,) [rad/s], then the
     terms' parameters (pack_program). F (n + 1, 4, 4): the chain frames at q (frames_into). E2
     (n + m, n): a user's H, then rows G; E1 (3n + m,): a user's c, lb, ub, then h (empty_extras
-    when none).
+    when none). Both None: no user terms, the version the plain entries compile, whose branches
+    on them numba prunes, so it holds neither the rows solver (dual_qp) nor the safe answer.
     """
     n = q.shape[0]
     options = params[:HEADER]
     damping = params[DAMPING : DAMPING + DAMPING_SIZE]
     dq_prev = params[HEADER : HEADER + n]
-    extra_H = E2[:n]
-    G = E2[n:]
-    extra_c = E1[:n]
-    extra_lb = E1[n : 2 * n]
-    extra_ub = E1[2 * n : 3 * n]
-    h = E1[3 * n :]
     H = np.zeros((n, n))
     c = np.zeros(n)
     primary = np.zeros(6)
@@ -297,16 +248,8 @@ def _step_core(
                 ub[i] = min(ub[i], box_ub[i])
     for i in range(n):
         H[i, i] += diagonal
-    if options[3] != 0.0:
-        for i in range(n):
-            c[i] += extra_c[i]
-            low, high = max(lb[i], extra_lb[i]), min(ub[i], extra_ub[i])
-            if low <= high:
-                lb[i], ub[i] = low, high
-            else:  # the user's bounds and the joint limits leave nothing: the joint limits hold
-                flags |= INFEASIBLE
-            for j in range(n):
-                H[i, j] += extra_H[i, j]
+    if E2 is not None and E1 is not None and options[3] != 0.0:  # (pruned when compiled without extras)
+        flags |= _add_user_terms(E2, E1, H, c, lb, ub)
     for i in range(n):
         out[3, i] = c[i]
         for j in range(n):
@@ -315,18 +258,15 @@ def _step_core(
     if options[2] != 0.0:
         return flags | weighted_flag, sigma, lam, proximity
     dq = out[0]
-    rows_on = options[1] != 0.0 and h.shape[0] > 0
     total = 0.0
     for i in range(n):
         total += c[i]
         for j in range(n):
             total += H[i, j]
-    if not math.isfinite(total):
-        _safe_answer(np.eye(n), np.zeros(n), lb, ub, G if rows_on else G[:0], h if rows_on else h[:0], dq)
-        return flags | FALLBACK | weighted_flag, sigma, lam, proximity
+    finite = math.isfinite(total)
     # the unconstrained minimiser by Cholesky (its pivots relative, as box_qp's)
     L = np.zeros((n, n))
-    factored = cholesky(H, 0.0, 1e-12, L)
+    factored = finite and cholesky(H, 0.0, 1e-12, L)
     within = factored
     if factored:
         y = np.empty(n)
@@ -335,14 +275,9 @@ def _step_core(
         for i in range(n):
             if not (lb[i] <= dq[i] <= ub[i]):
                 within = False
-        if within and rows_on:
-            for r in range(h.shape[0]):
-                total = 0.0
-                for j in range(n):
-                    total += G[r, j] * dq[j]
-                if not total <= h[r] + ROW_TOLERANCE:
-                    within = False
-    else:  # H singular to working precision (no damping, few weighted axes): a touch of damping
+        if within and E2 is not None and E1 is not None and options[1] != 0.0:
+            within = _rows_hold(E2[n:], E1[3 * n :], dq)
+    elif finite:  # H singular to working precision (no damping, few weighted axes): a touch of damping
         scale = 1.0
         for i in range(n):
             scale = max(scale, abs(H[i, i]))
@@ -351,26 +286,135 @@ def _step_core(
             dq[i] = 0.0
     if within and options[0] != 0.0:
         return flags | weighted_flag, sigma, lam, proximity
-    if not rows_on:
-        if box_qp(H, c, lb, ub, dq) != OPTIMAL:
-            _safe_answer(H, c, lb, ub, G[:0], h[:0], dq)
-            return flags | FALLBACK | weighted_flag, sigma, lam, proximity
-        return flags | SOLVED_BOX | weighted_flag, sigma, lam, proximity
-    status = dual_qp(H, c, lb, ub, G, h, dq)
-    if status == ROWS_INFEASIBLE:
-        _safe_answer(H, c, lb, ub, G, h, dq)
-        flags |= INFEASIBLE
-    elif status != OPTIMAL:
-        _safe_answer(H, c, lb, ub, G, h, dq)
+    if E2 is not None and E1 is not None and options[1] != 0.0 and E1.shape[0] > 3 * n:
+        flags |= solve_with_rows(H, c, lb, ub, E2[n:], E1[3 * n :], QP_FIRST if finite else SAFE_IDENTITY, dq)
+    elif not finite or box_qp(H, c, lb, ub, dq) != OPTIMAL:
+        for i in range(n):  # the smallest dq within the bounds
+            dq[i] = min(max(0.0, lb[i]), ub[i])
         flags |= FALLBACK
     else:
-        flags |= SOLVED_ROWS
-    for i in range(n):
-        dq[i] = min(max(dq[i], lb[i]), ub[i])
+        flags |= SOLVED_BOX
     return flags | weighted_flag, sigma, lam, proximity
 
 
 _step_core = helper(_step_core)
+
+
+def _add_user_terms(
+    E2: FloatArray, E1: FloatArray, H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray
+) -> int:
+    """A user's H and c (E2[:n], E1[:n]) added to the step's, its bounds (E1[n:2n], E1[2n:3n])
+    intersected with the step's; INFEASIBLE when they leave a joint nothing (the joint limits
+    then hold), else 0."""
+    n = c.shape[0]
+    flags = 0
+    for i in range(n):
+        c[i] += E1[i]
+        low, high = max(lb[i], E1[n + i]), min(ub[i], E1[2 * n + i])
+        if low <= high:
+            lb[i], ub[i] = low, high
+        else:
+            flags |= INFEASIBLE
+        for j in range(n):
+            H[i, j] += E2[i, j]
+    return flags
+
+
+_add_user_terms = inline(_add_user_terms)
+
+
+def _rows_hold(G: FloatArray, h: FloatArray, dq: FloatArray) -> bool:
+    """Whether G dq <= h + ROW_TOLERANCE, row by row."""
+    for r in range(h.shape[0]):
+        total = 0.0
+        for j in range(dq.shape[0]):
+            total += G[r, j] * dq[j]
+        if not total <= h[r] + ROW_TOLERANCE:
+            return False
+    return True
+
+
+_rows_hold = inline(_rows_hold)
+
+
+def solve_with_rows(
+    H: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, G: FloatArray, h: FloatArray, mode: int,
+    dq: FloatArray,
+) -> int:  # fmt: skip
+    """dq minimising 1/2 dq^T H dq + c^T dq within lb <= dq <= ub and the rows G dq <= h (m > 0),
+    by the dual active-set QP (mode QP_FIRST: then clipped to the box); returns SOLVED_ROWS,
+    INFEASIBLE or FALLBACK.
+
+    When the rows cannot all hold (INFEASIBLE), the QP fails (FALLBACK), or at once in the modes
+    SAFE and SAFE_IDENTITY (FALLBACK), the safe answer: dq within the box that breaks the
+    rows least, the objective deciding among those. First the least squared violation s* (a QP in
+    (dq, s): G dq - s <= h, s >= 0, dq barely regularised), then the objective's minimiser under the
+    rows relaxed by s* (rows that can hold get s* = 0 to rounding and hold); if that fails, the
+    first QP's dq, and if the first fails too, the smallest dq in the box. The three QPs share one
+    call of dual_qp (its compiled code appears once).
+    """
+    n = c.shape[0]
+    m = h.shape[0]
+    size = n + m
+    objective_H = np.eye(n)
+    objective_c = np.zeros(n)
+    if mode != SAFE_IDENTITY:
+        for i in range(n):
+            objective_c[i] = c[i]
+            for j in range(n):
+                objective_H[i, j] = H[i, j]
+    He = np.zeros((size, size))
+    ce = np.zeros(size)
+    lbe = np.empty(size)
+    ube = np.empty(size)
+    Ge = np.zeros((m, size))
+    for i in range(n):
+        He[i, i] = 1e-12
+        lbe[i] = lb[i]
+        ube[i] = ub[i]
+    for r in range(m):
+        He[n + r, n + r] = 1.0
+        lbe[n + r] = 0.0
+        ube[n + r] = math.inf
+        for j in range(n):
+            Ge[r, j] = G[r, j]
+        Ge[r, n + r] = -1.0
+    least = np.zeros(size)
+    relaxed = np.empty(m)
+    flag = SOLVED_ROWS if mode == QP_FIRST else FALLBACK
+    phase = 0 if mode == QP_FIRST else 1  # 0: the QP itself; 1: the least violation; 2: the rows relaxed
+    while True:
+        if phase == 1:
+            P_H, P_c, P_lb, P_ub, P_G, P_h, P_x = He, ce, lbe, ube, Ge, h, least
+        else:
+            P_H, P_c, P_lb, P_ub, P_G, P_h, P_x = objective_H, objective_c, lb, ub, G, h if phase == 0 else relaxed, dq
+        status = dual_qp(P_H, P_c, P_lb, P_ub, P_G, P_h, P_x)
+        if phase == 0:
+            if status == OPTIMAL:
+                break
+            flag = INFEASIBLE if status == ROWS_INFEASIBLE else FALLBACK
+            phase = 1
+        elif phase == 1:
+            if status != OPTIMAL:
+                for i in range(n):
+                    dq[i] = min(max(0.0, lb[i]), ub[i])
+                break
+            for r in range(m):
+                slack = least[n + r]
+                relaxed[r] = h[r] + (slack * (1.0 + 1e-9) + 1e-12 if slack > 1e-12 else 0.0)  # rounding: no slack
+            phase = 2
+        else:
+            if status != OPTIMAL:
+                for i in range(n):
+                    dq[i] = least[i]
+            break
+    if mode == QP_FIRST:
+        for i in range(n):
+            dq[i] = min(max(dq[i], lb[i]), ub[i])
+    return flag
+
+
+solve_with_rows = njit(R2, R1, R1, R1, R2, R1, i8, W1)(solve_with_rows)
 
 
 def step_core(
@@ -386,8 +430,8 @@ def step_core(
 
 
 def step_with_frames(
-    table: FloatArray, q: FloatArray, F: FloatArray, program: NDArray[np.int64], params: FloatArray, E2: FloatArray,
-    E1: FloatArray, out: FloatArray,
+    table: FloatArray, q: FloatArray, F: FloatArray, program: NDArray[np.int64], params: FloatArray,
+    E2: FloatArray | None, E1: FloatArray | None, out: FloatArray,
 ) -> tuple[int, float, float, float]:  # fmt: skip
     """step_core with the chain frames F (n + 1, 4, 4) at q already computed."""
     result = _step_core(table, q, F, program, params, E2, E1, out)
@@ -495,7 +539,7 @@ def solve_with(
         dq = np.zeros(n)
         scale = max(1.0, float(np.max(np.abs(np.diag(H))))) if finite else 1.0
         H_safe = H + 1e-10 * scale * np.eye(n) if finite else np.eye(n)
-        _safe_answer(H_safe, c if finite else np.zeros(n), lb, ub, G, h, dq)
+        solve_with_rows(H_safe, c, lb, ub, G, h, SAFE if finite else SAFE_IDENTITY, dq)
         return dq, flags | FALLBACK, False
     dq = np.asarray(solved, dtype=np.float64)
     if not backend.exact and not rows:
@@ -659,7 +703,7 @@ solve_command = inline(solve_command)
 
 def solve_step(
     table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
-    params: FloatArray, E2: FloatArray, E1: FloatArray, out: FloatArray,
+    params: FloatArray, E2: FloatArray | None, E1: FloatArray | None, out: FloatArray,
 ) -> tuple[int, float, float, float]:  # fmt: skip
     """QPController.solve's step: solve_command, then step_core (a refused input: its flag,
     nothing done; the caller raises)."""
@@ -745,7 +789,7 @@ track_command = inline(track_command)
 
 def track_step(
     table: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, program: NDArray[np.int64],
-    params: FloatArray, guide: FloatArray, E2: FloatArray, E1: FloatArray, out: FloatArray,
+    params: FloatArray, guide: FloatArray, E2: FloatArray | None, E1: FloatArray | None, out: FloatArray,
 ) -> tuple[int, float, float, float]:  # fmt: skip
     """QPController.track's step: track_checks, the guide's per-call test (guide.guide_check, when
     guide[ON] and the header's DECIDED is 0: GUIDE_BUSY returned, nothing else done, when its
@@ -849,8 +893,7 @@ def solve_plain(
     """solve_entry for a controller's model (pack_model) without a user's terms: the common call,
     with the fewest arguments to pass."""
     table, program, params, _ = model_parts(model)
-    n = q.shape[0]
-    return solve_step(table, q, v, omega, w, program, params, np.zeros((n, n)), np.zeros(3 * n), out)
+    return solve_step(table, q, v, omega, w, program, params, None, None, out)  # no extras: no rows solver compiled
 
 
 solve_plain = njit(C1, R1, R1, R1, R1, W2)(solve_plain)
@@ -899,8 +942,7 @@ def track_plain(
 ) -> tuple[int, float, float, float]:
     """track_entry for a controller's model without a user's terms (as solve_plain)."""
     table, program, params, guide = model_parts(model)
-    n = q.shape[0]
-    return track_step(table, q, target, ff, w, program, params, guide, np.zeros((n, n)), np.zeros(3 * n), out)
+    return track_step(table, q, target, ff, w, program, params, guide, None, None, out)
 
 
 track_plain = njit(C1, R1, R2, R1, R1, W2)(track_plain)

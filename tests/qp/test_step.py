@@ -168,3 +168,44 @@ def test_the_readmes_one_step_example_runs_as_written(
     sol = namespace["sol"]
     assert isinstance(sol, lq.Solution) and sol.status == "optimal" and "optimal" in capsys.readouterr().out
     assert "panda_link4" in namespace["robot"].frame_names  # type: ignore[attr-defined]
+
+
+FIRST_USE = r"""
+import sys
+import numpy as np
+import lynx_qp as lq
+from lynx_qp.qp import dualqp, step
+
+robot = lq.lynx()
+q = np.array([0.1, 0.2, -0.3, 0.1, 0.0])
+plain = lq.QPController(robot, dt=0.01)
+plain.solve(q, np.array([0.01, 0.0, 0.0]))
+plain.track(q, robot.fk(q + 0.05))
+print(len(dualqp.dual_qp.signatures), len(step.solve_with_rows.signatures))
+
+
+class Rows(lq.Limit):
+    def compute_inequalities(self, state):
+        return np.eye(5)[:3], np.full(3, 0.5)
+
+
+lq.QPController(robot, dt=0.01, limits=[Rows()]).solve(q, np.array([0.01, 0.0, 0.0]))
+print(len(dualqp.dual_qp.signatures), len(step.solve_with_rows.signatures))
+"""
+
+
+def test_solve_and_track_without_rows_compile_no_rows_solver(tmp_path: Path) -> None:
+    """In a fresh cache, the plain solve and track compile neither the dual active-set QP nor the
+    step's rows tail (numba prunes them from the version without extras); a user's rows do."""
+    import os
+    import subprocess
+    import sys
+
+    environment = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    result = subprocess.run(
+        [sys.executable, "-c", FIRST_USE], env=environment, capture_output=True, text=True, timeout=600, check=False
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    without_rows, with_rows = result.stdout.split("\n")[:2]
+    assert without_rows == "0 0", result.stdout
+    assert with_rows == "1 1", result.stdout

@@ -1,0 +1,121 @@
+"""Compile time: what a fresh install waits for on the first call of each kind.
+
+Run: python benchmarks/compile.py [--quick] [--out DIR]. Each measurement is a new Python
+process with an empty numba cache (NUMBA_CACHE_DIR set to a new temporary folder) that imports
+lynx_qp, builds a Lynx controller and times, in order, its first calls:
+
+- `solve(q, v)` (the default call form: it compiles what the step uses),
+- then `track(q, T)` (what track adds: its checks, the guide's test),
+- then `solve` with a user's Limit of 3 rows (what the compiled rows solver adds);
+
+then a second process on the same, now filled, cache times the same three calls (loading the
+kernels from disk). `import lynx_qp` is timed in each process too. Medians over the rounds (3,
+1 with --quick); every round's figures are kept in the JSON. No pass/fail targets.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _common import machine, save
+
+ROOT = Path(__file__).resolve().parent.parent
+
+PROBE = r"""
+import json, time
+start = time.perf_counter()
+import numpy as np
+import lynx_qp as lq
+imported = time.perf_counter() - start
+
+
+class Rows(lq.Limit):  # a user's Limit of 3 rows: dq_j <= 0.5 rad/s for the first three joints
+    def compute_inequalities(self, state):
+        G = np.zeros((3, state.q.shape[0]))
+        G[0, 0] = G[1, 1] = G[2, 2] = 1.0
+        return G, np.full(3, 0.5)
+
+
+robot = lq.lynx()
+q = np.array([0.1, 0.2, -0.3, 0.1, 0.0])
+plain = lq.QPController(robot, dt=0.01)
+rows = lq.QPController(robot, dt=0.01, limits=[Rows()])
+times = {"import": imported}
+for name, call in (
+    ("solve", lambda: plain.solve(q, np.array([0.01, 0.0, 0.0]))),
+    ("track", lambda: plain.track(q, robot.fk(q + 0.05))),
+    ("solve with a 3-row Limit", lambda: rows.solve(q, np.array([0.01, 0.0, 0.0]))),
+):
+    start = time.perf_counter()
+    call()
+    times[name] = time.perf_counter() - start
+print(json.dumps(times))
+"""
+CALLS = ("import", "solve", "track", "solve with a 3-row Limit")
+
+
+def probe(cache: Path) -> dict[str, float]:
+    """One process's timings [s] with numba's cache in `cache`."""
+    environment = dict(os.environ, NUMBA_CACHE_DIR=str(cache), PYTHONPATH=str(ROOT))
+    result = subprocess.run(
+        [sys.executable, "-c", PROBE], env=environment, capture_output=True, text=True, check=False, cwd=ROOT
+    )
+    if result.returncode != 0:
+        raise SystemExit(f"the probe failed:\n{result.stderr[-3000:]}")
+    times: dict[str, float] = json.loads(result.stdout.strip().splitlines()[-1])
+    return times
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="one round instead of three")
+    parser.add_argument("--out", type=Path, default=None, help="results folder (default benchmarks/results)")
+    args = parser.parse_args()
+    rounds = 1 if args.quick else 3
+    fresh: list[dict[str, float]] = []
+    cached: list[dict[str, float]] = []
+    for r in range(rounds):
+        folder = Path(tempfile.mkdtemp(prefix="lynx-qp-compile-"))
+        try:
+            fresh.append(probe(folder))
+            cached.append(probe(folder))
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
+        print(f"round {r + 1}/{rounds}: first solve {fresh[-1]['solve']:.1f} s", file=sys.stderr, flush=True)
+
+    def median(runs: list[dict[str, float]], key: str) -> float:
+        return float(np.median([run[key] for run in runs]))
+
+    lines = [
+        "# Compile time (a fresh numba cache, then the same cache again)",
+        "",
+        f"Machine: {machine()['cpus']} CPUs, Python {machine()['python']}; {rounds} round(s), medians; "
+        "each column a new process, calls in the order of the rows (each compiles only what the ones "
+        "before it did not).",
+        "",
+        "| call | fresh cache [s] | cache filled [s] |",
+        "|---|---:|---:|",
+    ]
+    for key in CALLS:
+        label = "`import lynx_qp`" if key == "import" else f"first `{key}`"
+        lines.append(f"| {label} | {median(fresh, key):.2f} | {median(cached, key):.3f} |")
+    total = [sum(run[k] for k in CALLS) for run in fresh]
+    lines += ["", f"- all four in a fresh cache: {float(np.median(total)):.1f} s (median)."]
+    payload = {"machine": machine(), "rounds": rounds, "fresh": fresh, "cached": cached}
+    folder = save("compile", payload, "\n".join(lines), args.out)
+    print("\n".join(lines))
+    print(f"saved to {folder}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
