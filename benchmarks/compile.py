@@ -9,8 +9,10 @@ lynx_qp, builds a Lynx controller and times, in order, its first calls:
 - then `solve` with a user's Limit of 3 rows (what the compiled rows solver adds);
 
 then a second process on the same, now filled, cache times the same three calls (loading the
-kernels from disk). `import lynx_qp` is timed in each process too. Medians over the rounds (3,
-1 with --quick); every round's figures are kept in the JSON. No pass/fail targets.
+kernels from disk). `import lynx_qp` is timed in each process too. Two more fresh processes
+show a first use that comes alone: `lq.step(cfg, [FrameTask], dt)` first, and `solve` with the
+3-row Limit first. Medians over the rounds (3, 1 with --quick); every round's figures are kept
+in the JSON. No pass/fail targets.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from _common import machine, save
 ROOT = Path(__file__).resolve().parent.parent
 
 PROBE = r"""
-import json, time
+import json, sys, time
 start = time.perf_counter()
 import numpy as np
 import lynx_qp as lq
@@ -50,25 +52,28 @@ robot = lq.lynx()
 q = np.array([0.1, 0.2, -0.3, 0.1, 0.0])
 plain = lq.QPController(robot, dt=0.01)
 rows = lq.QPController(robot, dt=0.01, limits=[Rows()])
+calls = {
+    "solve": lambda: plain.solve(q, np.array([0.01, 0.0, 0.0])),
+    "track": lambda: plain.track(q, robot.fk(q + 0.05)),
+    "solve with a 3-row Limit": lambda: rows.solve(q, np.array([0.01, 0.0, 0.0])),
+    "lq.step": lambda: lq.step(lq.Configuration(robot, q), [lq.FrameTask(None, robot.fk(q + 0.05))], 0.01),
+}
 times = {"import": imported}
-for name, call in (
-    ("solve", lambda: plain.solve(q, np.array([0.01, 0.0, 0.0]))),
-    ("track", lambda: plain.track(q, robot.fk(q + 0.05))),
-    ("solve with a 3-row Limit", lambda: rows.solve(q, np.array([0.01, 0.0, 0.0]))),
-):
+for name in sys.argv[1:]:
     start = time.perf_counter()
-    call()
+    calls[name]()
     times[name] = time.perf_counter() - start
 print(json.dumps(times))
 """
 CALLS = ("import", "solve", "track", "solve with a 3-row Limit")
+ALONE = ("lq.step", "solve with a 3-row Limit")
 
 
-def probe(cache: Path) -> dict[str, float]:
-    """One process's timings [s] with numba's cache in `cache`."""
+def probe(cache: Path, calls: tuple[str, ...]) -> dict[str, float]:
+    """One process's timings [s] of `calls` (in order) with numba's cache in `cache`."""
     environment = dict(os.environ, NUMBA_CACHE_DIR=str(cache), PYTHONPATH=str(ROOT))
     result = subprocess.run(
-        [sys.executable, "-c", PROBE], env=environment, capture_output=True, text=True, check=False, cwd=ROOT
+        [sys.executable, "-c", PROBE, *calls], env=environment, capture_output=True, text=True, check=False, cwd=ROOT
     )
     if result.returncode != 0:
         raise SystemExit(f"the probe failed:\n{result.stderr[-3000:]}")
@@ -84,13 +89,20 @@ def main() -> None:
     rounds = 1 if args.quick else 3
     fresh: list[dict[str, float]] = []
     cached: list[dict[str, float]] = []
+    alone: dict[str, list[dict[str, float]]] = {name: [] for name in ALONE}
     for r in range(rounds):
         folder = Path(tempfile.mkdtemp(prefix="lynx-qp-compile-"))
         try:
-            fresh.append(probe(folder))
-            cached.append(probe(folder))
+            fresh.append(probe(folder, CALLS[1:]))
+            cached.append(probe(folder, CALLS[1:]))
         finally:
             shutil.rmtree(folder, ignore_errors=True)
+        for name in ALONE:
+            folder = Path(tempfile.mkdtemp(prefix="lynx-qp-compile-"))
+            try:
+                alone[name].append(probe(folder, (name,)))
+            finally:
+                shutil.rmtree(folder, ignore_errors=True)
         print(f"round {r + 1}/{rounds}: first solve {fresh[-1]['solve']:.1f} s", file=sys.stderr, flush=True)
 
     def median(runs: list[dict[str, float]], key: str) -> float:
@@ -111,7 +123,9 @@ def main() -> None:
         lines.append(f"| {label} | {median(fresh, key):.2f} | {median(cached, key):.3f} |")
     total = [sum(run[k] for k in CALLS) for run in fresh]
     lines += ["", f"- all four in a fresh cache: {float(np.median(total)):.1f} s (median)."]
-    payload = {"machine": machine(), "rounds": rounds, "fresh": fresh, "cached": cached}
+    for name in ALONE:
+        lines.append(f"- first use alone, a fresh cache: `{name}` {median(alone[name], name):.2f} s.")
+    payload = {"machine": machine(), "rounds": rounds, "fresh": fresh, "cached": cached, "alone": alone}
     folder = save("compile", payload, "\n".join(lines), args.out)
     print("\n".join(lines))
     print(f"saved to {folder}", file=sys.stderr)

@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._checks import MAX_POSITION, MAX_WEIGHT, as_vector
-from .._jit import C1, I2, R1, R2, W1, W2, helper, i8, inline, njit
+from .._jit import C1, I2, R1, R2, W1, W2, helper, inline, njit
 from ..configuration import Configuration
 from ..exceptions import InfeasibleError, InvalidInputError
 from ..kinematics import frame_from_frames, frame_pose_jacobian_into, frames_into
@@ -414,12 +414,12 @@ def solve_with_rows(
     return flag
 
 
-solve_with_rows = njit(R2, R1, R1, R1, R2, R1, i8, W1)(solve_with_rows)
+solve_with_rows = inline(solve_with_rows)
 
 
-def step_core(
-    table: FloatArray, q: FloatArray, program: NDArray[np.int64], params: FloatArray, E2: FloatArray, E1: FloatArray,
-    out: FloatArray,
+def frames_and_step(
+    table: FloatArray, q: FloatArray, program: NDArray[np.int64], params: FloatArray, E2: FloatArray | None,
+    E1: FloatArray | None, out: FloatArray,
 ) -> tuple[int, float, float, float]:  # fmt: skip
     """The chain frames at q, _step_core, then, when the header's KEEP is set (the compiled solver
     answered), dq copied into params' dq_prev (the acceleration limit's reference for the next step)."""
@@ -427,6 +427,21 @@ def step_core(
     F = np.empty((n + 1, 4, 4))
     frames_into(table, q, F)
     return step_with_frames(table, q, F, program, params, E2, E1, out)
+
+
+def step_core(
+    table: FloatArray, q: FloatArray, program: NDArray[np.int64], params: FloatArray, E2: FloatArray, E1: FloatArray,
+    out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """frames_and_step compiled on its own: lq.step's kernel with a user's terms (E2, E1)."""
+    return frames_and_step(table, q, program, params, E2, E1, out)
+
+
+def step_core_plain(
+    table: FloatArray, q: FloatArray, program: NDArray[np.int64], params: FloatArray, out: FloatArray
+) -> tuple[int, float, float, float]:
+    """frames_and_step without a user's terms (its compiled code holds no rows solver)."""
+    return frames_and_step(table, q, program, params, None, None, out)
 
 
 def step_with_frames(
@@ -442,7 +457,9 @@ def step_with_frames(
 
 
 step_with_frames = inline(step_with_frames)
+frames_and_step = inline(frames_and_step)
 step_core = njit(R2, R1, I2, W1, R2, R1, W2)(step_core)
+step_core_plain = njit(R2, R1, I2, W1, W2)(step_core_plain)
 
 
 def pack_program(robot: Any, dt: float, terms: Sequence[Any]) -> tuple[NDArray[np.int64], FloatArray]:
@@ -624,7 +641,11 @@ def step(
     else:
         E2, E1 = empty_extras(n)
     out = np.empty((4 + 2 * n, n))
-    flags, sigma, lam, _ = step_core(robot.chain.table, configuration.q, program, params, E2, E1, out)
+    table = robot.chain.table
+    if params[USER] != 0.0:
+        flags, sigma, lam, _ = step_core(table, configuration.q, program, params, E2, E1, out)
+    else:
+        flags, sigma, lam, _ = step_core_plain(table, configuration.q, program, params, out)
     if backend is not None:
         dq, flags, inaccurate = solve_with(backend, out, E2, E1, flags)
         out[0] = dq

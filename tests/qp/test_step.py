@@ -181,7 +181,7 @@ q = np.array([0.1, 0.2, -0.3, 0.1, 0.0])
 plain = lq.QPController(robot, dt=0.01)
 plain.solve(q, np.array([0.01, 0.0, 0.0]))
 plain.track(q, robot.fk(q + 0.05))
-print(len(dualqp.dual_qp.signatures), len(step.solve_with_rows.signatures))
+print(len(dualqp.dual_qp.signatures), len(step.solve_rows.signatures))
 
 
 class Rows(lq.Limit):
@@ -190,13 +190,14 @@ class Rows(lq.Limit):
 
 
 lq.QPController(robot, dt=0.01, limits=[Rows()]).solve(q, np.array([0.01, 0.0, 0.0]))
-print(len(dualqp.dual_qp.signatures), len(step.solve_with_rows.signatures))
+print(len(dualqp.dual_qp.signatures), len(step.solve_rows.signatures))
 """
 
 
 def test_solve_and_track_without_rows_compile_no_rows_solver(tmp_path: Path) -> None:
-    """In a fresh cache, the plain solve and track compile neither the dual active-set QP nor the
-    step's rows tail (numba prunes them from the version without extras); a user's rows do."""
+    """In a fresh cache, the plain solve and track do not compile the dual active-set QP (numba
+    prunes the rows tail from the step's version without extras); a user's rows compile it, with
+    their own entry."""
     import os
     import subprocess
     import sys
