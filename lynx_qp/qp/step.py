@@ -355,36 +355,33 @@ def solve_with_rows(
     """
     n = c.shape[0]
     m = h.shape[0]
-    size = n + m
-    objective_H = np.eye(n)
-    objective_c = np.zeros(n)
-    if mode != SAFE_IDENTITY:
-        for i in range(n):
-            objective_c[i] = c[i]
-            for j in range(n):
-                objective_H[i, j] = H[i, j]
-    He = np.zeros((size, size))
-    ce = np.zeros(size)
-    lbe = np.empty(size)
-    ube = np.empty(size)
-    Ge = np.zeros((m, size))
-    for i in range(n):
-        He[i, i] = 1e-12
-        lbe[i] = lb[i]
-        ube[i] = ub[i]
-    for r in range(m):
-        He[n + r, n + r] = 1.0
-        lbe[n + r] = 0.0
-        ube[n + r] = math.inf
-        for j in range(n):
-            Ge[r, j] = G[r, j]
-        Ge[r, n + r] = -1.0
-    least = np.zeros(size)
-    relaxed = np.empty(m)
+    if mode == SAFE_IDENTITY:
+        objective_H = np.eye(n)
+        objective_c = np.zeros(n)
+    else:
+        objective_H = H
+        objective_c = c
+    none = np.zeros(0)
+    He, Ge = np.zeros((0, 0)), np.zeros((0, 0))  # the least-violation QP's, built when it is needed
+    ce, lbe, ube, least, relaxed = none, none, none, none, none
     flag = SOLVED_ROWS if mode == QP_FIRST else FALLBACK
     phase = 0 if mode == QP_FIRST else 1  # 0: the QP itself; 1: the least violation; 2: the rows relaxed
     while True:
         if phase == 1:
+            size = n + m
+            He, ce, lbe, ube = np.zeros((size, size)), np.zeros(size), np.empty(size), np.empty(size)
+            Ge, least, relaxed = np.zeros((m, size)), np.zeros(size), np.empty(m)
+            for i in range(n):
+                He[i, i] = 1e-12
+                lbe[i] = lb[i]
+                ube[i] = ub[i]
+            for r in range(m):
+                He[n + r, n + r] = 1.0
+                lbe[n + r] = 0.0
+                ube[n + r] = math.inf
+                for j in range(n):
+                    Ge[r, j] = G[r, j]
+                Ge[r, n + r] = -1.0
             P_H, P_c, P_lb, P_ub, P_G, P_h, P_x = He, ce, lbe, ube, Ge, h, least
         else:
             P_H, P_c, P_lb, P_ub, P_G, P_h, P_x = objective_H, objective_c, lb, ub, G, h if phase == 0 else relaxed, dq
