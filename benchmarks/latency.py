@@ -23,8 +23,9 @@ minimiser was the answer) and "bound-active" (a velocity or position bound is ac
 methods take turns round by round; each call is timed alone; medians and p99 per class.
 No pass/fail targets: the figures are reported as measured.
 
-`track(q, target)` is timed apart, replayed along each trajectory in order (target = pose +
-v / 10: the command v at the gain 10 /s; the guide on, its default), each call followed by
+`track(q, target)` is timed apart (as built, with the weights per call, and with the user's
+Limit of 3 rows), replayed along each trajectory in order (target = pose + v / 10: the command
+v at the gain 10 /s; the guide on, its default), each call followed by
 numpy DLS on the same state: the guide's rules look at consecutive calls (is the target the
 one held, was the last step near a singularity), so shuffled states would time a guide that
 jumps between unrelated targets, following each near a singularity, which no loop does.
@@ -108,9 +109,10 @@ def track_along(
     position = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
     tracker = lq.QPController(robot, DT, weights=position)
     per_call = lq.QPController(robot, DT)  # the same weights given with each call
+    with_rows = lq.QPController(robot, DT, weights=position, limits=[ThreeRows()])
     damping2 = np.eye(3) * 0.05**2
     times: dict[str, dict[str, list[float]]] = {
-        c: {"track": [], "track_weights": [], "dls": []} for c in ("easy", "bound-active")
+        c: {"track": [], "track_weights": [], "track_rows": [], "dls": []} for c in ("easy", "bound-active")
     }
     perf = time.perf_counter
     prepared = []
@@ -122,6 +124,7 @@ def track_along(
         for Q, V, easy, targets in prepared:
             tracker.reset()
             per_call.reset()
+            with_rows.reset()
             for k in range(len(Q)):
                 q, target, v = Q[k], targets[k], V[k]
                 start = perf()
@@ -131,6 +134,9 @@ def track_along(
                 per_call.track(q, target, weights=position)
                 t_weights = perf() - start
                 start = perf()
+                with_rows.track(q, target)
+                t_rows = perf() - start
+                start = perf()
                 J = robot.jacobian(q)[:3]
                 J.T @ np.linalg.solve(J @ J.T + damping2, v)
                 t_dls = perf() - start
@@ -138,6 +144,7 @@ def track_along(
                     bucket = times["easy" if easy[k] else "bound-active"]
                     bucket["track"].append(t_track)
                     bucket["track_weights"].append(t_weights)
+                    bucket["track_rows"].append(t_rows)
                     bucket["dls"].append(t_dls)
     return {c: {m: np.array(v) * 1e6 for m, v in bucket.items()} for c, bucket in times.items()}
 
@@ -272,6 +279,9 @@ def main() -> None:
         ratios[label]["qp_track_weights_per_call_over_numpy_dls"] = float(
             np.median(values["track_weights"]) / np.median(values["dls"])
         )
+        ratios[label]["qp_track_three_rows_over_numpy_dls"] = float(
+            np.median(values["track_rows"]) / np.median(values["dls"])
+        )
     print("timing guided track against solve on closed loops to held targets...", flush=True)
     guide = guided_track_cost(robot, reach_targets(robot, 20 if args.quick else 100), 300, DT)
     info = machine()
@@ -309,13 +319,16 @@ def main() -> None:
         "followed by numpy DLS on the same state):",
         "",
         "| class | steps | track median [us] | track p99 [us] | track, weights per call, median [us] "
-        "| numpy DLS median [us] | track / numpy DLS | track, weights per call / numpy DLS |",
-        "|---|---|---|---|---|---|---|---|",
+        "| track, a user Limit of 3 rows, median [us] | numpy DLS median [us] | track / numpy DLS "
+        "| track, weights per call / numpy DLS | track, a user Limit of 3 rows / numpy DLS |",
+        "|---|---|---|---|---|---|---|---|---|---|",
         *(
             f"| {label} | {len(values['track'])} | {np.median(values['track']):.1f} | "
             f"{np.percentile(values['track'], 99):.1f} | {np.median(values['track_weights']):.1f} | "
+            f"{np.median(values['track_rows']):.1f} | "
             f"{np.median(values['dls']):.1f} | {ratios[label]['qp_track_over_numpy_dls']:.2f} | "
-            f"{ratios[label]['qp_track_weights_per_call_over_numpy_dls']:.2f} |"
+            f"{ratios[label]['qp_track_weights_per_call_over_numpy_dls']:.2f} | "
+            f"{ratios[label]['qp_track_three_rows_over_numpy_dls']:.2f} |"
             for label, values in along.items()
         ),
         "",
