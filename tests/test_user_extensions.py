@@ -372,3 +372,60 @@ def test_weights_given_as_strings_or_bools_are_refused(robot: lq.LynxArm) -> Non
             controller.weights = bad  # type: ignore[assignment]
         with pytest.raises(lq.InvalidInputError, match="weights must be an array of numbers"):
             controller.track(np.zeros(5), robot.fk(np.zeros(5)), weights=bad)
+
+
+class _Rows(lq.Limit):
+    """compute_inequalities returning whatever it was given."""
+
+    def __init__(self, got: object) -> None:
+        self.got = got
+
+    def compute_inequalities(self, state: lq.StepState) -> object:
+        return self.got
+
+
+@pytest.mark.parametrize(
+    ("got", "message"),
+    [
+        ((np.eye(5)[:1], np.ones(1), "extra"), "gave a tuple of 3; it must return a pair of arrays, or None"),
+        (np.eye(5)[:1], "gave ndarray; it must return a pair"),
+        ((np.eye(5)[:1] * (1 + 1j), np.ones(1)), "gave G of dtype complex128; G and h must be real numbers"),
+        ((np.eye(5)[:1] > 0, np.ones(1)), "gave G of dtype bool; G and h must be real numbers"),
+        ((np.eye(5)[:1], np.array(["1"])), "gave h of dtype <U1; G and h must be real numbers"),
+    ],
+)
+def test_rows_that_are_not_a_pair_of_real_arrays_are_named(robot: lq.LynxArm, got: object, message: str) -> None:
+    controller = lq.QPController(robot, 0.01, limits=[_Rows(got)])
+    with pytest.raises(lq.InvalidInputError, match=re.escape(f"limit _Rows's compute_inequalities {message}")):
+        controller.solve(np.full(5, 0.1), [0.05, 0.0, 0.0])
+
+
+@pytest.mark.parametrize(
+    ("G", "h"),
+    [
+        (np.zeros((1, 5)), np.array([-1.0])),  # 0 . dq <= -1
+        (np.array([[1e-300, 0.0, 0.0, 0.0, 0.0]]), np.array([-1.0])),  # its norm underflows to 0
+        (np.eye(5)[:1], np.array([-np.inf])),
+    ],
+)
+@pytest.mark.parametrize("solver", ["compiled", "daqp"])
+def test_rows_no_dq_can_meet_are_infeasible_and_strict_raises(
+    robot: lq.LynxArm, G: np.ndarray, h: np.ndarray, solver: str
+) -> None:
+    q = np.array([0.1, 0.2, -0.3, 0.2, 0.0])
+    sol = lq.QPController(robot, 0.01, limits=[_Rows((G, h))], solver=solver).solve(q, [0.05, 0.0, 0.0])
+    assert sol.status & lq.Status.INFEASIBLE, sol.status
+    assert np.isfinite(sol.dq).all()
+    with pytest.raises(lq.InfeasibleError):
+        lq.QPController(robot, 0.01, limits=[_Rows((G, h))], solver=solver, strict=True).solve(q, [0.05, 0.0, 0.0])
+
+
+def test_contradicting_rows_with_another_solver_are_infeasible_and_strict_raises(robot: lq.LynxArm) -> None:
+    """dq_0 <= -1 and dq_0 >= 1: daqp fails, the compiled safe answer shows the rows cannot hold."""
+    rows = _Rows((np.array([[1.0, 0, 0, 0, 0], [-1.0, 0, 0, 0, 0]]), np.array([-1.0, -1.0])))
+    q = np.array([0.1, 0.2, -0.3, 0.2, 0.0])
+    sol = lq.QPController(robot, 0.01, limits=[rows], solver="daqp").solve(q, [0.05, 0.0, 0.0])
+    assert sol.status & lq.Status.INFEASIBLE and sol.solver == "fallback", (sol.status, sol.solver)
+    assert abs(sol.dq[0]) <= 1.0 + 1e-9  # between the two rows: each broken by at most 1 (least squares)
+    with pytest.raises(lq.InfeasibleError):
+        lq.QPController(robot, 0.01, limits=[rows], solver="daqp", strict=True).solve(q, [0.05, 0.0, 0.0])

@@ -137,6 +137,18 @@ def _constraints_of(limit: object, state: StepState) -> Constraints:
     rows = getattr(limit, "compute_inequalities", None)
     box = bounds(state) if bounds is not None else None
     row = rows(state) if rows is not None else None
+    name = type(limit).__name__
+    for method, got in (("compute_bounds", box), ("compute_inequalities", row)):
+        if got is not None and not (isinstance(got, (tuple, list)) and len(got) == 2):
+            what = f"a {type(got).__name__} of {len(got)}" if isinstance(got, (tuple, list)) else type(got).__name__
+            raise InvalidInputError(f"limit {name}'s {method} gave {what}; it must return a pair of arrays, or None")
+    for part, value in zip(("G", "h"), row or (), strict=False):
+        kind = np.asarray(value).dtype.kind
+        if kind not in "fiu":
+            raise InvalidInputError(
+                f"limit {name}'s compute_inequalities gave {part} of dtype {np.asarray(value).dtype}; "
+                "G and h must be real numbers (float or int)"
+            )
     lb, ub = (None, None) if box is None else box
     G, h = (None, None) if row is None else (np.atleast_2d(row[0]), np.atleast_1d(row[1]))
     return Constraints(lb, ub, G, h)

@@ -60,7 +60,7 @@ FRAMES = ("base", "tool")
 class QPController(Options):
     """Velocity-level IK by a QP with damping and hard joint limits, for `robot` at period dt [s].
 
-    damping: None (adaptive, scaled with the arm's reach: AdaptiveDamping.for_reach), a float
+    damping: None or "adaptive" (adaptive, scaled with the arm's reach: AdaptiveDamping.for_reach), a float
     (constant lambda), or a damping object. solver: "compiled" (the default: exact, compiled, box
     bounds and rows) or a name from `available_solvers()`. weights: the 6 default per-axis weights
     (vx vy vz wx wy wz); frame: "base" or "tool" axes for them and the command. position_gain:
@@ -245,21 +245,21 @@ class QPController(Options):
             elapsed = _clock() - start
             return Solution(out[0], status, elapsed, sigma, lam, solver, out, flags >> _SHIFT)
         notes = self._notes
-        if self._backend is None:
-            if self._strict and flags & core.INFEASIBLE:
-                raise InfeasibleError(
-                    "the limits cannot all hold at this q: the rows G dq <= h within the joint limits, or a user's "
-                    "bounds against them"
-                )
-            return core.finish(out, flags, sigma, lam, start, notes, COMPILED)
-        dq, flags, inaccurate = core.solve_with(self._backend, out, extras[0], extras[1], flags)
-        out[0] = dq
-        if inaccurate:
-            notes = (*notes, "solver_inaccurate")
-        if not flags & core.FALLBACK:
-            flags |= core.SOLVED_BOX
-        self._dq_prev[:] = dq
-        return core.finish(out, flags, sigma, lam, start, notes, self._backend.name)
+        if self._backend is not None:
+            dq, flags, inaccurate = core.solve_with(self._backend, out, extras[0], extras[1], flags)
+            out[0] = dq
+            if inaccurate:
+                notes = (*notes, "solver_inaccurate")
+            if not flags & core.FALLBACK:
+                flags |= core.SOLVED_BOX
+            self._dq_prev[:] = dq
+        if self._strict and flags & core.INFEASIBLE:
+            raise InfeasibleError(
+                "the limits cannot all hold at this q: the rows G dq <= h within the joint limits, or a user's "
+                "bounds against them"
+            )
+        solver = COMPILED if self._backend is None else self._backend.name
+        return core.finish(out, flags, sigma, lam, start, notes, solver)
 
     # -- the steps -----------------------------------------------------------------------------
 
@@ -300,6 +300,7 @@ class QPController(Options):
         if flags & _REFUSED:
             self._q(q)
             as_weights(w)
+            _asks_nothing(v_now, omega_now, w)
             _too_fast(v_now, omega_now)
         if flags & _UNCOMMON or self._backend is not None or self._notes:
             return self._finish(out, result, extras, start)
@@ -448,6 +449,18 @@ def _weights(value: ArrayLike) -> FloatArray:
     if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (6,):
         return value
     return as_weights(value)
+
+
+def _asks_nothing(v: FloatArray, omega: FloatArray, w: FloatArray) -> None:
+    """InvalidInputError when no commanded axis (not NaN; omega None leaves all three free) has a
+    weight above 0: such a step asks for nothing."""
+    xi = np.concatenate([v, omega])
+    if not np.any((w > 0.0) & ~np.isnan(xi)):
+        raise InvalidInputError(
+            f"weights {w.tolist()} weight no commanded axis of v = {v.tolist()}, omega = "
+            f"{'None' if np.isnan(omega).all() else omega.tolist()} (NaN entries, and omega None, leave "
+            "their axes free): the step would ask for nothing; weight at least one commanded axis"
+        )
 
 
 def _too_fast(v: FloatArray, omega: FloatArray) -> None:

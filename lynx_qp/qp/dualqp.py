@@ -58,6 +58,9 @@ def dual_qp(
         for i in range(n):
             total += G[r, i] * G[r, i]
         norm[2 * n + r] = math.sqrt(total)
+    for j in range(total_rows):  # a row no dq can meet: a bound of -inf, or 0 . x <= a negative bound
+        if bound[j] == -math.inf or (norm[j] == 0.0 and bound[j] < 0.0):
+            return INFEASIBLE
     active = np.empty(n, dtype=np.int64)
     u = np.empty(n + 1)
     k = 0

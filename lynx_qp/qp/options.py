@@ -133,7 +133,8 @@ class Options:
 
     @damping.setter
     def damping(self, value: float | ConstantDamping | AdaptiveDamping | None) -> None:
-        self._damping = AdaptiveDamping.for_reach(self._robot.reach) if value is None else core.as_damping(value)
+        adaptive = value is None or (isinstance(value, str) and value == "adaptive")
+        self._damping = AdaptiveDamping.for_reach(self._robot.reach) if adaptive else core.as_damping(value)
         self._stale()
 
     @property

@@ -346,7 +346,8 @@ def solve_with_rows(
     INFEASIBLE or FALLBACK.
 
     When the rows cannot all hold (INFEASIBLE), the QP fails (FALLBACK), or at once in the modes
-    SAFE and SAFE_IDENTITY (FALLBACK), the safe answer: dq within the box that breaks the
+    SAFE and SAFE_IDENTITY (FALLBACK), the safe answer (INFEASIBLE whenever its least violation
+    shows that the rows cannot all hold): dq within the box that breaks the
     rows least, the objective deciding among those. First the least squared violation s* (a QP in
     (dq, s): G dq - s <= h, s >= 0, dq barely regularised), then the objective's minimiser under the
     rows relaxed by s* (rows that can hold get s* = 0 to rounding and hold); if that fails, the
@@ -393,12 +394,16 @@ def solve_with_rows(
             phase = 1
         elif phase == 1:
             if status != OPTIMAL:
+                if status == ROWS_INFEASIBLE:  # even with slack (a bound of -inf): the rows cannot hold
+                    flag = INFEASIBLE
                 for i in range(n):
                     dq[i] = min(max(0.0, lb[i]), ub[i])
                 break
             for r in range(m):
                 slack = least[n + r]
                 relaxed[r] = h[r] + (slack * (1.0 + 1e-9) + 1e-12 if slack > 1e-12 else 0.0)  # rounding: no slack
+                if slack > 1e-9 * (1.0 + abs(h[r])):  # the rows cannot all hold (whatever a solver said)
+                    flag = INFEASIBLE
             phase = 2
         else:
             if status != OPTIMAL:
@@ -553,8 +558,8 @@ def solve_with(
         dq = np.zeros(n)
         scale = max(1.0, float(np.max(np.abs(np.diag(H))))) if finite else 1.0
         H_safe = H + 1e-10 * scale * np.eye(n) if finite else np.eye(n)
-        solve_with_rows(H_safe, c, lb, ub, G, h, SAFE if finite else SAFE_IDENTITY, dq)
-        return dq, flags | FALLBACK, False
+        flag = solve_with_rows(H_safe, c, lb, ub, G, h, SAFE if finite else SAFE_IDENTITY, dq)
+        return dq, flags | FALLBACK | flag, False  # and INFEASIBLE where the rows cannot all hold
     dq = np.asarray(solved, dtype=np.float64)
     if not backend.exact and not rows:
         refined = dq.copy()
@@ -659,11 +664,17 @@ def step(
 
 
 def as_damping(damping: object) -> ConstantDamping | AdaptiveDamping:
-    """None (adaptive, its defaults), a float (constant lambda) or a damping object."""
-    if damping is None:
+    """None or "adaptive" (adaptive, its defaults), a float (constant lambda) or a damping object;
+    any other string is refused, naming what is allowed."""
+    if damping is None or (isinstance(damping, str) and damping == "adaptive"):
         return AdaptiveDamping()
     if isinstance(damping, (ConstantDamping, AdaptiveDamping)):
         return damping
+    if isinstance(damping, str):
+        raise InvalidInputError(
+            f"damping must be None or 'adaptive' (adaptive), a number from 0 to 1000 (a constant lambda), or "
+            f"lq.ConstantDamping / lq.AdaptiveDamping; got {damping!r}"
+        )
     return ConstantDamping(damping)  # type: ignore[arg-type]
 
 
@@ -689,7 +700,8 @@ def solve_command(
     q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64], params: FloatArray
 ) -> int:
     """solve's checks and its command xi = [v, omega] (NaN axes weight 0) written into the primary
-    frame task (the program's first term); 0, or BAD_INPUT (q not finite), BAD_WEIGHTS, TOO_FAST
+    frame task (the program's first term); 0, or BAD_INPUT (q not finite), BAD_WEIGHTS (also when
+    no commanded axis has a weight: the step would ask for nothing), TOO_FAST
     (an entry of xi beyond MAX_SPEED, inf too), with nothing written."""
     n = q.shape[0]
     total = 0.0
@@ -698,6 +710,12 @@ def solve_command(
     if not math.isfinite(total):
         return BAD_INPUT
     if not valid_weights(w):
+        return BAD_WEIGHTS
+    weighted = False  # some commanded axis (not NaN: omega None is NaN) has a weight
+    for i in range(6):
+        if w[i] > 0.0 and not math.isnan(v[i] if i < 3 else omega[i - 3]):
+            weighted = True
+    if not weighted:
         return BAD_WEIGHTS
     for i in range(6):
         if abs(v[i] if i < 3 else omega[i - 3]) > MAX_SPEED:  # inf too (NaN is not: an unconstrained axis)

@@ -397,3 +397,29 @@ def test_a_one_row_list_takes_the_general_path(robot: lq.LynxArm) -> None:
     row = np.array([1.0, 1.0, 0.0, 0.0, 0.0])
     assert row @ lq.QPController(robot).solve(q, v).dq > 0.01  # the row binds
     assert row @ lq.QPController(robot, limits=[Listed()]).solve(q, v).dq <= 0.01 + 1e-9
+
+
+@pytest.mark.parametrize(
+    ("v", "omega", "weights"),
+    [
+        ([0.05, 0.0, 0.0], None, [0, 0, 0, 1, 1, 1]),  # omega None leaves the weighted axes free
+        ([np.nan, np.nan, np.nan], [0.0, 0.0, 0.1], [1, 1, 1, 0, 0, 0]),
+    ],
+)
+def test_a_solve_that_weights_no_commanded_axis_is_refused(
+    robot: lq.LynxArm, v: list[float], omega: list[float] | None, weights: list[float]
+) -> None:
+    controller = lq.QPController(robot, 0.01)
+    with pytest.raises(lq.InvalidInputError, match=r"weight no commanded axis .* the step would ask for nothing"):
+        controller.solve(np.full(5, 0.1), v, omega, weights=weights)
+    assert controller.solve(np.full(5, 0.1), [0.05, 0.0, 0.0], None, weights=[1, 0, 0, 1, 1, 1]).status == "optimal"
+
+
+def test_damping_adaptive_by_name_is_the_default_and_other_words_are_named(robot: lq.LynxArm) -> None:
+    q, v = np.array([0.0, 0.0, -np.pi / 2 + 1e-3, 0.0, 0.0]), np.array([0.05, 0.0, 0.0])  # near a singularity
+    named = lq.QPController(robot, 0.01, damping="adaptive").solve(q, v)
+    default = lq.QPController(robot, 0.01).solve(q, v)
+    np.testing.assert_array_equal(named.dq, default.dq)
+    assert named.damping == default.damping
+    with pytest.raises(lq.InvalidInputError, match=r"damping must be None or 'adaptive'.*got 'adaptiv'"):
+        lq.QPController(robot, 0.01, damping="adaptiv")
