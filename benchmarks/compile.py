@@ -5,14 +5,17 @@ process with an empty numba cache (NUMBA_CACHE_DIR set to a new temporary folder
 lynx_qp, builds a Lynx controller and times, in order, its first calls:
 
 - `solve(q, v)` (the default call form: it compiles what the step uses),
-- then `track(q, T)` (what track adds: its checks, the guide's test),
+- then `track(q, T)` (what track adds: its checks, the guide's per-call test),
+- then 30 `track` calls toward a target held from call to call (the guide's first search:
+  solve_ik's kernels and the ranking of its answers),
 - then `solve` with a user's Limit of 3 rows (what the compiled rows solver adds);
 
-then a second process on the same, now filled, cache times the same three calls (loading the
-kernels from disk). `import lynx_qp` is timed in each process too. Two more fresh processes
-show a first use that comes alone: `lq.step(cfg, [FrameTask], dt)` first, and `solve` with the
-3-row Limit first. Medians over the rounds (3, 1 with --quick); every round's figures are kept
-in the JSON. No pass/fail targets.
+then a second process on the same, now filled, cache times the same calls (loading the kernels
+from disk). The targets (robot.fk) and lq.step's Configuration are made before the clock
+starts. `import lynx_qp` is timed in each process too. Two more fresh processes show a first
+use that comes alone: `lq.step(cfg, [FrameTask], dt)` first, and `solve` with the 3-row Limit
+first. Medians over the rounds (3, 1 with --quick); every round's figures are kept in the JSON.
+No pass/fail targets.
 """
 
 from __future__ import annotations
@@ -52,11 +55,22 @@ robot = lq.lynx()
 q = np.array([0.1, 0.2, -0.3, 0.1, 0.0])
 plain = lq.QPController(robot, dt=0.01)
 rows = lq.QPController(robot, dt=0.01, limits=[Rows()])
+near, far = robot.fk(q + 0.05), robot.fk(q + 0.8)  # (fk compiles here, before the clock)
+configuration = lq.Configuration(robot, q)
+tasks = [lq.FrameTask(None, near)]
+
+
+def guided():  # a target held from call to call: the guide searches it with solve_ik's starts
+    for _ in range(30):
+        plain.track(q, far)
+
+
 calls = {
     "solve": lambda: plain.solve(q, np.array([0.01, 0.0, 0.0])),
-    "track": lambda: plain.track(q, robot.fk(q + 0.05)),
+    "track": lambda: plain.track(q, near),
+    "track toward a held target (the guide's first search)": guided,
     "solve with a 3-row Limit": lambda: rows.solve(q, np.array([0.01, 0.0, 0.0])),
-    "lq.step": lambda: lq.step(lq.Configuration(robot, q), [lq.FrameTask(None, robot.fk(q + 0.05))], 0.01),
+    "lq.step": lambda: lq.step(configuration, tasks, 0.01),
 }
 times = {"import": imported}
 for name in sys.argv[1:]:
@@ -65,7 +79,8 @@ for name in sys.argv[1:]:
     times[name] = time.perf_counter() - start
 print(json.dumps(times))
 """
-CALLS = ("import", "solve", "track", "solve with a 3-row Limit")
+GUIDED = "track toward a held target (the guide's first search)"
+CALLS = ("import", "solve", "track", GUIDED, "solve with a 3-row Limit")
 ALONE = ("lq.step", "solve with a 3-row Limit")
 
 
@@ -122,7 +137,7 @@ def main() -> None:
         label = "`import lynx_qp`" if key == "import" else f"first `{key}`"
         lines.append(f"| {label} | {median(fresh, key):.2f} | {median(cached, key):.3f} |")
     total = [sum(run[k] for k in CALLS) for run in fresh]
-    lines += ["", f"- all four in a fresh cache: {float(np.median(total)):.1f} s (median)."]
+    lines += ["", f"- all of them in a fresh cache: {float(np.median(total)):.1f} s (median)."]
     for name in ALONE:
         lines.append(f"- first use alone, a fresh cache: `{name}` {median(alone[name], name):.2f} s.")
     payload = {"machine": machine(), "rounds": rounds, "fresh": fresh, "cached": cached, "alone": alone}

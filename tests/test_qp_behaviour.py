@@ -171,10 +171,6 @@ def test_property_finite_within_limits_and_optimal(
     for _ in range(3):
         xi = rng.normal(size=6) * scale
         xi[np.array(nan)] = np.nan
-        if not np.any((np.array(weights) > 0) & ~np.isnan(xi)):  # no weighted axis commanded: asks for nothing
-            with pytest.raises(lq.InvalidInputError, match="the step would ask for nothing"):
-                controller.solve(q, xi[:3], xi[3:], weights=weights)
-            return
         sol = controller.solve(q, xi[:3], xi[3:], weights=weights)
         exact = reference.solve(q, xi[:3], xi[3:], weights=weights)
         assert np.isfinite(sol.dq).all()

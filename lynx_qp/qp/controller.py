@@ -300,7 +300,6 @@ class QPController(Options):
         if flags & _REFUSED:
             self._q(q)
             as_weights(w)
-            _asks_nothing(v_now, omega_now, w)
             _too_fast(v_now, omega_now)
         if flags & _UNCOMMON or self._backend is not None or self._notes:
             return self._finish(out, result, extras, start)
@@ -356,6 +355,8 @@ class QPController(Options):
             self._params[core.DECIDED] = 1.0
             if rows is not None:
                 result = _track_rows(self._model, q_now, target, ff, w, rows[0], rows[1], out)
+            elif not self._has_user:  # the plain entry again (the version with extras holds the rows solver)
+                result = _track_plain(self._model, q_now, target, ff, w, out)
             else:
                 result = core.track_entry(
                     self._table, q_now, target, ff, w, self._program, self._params, self._guide_state, *extras, out
@@ -449,18 +450,6 @@ def _weights(value: ArrayLike) -> FloatArray:
     if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (6,):
         return value
     return as_weights(value)
-
-
-def _asks_nothing(v: FloatArray, omega: FloatArray, w: FloatArray) -> None:
-    """InvalidInputError when no commanded axis (not NaN; omega None leaves all three free) has a
-    weight above 0: such a step asks for nothing."""
-    xi = np.concatenate([v, omega])
-    if not np.any((w > 0.0) & ~np.isnan(xi)):
-        raise InvalidInputError(
-            f"weights {w.tolist()} weight no commanded axis of v = {v.tolist()}, omega = "
-            f"{'None' if np.isnan(omega).all() else omega.tolist()} (NaN entries, and omega None, leave "
-            "their axes free): the step would ask for nothing; weight at least one commanded axis"
-        )
 
 
 def _too_fast(v: FloatArray, omega: FloatArray) -> None:

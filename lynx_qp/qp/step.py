@@ -352,7 +352,7 @@ def solve_with_rows(
     (dq, s): G dq - s <= h, s >= 0, dq barely regularised), then the objective's minimiser under the
     rows relaxed by s* (rows that can hold get s* = 0 to rounding and hold); if that fails, the
     first QP's dq, and if the first fails too, the smallest dq in the box. The three QPs share one
-    call of dual_qp (its compiled code appears once).
+    call of dual_qp (one call site for LLVM to optimise where there were three: it compiles faster).
     """
     n = c.shape[0]
     m = h.shape[0]
@@ -395,7 +395,7 @@ def solve_with_rows(
         elif phase == 1:
             if status != OPTIMAL:
                 if status == ROWS_INFEASIBLE:  # even with slack (a bound of -inf): the rows cannot hold
-                    flag = INFEASIBLE
+                    flag |= INFEASIBLE
                 for i in range(n):
                     dq[i] = min(max(0.0, lb[i]), ub[i])
                 break
@@ -403,7 +403,7 @@ def solve_with_rows(
                 slack = least[n + r]
                 relaxed[r] = h[r] + (slack * (1.0 + 1e-9) + 1e-12 if slack > 1e-12 else 0.0)  # rounding: no slack
                 if slack > 1e-9 * (1.0 + abs(h[r])):  # the rows cannot all hold (whatever a solver said)
-                    flag = INFEASIBLE
+                    flag |= INFEASIBLE
             phase = 2
         else:
             if status != OPTIMAL:
@@ -700,8 +700,7 @@ def solve_command(
     q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64], params: FloatArray
 ) -> int:
     """solve's checks and its command xi = [v, omega] (NaN axes weight 0) written into the primary
-    frame task (the program's first term); 0, or BAD_INPUT (q not finite), BAD_WEIGHTS (also when
-    no commanded axis has a weight: the step would ask for nothing), TOO_FAST
+    frame task (the program's first term); 0, or BAD_INPUT (q not finite), BAD_WEIGHTS, TOO_FAST
     (an entry of xi beyond MAX_SPEED, inf too), with nothing written."""
     n = q.shape[0]
     total = 0.0
@@ -710,12 +709,6 @@ def solve_command(
     if not math.isfinite(total):
         return BAD_INPUT
     if not valid_weights(w):
-        return BAD_WEIGHTS
-    weighted = False  # some commanded axis (not NaN: omega None is NaN) has a weight
-    for i in range(6):
-        if w[i] > 0.0 and not math.isnan(v[i] if i < 3 else omega[i - 3]):
-            weighted = True
-    if not weighted:
         return BAD_WEIGHTS
     for i in range(6):
         if abs(v[i] if i < 3 else omega[i - 3]) > MAX_SPEED:  # inf too (NaN is not: an unconstrained axis)

@@ -406,13 +406,15 @@ def test_a_one_row_list_takes_the_general_path(robot: lq.LynxArm) -> None:
         ([np.nan, np.nan, np.nan], [0.0, 0.0, 0.1], [1, 1, 1, 0, 0, 0]),
     ],
 )
-def test_a_solve_that_weights_no_commanded_axis_is_refused(
+def test_a_solve_that_weights_no_commanded_axis_moves_nothing(
     robot: lq.LynxArm, v: list[float], omega: list[float] | None, weights: list[float]
 ) -> None:
-    controller = lq.QPController(robot, 0.01)
-    with pytest.raises(lq.InvalidInputError, match=r"weight no commanded axis .* the step would ask for nothing"):
-        controller.solve(np.full(5, 0.1), v, omega, weights=weights)
-    assert controller.solve(np.full(5, 0.1), [0.05, 0.0, 0.0], None, weights=[1, 0, 0, 1, 1, 1]).status == "optimal"
+    """Nothing weighted is asked for (as the course's all-NaN command): dq = 0 without a posture."""
+    sol = lq.QPController(robot, 0.01).solve(np.full(5, 0.1), v, omega, weights=weights)
+    assert sol.status == "optimal"
+    np.testing.assert_array_equal(sol.dq, np.zeros(5))
+    moving = lq.QPController(robot, 0.01).solve(np.full(5, 0.1), [0.05, 0.0, 0.0], None, weights=[1, 0, 0, 1, 1, 1])
+    assert np.abs(moving.dq).max() > 1e-3  # one weighted commanded axis moves the arm
 
 
 def test_damping_adaptive_by_name_is_the_default_and_other_words_are_named(robot: lq.LynxArm) -> None:

@@ -180,7 +180,11 @@ robot = lq.lynx()
 q = np.array([0.1, 0.2, -0.3, 0.1, 0.0])
 plain = lq.QPController(robot, dt=0.01)
 plain.solve(q, np.array([0.01, 0.0, 0.0]))
-plain.track(q, robot.fk(q + 0.05))
+held = robot.fk(q + 0.8)
+for _ in range(30):  # a held target: the guide decides in Python and the step runs again
+    plain.track(q, held)
+assert plain._guide.searched, "the guide did not search the held target"
+lq.step(lq.Configuration(robot, q), [lq.FrameTask(None, held)], 0.01)
 print(len(dualqp.dual_qp.signatures), len(step.solve_rows.signatures))
 
 
@@ -195,9 +199,9 @@ print(len(dualqp.dual_qp.signatures), len(step.solve_rows.signatures))
 
 
 def test_solve_and_track_without_rows_compile_no_rows_solver(tmp_path: Path) -> None:
-    """In a fresh cache, the plain solve and track do not compile the dual active-set QP (numba
-    prunes the rows tail from the step's version without extras); a user's rows compile it, with
-    their own entry."""
+    """In a fresh cache, the plain solve, track toward a held target (the guide deciding, the
+    step run again) and lq.step do not compile the dual active-set QP (numba prunes the rows tail
+    from the step's version without extras); a user's rows compile it, with their own entry."""
     import os
     import subprocess
     import sys
@@ -210,3 +214,63 @@ def test_solve_and_track_without_rows_compile_no_rows_solver(tmp_path: Path) -> 
     without_rows, with_rows = result.stdout.split("\n")[:2]
     assert without_rows == "0 0", result.stdout
     assert with_rows == "1 1", result.stdout
+
+
+class _Pin(lq.Limit):
+    """Box bounds lb <= dq <= ub of a user's own."""
+
+    def __init__(self, lb: np.ndarray, ub: np.ndarray) -> None:
+        self.lb, self.ub = lb, ub
+
+    def compute_bounds(self, state: lq.StepState) -> tuple[np.ndarray, np.ndarray]:
+        return self.lb, self.ub
+
+
+class _Huge(lq.Task):
+    """A task whose objective overflows (H = 1e308 I): the step's QP is not finite."""
+
+    def compute_objective(self, state: lq.StepState) -> tuple[float, np.ndarray]:
+        return 1e308, np.full(state.q.shape[0], 1e308)
+
+
+CONTRADICTING = (np.array([[1.0, 0, 0, 0, 0], [-1.0, 0, 0, 0, 0]]), np.array([-1.0, -1.0]))  # dq_0 <= -1, >= 1
+
+
+def _pinned_answer(robot: lq.LynxArm, q: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The objective's minimiser with dq_0 = 0, the least-violation set of CONTRADICTING (by the
+    box QP, no rows)."""
+    pin = _Pin(np.array([0.0, -np.inf, -np.inf, -np.inf, -np.inf]), np.array([0.0, np.inf, np.inf, np.inf, np.inf]))
+    return lq.step(lq.Configuration(robot, q), [lq.FrameTask(None, target)], 0.01, limits=[pin]).dq
+
+
+def test_rows_that_cannot_hold_give_the_objectives_best_among_their_least_violations(robot: lq.LynxArm) -> None:
+    q = np.array([0.1, 0.2, -0.3, 0.2, 0.0])
+    target = robot.fk(q + np.array([0.0, 0.05, -0.05, 0.05, 0.1]))
+    expected = _pinned_answer(robot, q, target)
+    assert np.abs(expected[1:]).max() > 1e-3  # the objective moves the other joints
+    sol = lq.step(lq.Configuration(robot, q), [lq.FrameTask(None, target)], 0.01, limits=[_Rows(*CONTRADICTING)])
+    assert sol.status & lq.Status.INFEASIBLE
+    np.testing.assert_allclose(sol.dq, expected, atol=1e-8)  # (the rows relaxed by s* (1 + 1e-9) + 1e-12)
+    controller = lq.QPController(robot, 0.01, limits=[_Rows(*CONTRADICTING)], solver="daqp")
+    controller._backend.solve = lambda *args: None  # type: ignore[union-attr]  # the solver fails: the safe answer
+    failed = controller.track(q, target)
+    assert failed.status & lq.Status.INFEASIBLE and failed.solver == "fallback"
+    np.testing.assert_allclose(failed.dq, expected, atol=1e-8)
+
+
+def test_a_qp_that_is_not_finite_with_rows_gives_the_least_violation_nearest_zero(robot: lq.LynxArm) -> None:
+    q = np.array([0.1, 0.2, -0.3, 0.2, 0.0])
+    cfg = lq.Configuration(robot, q)
+    sol = lq.step(cfg, [lq.FrameTask(None, robot.fk(q)), _Huge()], 0.01, limits=[_Rows(*CONTRADICTING)])
+    assert sol.status & lq.Status.SOLVER_FALLBACK and sol.solver == "fallback"
+    np.testing.assert_allclose(sol.dq, np.zeros(5), atol=1e-9)  # dq_0 = 0 breaks the rows least; I decides the rest
+
+
+def test_a_users_bounds_that_leave_a_joint_nothing_are_infeasible_and_the_joint_limits_hold(
+    robot: lq.LynxArm,
+) -> None:
+    q = np.array([0.1, 0.2, -0.3, 0.2, 0.0])
+    above = _Pin(np.array([5.0, -np.inf, -np.inf, -np.inf, -np.inf]), np.full(5, np.inf))  # dq_0 >= 5 > dq_max
+    sol = lq.step(lq.Configuration(robot, q), [lq.FrameTask(None, robot.fk(q))], 0.01, limits=[above])
+    assert sol.status & lq.Status.INFEASIBLE
+    assert np.all(np.abs(sol.dq) <= robot.dq_max + 1e-12)
