@@ -274,3 +274,11 @@ def test_a_users_bounds_that_leave_a_joint_nothing_are_infeasible_and_the_joint_
     sol = lq.step(lq.Configuration(robot, q), [lq.FrameTask(None, robot.fk(q))], 0.01, limits=[above])
     assert sol.status & lq.Status.INFEASIBLE
     assert np.all(np.abs(sol.dq) <= robot.dq_max + 1e-12)
+
+
+def test_a_qp_that_is_not_finite_without_rows_gives_the_smallest_dq_in_the_bounds(robot: lq.LynxArm) -> None:
+    q = robot.q_max + 0.01  # outside the limits: the bounds only move it back, dq <= -0.5 rad/s
+    sol = lq.step(lq.Configuration(robot, q), [lq.FrameTask(None, robot.fk(q)), _Huge()], 0.01)
+    assert sol.status & lq.Status.SOLVER_FALLBACK and sol.solver == "fallback"
+    np.testing.assert_allclose(sol.dq, sol.ub, atol=1e-12)  # the dq nearest 0 within the bounds
+    assert np.all(sol.ub < 0.0)
