@@ -423,5 +423,8 @@ def test_damping_adaptive_by_name_is_the_default_and_other_words_are_named(robot
     default = lq.QPController(robot, 0.01).solve(q, v)
     np.testing.assert_array_equal(named.dq, default.dq)
     assert named.damping == default.damping
+    changed = lq.QPController(robot, 0.01, damping=0.5)
+    changed.damping = "adaptive"  # live: as a controller built with it
+    np.testing.assert_array_equal(changed.solve(q, v).dq, default.dq)
     with pytest.raises(lq.InvalidInputError, match=r"damping must be None or 'adaptive'.*got 'adaptiv'"):
         lq.QPController(robot, 0.01, damping="adaptiv")
