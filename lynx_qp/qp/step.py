@@ -289,8 +289,7 @@ def _step_core(
     if E2 is not None and E1 is not None and options[1] != 0.0 and E1.shape[0] > 3 * n:
         flags |= solve_with_rows(H, c, lb, ub, E2[n:], E1[3 * n :], QP_FIRST if finite else SAFE_IDENTITY, dq)
     elif not finite or box_qp(H, c, lb, ub, dq) != OPTIMAL:
-        for i in range(n):  # the smallest dq within the bounds
-            dq[i] = min(max(0.0, lb[i]), ub[i])
+        _nearest_zero(lb, ub, dq)
         flags |= FALLBACK
     else:
         flags |= SOLVED_BOX
@@ -298,6 +297,15 @@ def _step_core(
 
 
 _step_core = helper(_step_core)
+
+
+def _nearest_zero(lb: FloatArray, ub: FloatArray, dq: FloatArray) -> None:
+    """dq = the smallest dq within lb <= dq <= ub (0 clipped into the bounds): the fallback's answer."""
+    for i in range(dq.shape[0]):
+        dq[i] = min(max(0.0, lb[i]), ub[i])
+
+
+_nearest_zero = inline(_nearest_zero)
 
 
 def _add_user_terms(
@@ -396,8 +404,7 @@ def solve_with_rows(
             if status != OPTIMAL:
                 if status == ROWS_INFEASIBLE:  # even with slack (a bound of -inf): the rows cannot hold
                     flag |= INFEASIBLE
-                for i in range(n):
-                    dq[i] = min(max(0.0, lb[i]), ub[i])
+                _nearest_zero(lb, ub, dq)
                 break
             for r in range(m):
                 slack = least[n + r]
