@@ -12,8 +12,9 @@ lynx_qp, builds a Lynx controller and times, in order, its first calls:
 
 then a second process on the same, now filled, cache times the same calls (loading the kernels
 from disk). The targets (robot.fk) and lq.step's Configuration are made before the clock
-starts. `import lynx_qp` is timed in each process too. Two more fresh processes show a first
-use that comes alone: `lq.step(cfg, [FrameTask], dt)` first, and `solve` with the 3-row Limit
+starts. `import lynx_qp` is timed in each process too. Three more fresh processes show a first
+use that comes alone: `lq.step(cfg, [FrameTask], dt)` first, a track loop toward a held
+target first (the first track, then the guide's first search), and `solve` with the 3-row Limit
 first. Medians over the rounds (3, 1 with --quick); every round's figures are kept in the JSON.
 No pass/fail targets.
 """
@@ -81,7 +82,11 @@ print(json.dumps(times))
 """
 GUIDED = "track toward a held target (the guide's first search)"
 CALLS = ("import", "solve", "track", GUIDED, "solve with a 3-row Limit")
-ALONE = ("lq.step", "solve with a 3-row Limit")
+ALONE = {  # a first use that comes alone: its label, the calls it makes (their times summed)
+    "lq.step": ("lq.step",),
+    "a track loop toward a held target (first track, then the guide's first search)": ("track", GUIDED),
+    "solve with a 3-row Limit": ("solve with a 3-row Limit",),
+}
 
 
 def probe(cache: Path, calls: tuple[str, ...]) -> dict[str, float]:
@@ -104,7 +109,7 @@ def main() -> None:
     rounds = 1 if args.quick else 3
     fresh: list[dict[str, float]] = []
     cached: list[dict[str, float]] = []
-    alone: dict[str, list[dict[str, float]]] = {name: [] for name in ALONE}
+    alone: dict[str, list[dict[str, float]]] = {label: [] for label in ALONE}
     for r in range(rounds):
         folder = Path(tempfile.mkdtemp(prefix="lynx-qp-compile-"))
         try:
@@ -112,10 +117,10 @@ def main() -> None:
             cached.append(probe(folder, CALLS[1:]))
         finally:
             shutil.rmtree(folder, ignore_errors=True)
-        for name in ALONE:
+        for label, calls in ALONE.items():
             folder = Path(tempfile.mkdtemp(prefix="lynx-qp-compile-"))
             try:
-                alone[name].append(probe(folder, (name,)))
+                alone[label].append(probe(folder, calls))
             finally:
                 shutil.rmtree(folder, ignore_errors=True)
         print(f"round {r + 1}/{rounds}: first solve {fresh[-1]['solve']:.1f} s", file=sys.stderr, flush=True)
@@ -138,8 +143,9 @@ def main() -> None:
         lines.append(f"| {label} | {median(fresh, key):.2f} | {median(cached, key):.3f} |")
     total = [sum(run[k] for k in CALLS) for run in fresh]
     lines += ["", f"- all of them in a fresh cache: {float(np.median(total)):.1f} s (median)."]
-    for name in ALONE:
-        lines.append(f"- first use alone, a fresh cache: `{name}` {median(alone[name], name):.2f} s.")
+    for label, calls in ALONE.items():
+        seconds = float(np.median([sum(run[call] for call in calls) for run in alone[label]]))
+        lines.append(f"- first use alone, a fresh cache: {label} {seconds:.2f} s.")
     payload = {"machine": machine(), "rounds": rounds, "fresh": fresh, "cached": cached, "alone": alone}
     folder = save("compile", payload, "\n".join(lines), args.out)
     print("\n".join(lines))

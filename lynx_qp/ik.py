@@ -26,6 +26,7 @@ from ._jit import R1, R2, W1, W2, boolean, f8, i8, njit
 from .arm import SerialArm
 from .exceptions import InvalidInputError
 from .lie import pose_error
+from .linalg import cholesky, solve_lower, solve_upper
 
 FloatArray = NDArray[np.float64]
 
@@ -108,6 +109,10 @@ def bounded_lm(
     mu = 1e-3
     g = np.empty(n)
     A = np.empty((n, n))
+    L = np.empty((n, n))
+    free = np.empty(n, dtype=np.bool_)
+    rhs = np.empty(n)
+    step = np.empty(n)
     trial = np.empty(n)
     for _ in range(iterations):
         if cost <= tol * tol:
@@ -117,10 +122,9 @@ def bounded_lm(
             for k in range(6):
                 total += J[k, a] * w[k] * r[k]
             g[a] = total
-        free = np.ones(n, dtype=np.bool_)
         for a in range(n):
-            if (q[a] <= lower[a] and g[a] > 0.0) or (q[a] >= upper[a] and g[a] < 0.0):
-                free[a] = False
+            free[a] = not ((q[a] <= lower[a] and g[a] > 0.0) or (q[a] >= upper[a] and g[a] < 0.0))
+            rhs[a] = -g[a] if free[a] else 0.0
         for a in range(n):
             for b in range(n):
                 total = 0.0
@@ -129,7 +133,13 @@ def bounded_lm(
                         total += J[k, a] * J[k, b] * w[k] * w[k]
                 A[a, b] = total
             A[a, a] += mu * (1.0 + A[a, a]) if free[a] else 1.0
-        step = np.linalg.solve(A, -g * free)
+        if not cholesky(A, 0.0, 0.0, L):  # positive definite but for rounding: damp more
+            mu *= 8.0
+            if mu > 1e12:
+                break
+            continue
+        solve_lower(L, rhs, rhs, n)
+        solve_upper(L, rhs, step, n)
         for a in range(n):
             trial[a] = min(max(q[a] + step[a], lower[a]), upper[a])
         T_trial = np.empty((4, 4))
@@ -142,7 +152,8 @@ def bounded_lm(
             moved = 0.0
             for a in range(n):
                 moved = max(moved, abs(trial[a] - q[a]))
-            q[:] = trial
+            for a in range(n):
+                q[a] = trial[a]
             r, J, cost = r_trial, J_trial, trial_cost
             mu = max(mu * 0.2, 1e-12)
             if moved < 1e-15:
@@ -201,7 +212,14 @@ def _free_step(
         largest = max(largest, M[a, a])
     for a in range(k):  # rank-deficient rows (a singular pose): damped, as a truncated pinv would
         M[a, a] += 1e-10 * largest + 1e-300
-    y = np.linalg.solve(M, b)
+    L = np.empty((k, k))
+    if not cholesky(M, 0.0, 0.0, L):  # positive definite but for rounding: no free move
+        for j in range(n):
+            step[j] = 0.0
+        return math.sqrt(residual)
+    y = np.empty(k)
+    solve_lower(L, b, y, k)
+    solve_upper(L, y, y, k)
     for j in range(n):
         total = 0.0
         for a in range(k):

@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 from ._jit import R1, R2, W1, W2, f8, i8, njit
 from .kinematics import frame_pose_jacobian_into
 from .lie import pose_error
-from .qp.linalg import kth_singular_value
+from .linalg import kth_singular_value
 
 FloatArray = NDArray[np.float64]
 
@@ -53,7 +53,7 @@ def trace(
     """Per row k of Q (N, n), in one compiled pass without (N, 4, 4) or (N, 6, n) arrays: p[k]
     (3,) the end-effector position [m]; angle[k] the norm over the weighted angular axes of
     the rotation vector of R0 R(q)^T [rad] (0 if none weighted); sigma[k] the min(k, n)-th
-    singular value of W J (NaN if no axis is weighted), by the controller's Jacobi (qp.linalg)
+    singular value of W J (NaN if no axis is weighted), by the controller's Jacobi (lynx_qp.linalg)
     on the k x k W J (W J)^T (k <= n) or on J^T W^2 J."""
     n = Q.shape[1]
     rows = np.flatnonzero(w != 0.0)

@@ -152,7 +152,7 @@ def test_the_kernel_cache_is_keyed_by_every_source_file(tmp_path: Path) -> None:
     shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
     before = _jit.source_hash(copy)
     assert before == _jit.source_hash(PACKAGE)  # the key depends on the sources alone
-    helper = copy / "qp" / "linalg.py"
+    helper = copy / "linalg.py"
     helper.write_text(helper.read_text() + "\n# an edit\n")
     assert _jit.source_hash(copy) != before
     import numba

@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._jit import I1, R1, R2, W1, W2, WI1, i8, inline, njit
-from .linalg import cholesky, gram_rows, solve_lower, solve_upper
+from ..linalg import cholesky, gram_rows, solve_lower, solve_upper
 
 FloatArray = NDArray[np.float64]
 OPTIMAL, CAPPED, NOT_POSITIVE_DEFINITE, INFEASIBLE = 0, 1, 2, 3
@@ -73,7 +73,9 @@ def dual_qp(
     z = np.empty(n)
     tmp = np.empty(n)
     # the unconstrained minimiser: x = -H^-1 c
-    solve_lower(L, -c, tmp, n)
+    for i in range(n):
+        tmp[i] = -c[i]
+    solve_lower(L, tmp, tmp, n)
     solve_upper(L, tmp, x, n)
     scale = 1.0
     for i in range(n):

@@ -7,7 +7,7 @@ import enum
 import numpy as np
 from numpy.typing import NDArray
 
-from .linalg import kth_singular_value
+from ..linalg import kth_singular_value
 
 FloatArray = NDArray[np.float64]
 LAZY = -1.0

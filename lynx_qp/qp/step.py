@@ -31,6 +31,7 @@ from ..configuration import Configuration
 from ..exceptions import InfeasibleError, InvalidInputError
 from ..kinematics import frame_from_frames, frame_pose_jacobian_into, frames_into
 from ..lie import pose_defects
+from ..linalg import cholesky, gram_rows, kth_singular_value, solve_lower, solve_upper
 from .base import Limit, StepState, Task, check_terms, collect, rows_valid
 from .boxqp import OPTIMAL, box_qp
 from .damping import DAMPING_SIZE, AdaptiveDamping, ConstantDamping, damping_lambda, singular_proximity
@@ -40,7 +41,6 @@ from .guide import NEAR as GUIDE_NEAR
 from .guide import ON as GUIDE_ON
 from .guide import guide_check
 from .limits import JOINT_LIMITS, JointLimits, check_dt, joint_bounds
-from .linalg import cholesky, gram_rows, kth_singular_value, solve_lower, solve_upper
 from .solution import Solution, Status, status_of
 from .solvers import COMPILED, make_backend
 from .tasks import (

@@ -1,4 +1,5 @@
-"""Small dense linear algebra of a QP step, compiled: a Cholesky factor, the k-th singular value."""
+"""Small dense linear algebra, compiled once and shared by the QP step, the IK and the simulation
+kernels: a Cholesky factor, triangular solves, a Gram matrix, the k-th singular value."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from .._jit import R1, R2, W1, W2, f8, i8, njit
+from ._jit import R1, R2, W1, W2, f8, i8, njit
 
 FloatArray = NDArray[np.float64]
 ZERO_EIGENVALUE = 1e-13
