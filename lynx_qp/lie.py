@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._jit import R1, R2, W1, f8, i8, njit
+from ._jit import R1, R2, R3, W1, f8, i8, njit
 
 FloatArray = NDArray[np.float64]
 
@@ -160,9 +160,24 @@ def inverse(T: ArrayLike) -> FloatArray:
 def slerp(R_a: ArrayLike, R_b: ArrayLike, s: float) -> FloatArray:
     """The rotation (3, 3) a fraction s in [0, 1] of the way from R_a to R_b along the shortest
     arc: exp(s log(R_b R_a^T)) R_a (the base-frame angular velocity of a uniform s is constant)."""
-    Ra = np.asarray(R_a, dtype=np.float64)
+    Ra = np.ascontiguousarray(R_a, dtype=np.float64)
     step = orientation_error(R_b, Ra)
-    return so3_exp(s * step) @ Ra
+    return slerp_many(Ra[None], step[None], np.array([float(s)]))[0]
+
+
+def slerp_many(R_a: FloatArray, steps: FloatArray, s: FloatArray) -> FloatArray:
+    """exp(s_i steps_i) R_a,i (N, 3, 3): rotations R_a (N, 3, 3) turned by the fractions s (N,)
+    of base-frame rotation vectors steps (N, 3) [rad] (slerp's formula, for many at once)."""
+    out = np.empty((s.shape[0], 3, 3))
+    for i in range(s.shape[0]):
+        turn = so3_exp(s[i] * steps[i])
+        for r in range(3):
+            for c in range(3):
+                out[i, r, c] = turn[r, 0] * R_a[i, 0, c] + turn[r, 1] * R_a[i, 1, c] + turn[r, 2] * R_a[i, 2, c]
+    return out
+
+
+slerp_many = njit(R3, R2, R1)(slerp_many)
 
 
 def interpolate(T_a: ArrayLike, T_b: ArrayLike, s: float) -> FloatArray:

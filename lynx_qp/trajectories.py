@@ -1,9 +1,10 @@
 """Reference trajectories for the end effector: position [m] and velocity [m/s] at any times t [s].
 
 Every reference is evaluated on a whole array of times at once (the rollout samples it once,
-before its loop). Orientation is not part of a reference: a scenario holds the start
-orientation. `JointVelocity` is the course's constant joint-velocity motion (the spiral): it
-moves the joints, and its end-effector path is whatever the forward kinematics make of it.
+before its loop). These give positions; poses.py adds an orientation along any of them (a
+scenario without one holds the start orientation). `JointVelocity` is the course's constant
+joint-velocity motion (the spiral): it moves the joints, and its end-effector path is whatever
+the forward kinematics make of it.
 """
 
 from __future__ import annotations
@@ -122,6 +123,22 @@ class Circle(Reference):
 INTERPOLATIONS = ("linear", "smooth")
 
 
+def timing(times: FloatArray, t: FloatArray, interpolation: str) -> tuple[NDArray[np.intp], FloatArray, FloatArray]:
+    """The timing law of waypoints at knots `times` (k + 1,) [s] (0 first, increasing): at each
+    t (N,) [s], the segment index (N,), the fraction s in [0, 1] of the segment done and its rate
+    ds/dt [1/s] (0 after the last knot). "linear": s = tau, the segment's phase; "smooth": the
+    minimum-jerk s = 10 tau^3 - 15 tau^4 + 6 tau^5, at rest (and without acceleration) at every knot."""
+    clipped = np.clip(t, 0.0, times[-1])
+    index = np.clip(np.searchsorted(times, clipped, side="right") - 1, 0, len(times) - 2)
+    length = times[index + 1] - times[index]
+    tau = (clipped - times[index]) / length
+    if interpolation == "linear":
+        s, rate = tau, np.ones_like(tau)
+    else:
+        s, rate = tau**3 * (10 - 15 * tau + 6 * tau**2), 30 * tau**2 * (1 - tau) ** 2
+    return index, s, np.where(t < times[-1], rate / length, 0.0)
+
+
 class Waypoints(Reference):
     """Through `points` (k, 3) [m] at `times` (k,) [s] (strictly increasing, > 0), from `start`
     (3,) [m] at t = 0; it stays at the last point after the last time.
@@ -148,24 +165,14 @@ class Waypoints(Reference):
         self.times = np.concatenate([[0.0], knots])
         self.interpolation = interpolation
 
-    def _segments(self, t: FloatArray) -> tuple[NDArray[np.intp], FloatArray, FloatArray]:
-        """Segment index (N,), phase tau in [0, 1] (N,) and segment length [s] (N,) at t."""
-        clipped = np.clip(t, 0.0, self.times[-1])
-        index = np.clip(np.searchsorted(self.times, clipped, side="right") - 1, 0, len(self.times) - 2)
-        length = self.times[index + 1] - self.times[index]
-        return index, (clipped - self.times[index]) / length, length
-
     def positions(self, t: FloatArray) -> FloatArray:
-        index, tau, _ = self._segments(t)
-        s = tau if self.interpolation == "linear" else tau**3 * (10 - 15 * tau + 6 * tau**2)
+        index, s, _ = timing(self.times, t, self.interpolation)
         a, b = self.points[index], self.points[index + 1]
         return a + s[:, None] * (b - a)
 
     def velocities(self, t: FloatArray) -> FloatArray:
-        index, tau, length = self._segments(t)
-        ds = np.ones_like(tau) if self.interpolation == "linear" else 30 * tau**2 * (1 - tau) ** 2
-        ds = np.where(t < self.times[-1], ds / length, 0.0)
-        return ds[:, None] * (self.points[index + 1] - self.points[index])
+        index, _, rate = timing(self.times, t, self.interpolation)
+        return rate[:, None] * (self.points[index + 1] - self.points[index])
 
 
 class JointVelocity(Reference):

@@ -1,0 +1,184 @@
+"""Pose references (lynx_qp/poses.py): SLERP against scipy, angular velocities against finite
+differences, the orientation forms, and a pose file's faults."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation, Slerp
+
+from lynx_qp import lie, poses
+from lynx_qp.exceptions import InvalidInputError
+from lynx_qp.trajectories import Circle, Line
+
+
+def _finite_difference_omega(
+    reference: poses.Orientation | poses.PoseReference, t: np.ndarray, h: float = 1e-6
+) -> np.ndarray:
+    """log(R(t + h) R(t - h)^T) / 2h (N, 3): the base-frame angular velocity, second order."""
+    ahead, behind = reference.rotations(t + h), reference.rotations(t - h)
+    return np.array([lie.orientation_error(a, b) for a, b in zip(ahead, behind, strict=True)]) / (2 * h)
+
+
+def _keys(seed: int, count: int) -> np.ndarray:
+    return Rotation.random(count, random_state=seed).as_matrix()
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_orientation_waypoints_equal_scipy_slerp(seed: int) -> None:
+    keys = _keys(seed, 4)
+    times = np.array([0.7, 1.5, 3.0])
+    profile = poses.OrientationWaypoints(keys[0], keys[1:], times)
+    t = np.linspace(0.0, 3.0, 301)
+    expected = Slerp(np.concatenate([[0.0], times]), Rotation.from_matrix(keys))(t).as_matrix()
+    np.testing.assert_allclose(profile.rotations(t), expected, atol=1e-12)
+    np.testing.assert_allclose(profile.rotations(np.array([5.0]))[0], keys[-1], atol=1e-12)  # held after the last
+
+
+@pytest.mark.parametrize("interpolation", ["linear", "smooth"])
+def test_orientation_waypoints_angular_velocity_is_the_derivative(interpolation: str) -> None:
+    keys = _keys(11, 4)
+    profile = poses.OrientationWaypoints(keys[0], keys[1:], [1.0, 2.5, 3.0], interpolation)
+    t = np.array([0.2, 0.5, 0.93, 1.4, 2.0, 2.77, 2.99])  # inside segments (the rate jumps at a key when linear)
+    np.testing.assert_allclose(profile.angular_velocities(t), _finite_difference_omega(profile, t), atol=1e-6)
+    assert np.max(np.abs(profile.angular_velocities(t))) > 0.1  # it turns
+
+
+def test_smooth_timing_rests_at_every_key() -> None:
+    keys = _keys(3, 3)
+    profile = poses.OrientationWaypoints(keys[0], keys[1:], [1.0, 2.0], "smooth")
+    np.testing.assert_allclose(profile.angular_velocities(np.array([0.0, 1.0, 2.0, 4.0])), 0.0, atol=1e-12)
+
+
+def test_normal_to_circle_keeps_the_axis_on_the_normal_and_turns_with_the_circle() -> None:
+    circle = Circle(center=[0.3, 0.0, 0.2], radius=0.04, normal=[0.0, 0.3, 1.0], period=4.0, start=[0.4, 0.0, 0.2])
+    normal = circle.normal
+    for axis, index in (("z", 2), ("x", 0)):
+        profile = poses.NormalToCircle(circle, axis=axis, sign=-1)
+        t = np.linspace(0.1, 3.9, 17)
+        R = profile.rotations(t)
+        np.testing.assert_allclose(R[:, :, index], np.broadcast_to(-normal, (len(t), 3)), atol=1e-12)
+        radial = circle.positions(t) - circle.center
+        np.testing.assert_allclose(R[:, :, (index + 1) % 3], radial / circle.radius, atol=1e-12)
+        np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
+        np.testing.assert_allclose(profile.angular_velocities(t), _finite_difference_omega(profile, t), atol=1e-6)
+
+
+def test_pose_reference_twists_and_poses_agree_with_their_parts() -> None:
+    line = Line.to([0.2, 0.0, 0.1], [0.3, 0.1, 0.1], 2.0)
+    keys = _keys(5, 2)
+    reference = poses.PoseReference(line, poses.OrientationWaypoints(keys[0], keys[1:], [2.0], "smooth"))
+    t = np.linspace(0.05, 1.95, 9)
+    T = reference.poses(t)
+    np.testing.assert_allclose(T[:, :3, 3], line.positions(t))
+    np.testing.assert_allclose(T[:, 3], np.broadcast_to([0.0, 0.0, 0.0, 1.0], (len(t), 4)))
+    twist = reference.twists(t)
+    np.testing.assert_allclose(twist[:, :3], line.velocities(t))
+    np.testing.assert_allclose(twist[:, 3:], _finite_difference_omega(reference, t), atol=1e-6)
+    held = poses.PoseReference(line, keys[0])  # one rotation: held
+    np.testing.assert_allclose(held.rotations(t), np.broadcast_to(keys[0], (len(t), 3, 3)), atol=1e-12)
+    np.testing.assert_allclose(held.angular_velocities(t), 0.0)
+
+
+def test_pose_waypoints_move_position_and_orientation_together() -> None:
+    start, end = np.eye(4), np.eye(4)
+    end[:3, :3] = Rotation.from_rotvec([0.0, 0.0, 1.2]).as_matrix()
+    end[:3, 3] = [0.1, 0.2, 0.3]
+    reference = poses.PoseWaypoints(start, end[None], [2.0])
+    half = reference.poses(np.array([1.0]))[0]
+    np.testing.assert_allclose(half[:3, 3], [0.05, 0.1, 0.15], atol=1e-15)
+    np.testing.assert_allclose(half[:3, :3], Rotation.from_rotvec([0.0, 0.0, 0.6]).as_matrix(), atol=1e-12)
+    np.testing.assert_allclose(reference.twists(np.array([1.0]))[0], [0.05, 0.1, 0.15, 0.0, 0.0, 0.6], atol=1e-12)
+
+
+def test_orientation_forms_equal_scipy() -> None:
+    rng = np.random.default_rng(2)
+    for _ in range(20):
+        r = Rotation.random(random_state=rng.integers(1 << 30))
+        x, y, z, w = r.as_quat()
+        np.testing.assert_allclose(poses.rotation([w, x, y, z], "quaternion"), r.as_matrix(), atol=1e-12)
+        roll, pitch, yaw = rng.uniform(-np.pi, np.pi, 3)
+        Rz, Ry, Rx = (
+            Rotation.from_rotvec(a * e).as_matrix()
+            for a, e in ((yaw, np.eye(3)[2]), (pitch, np.eye(3)[1]), (roll, np.eye(3)[0]))
+        )
+        np.testing.assert_allclose(poses.rotation([roll, pitch, yaw], "rpy"), Rz @ Ry @ Rx, atol=1e-12)
+        np.testing.assert_allclose(poses.rotation(r.as_matrix()), r.as_matrix(), atol=1e-12)
+        q = poses.quaternion(r.as_matrix())
+        assert q[0] >= 0 and np.allclose(poses.rotation(q, "quaternion"), r.as_matrix(), atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("value", "form", "message"),
+    [
+        ([1.0, 0.1, 0.0, 0.0], "quaternion", "unit quaternion"),
+        ([1.0, np.nan, 0.0, 0.0], "quaternion", "finite"),
+        ([0.0, 0.0], "rpy", "shape (3,)"),
+        (np.diag([1.0, 1.0, -1.0]), "matrix", "det R = +1"),
+        (2 * np.eye(3), "matrix", "R^T R = I"),
+        (np.eye(3), "euler", "one of"),
+    ],
+)
+def test_bad_orientations_are_refused_by_name(value: object, form: str, message: str) -> None:
+    with pytest.raises(InvalidInputError, match="tool") as caught:
+        poses.rotation(value, form, name="tool")
+    assert message in str(caught.value)
+
+
+def _write(folder: Path, text: str) -> Path:
+    path = folder / "poses.csv"
+    path.write_text(text)
+    return path
+
+
+def test_pose_file_plays_back_resampled(tmp_path: Path) -> None:
+    turn = Rotation.from_rotvec([0.0, 0.0, 0.8])
+    x, y, z, w = turn.as_quat()
+    path = _write(
+        tmp_path,
+        "# a recorded path\nt,x,y,z,qw,qx,qy,qz\n"
+        f"10.0,0.3,0.0,0.2,1,0,0,0\n11.0,0.3,0.1,0.2,{w},{x},{y},{z}\n13.0,0.3,0.1,0.4,{w},{x},{y},{z}\n",
+    )
+    reference = poses.PoseFile(path)
+    t = np.array([0.0, 0.5, 1.0, 2.0, 3.0, 9.0])  # from the first row's time
+    T = reference.poses(t)
+    np.testing.assert_allclose(
+        T[:, :3, 3],
+        [[0.3, 0, 0.2], [0.3, 0.05, 0.2], [0.3, 0.1, 0.2], [0.3, 0.1, 0.3], [0.3, 0.1, 0.4], [0.3, 0.1, 0.4]],
+        atol=1e-12,
+    )
+    np.testing.assert_allclose(T[1, :3, :3], Rotation.from_rotvec([0.0, 0.0, 0.4]).as_matrix(), atol=1e-12)
+    np.testing.assert_allclose(
+        reference.twists(np.array([0.5, 2.0, 9.0])), [[0, 0.1, 0, 0, 0, 0.8], [0, 0, 0.1, 0, 0, 0], [0] * 6], atol=1e-12
+    )
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("t,x,y,z,qw,qx,qy\n0,0,0,0,1,0,0\n", "missing qz"),
+        (
+            "t,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n0.0,0,0,0,1,0,0,0\n",
+            "data row 2, column t: times must be strictly increasing",
+        ),
+        ("t,x,y,z,qw,qx,qy,qz\n0,0,nan,0,1,0,0,0\n", "data row 1, column y: must be finite"),
+        (
+            "t,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n1,0,0,0,0.9,0,0,0\n",
+            "data row 2, columns qw..qz must be a unit quaternion",
+        ),
+        ("t,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,zero,0\n", "data row 1, column qy: not a number"),
+        ("t,x,y,z,qw,qx,qy,qz\n", "no rows"),
+    ],
+)
+def test_pose_file_faults_name_the_file_row_and_column(tmp_path: Path, text: str, message: str) -> None:
+    path = _write(tmp_path, text)
+    with pytest.raises(InvalidInputError) as caught:
+        poses.PoseFile(path)
+    assert str(path) in str(caught.value) and message in str(caught.value)
+
+
+def test_a_missing_pose_file_is_named(tmp_path: Path) -> None:
+    with pytest.raises(InvalidInputError, match=r"nowhere\.csv: cannot read"):
+        poses.PoseFile(tmp_path / "nowhere.csv")
