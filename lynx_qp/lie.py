@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._jit import R1, R2, R3, W1, f8, i8, njit
+from ._jit import R1, R2, R3, W1, W2, f8, i8, njit
 
 FloatArray = NDArray[np.float64]
 
@@ -188,3 +188,58 @@ def interpolate(T_a: ArrayLike, T_b: ArrayLike, s: float) -> FloatArray:
     out[:3, :3] = slerp(a[:3, :3], b[:3, :3], s)
     out[:3, 3] = (1.0 - s) * a[:3, 3] + s * b[:3, 3]
     return out
+
+
+def quaternion_into(R: FloatArray, out: FloatArray, row: int) -> None:
+    """The unit quaternion (w, x, y, z), w >= 0, of a rotation matrix R (3, 3) written into
+    out[row] (out (m, 4); Shepperd's method: from the largest of w, x, y, z, no cancellation)."""
+    trace = R[0, 0] + R[1, 1] + R[2, 2]
+    if trace > R[0, 0] and trace > R[1, 1] and trace > R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + trace)
+        w, x, y, z = 0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s
+    elif R[0, 0] >= R[1, 1] and R[0, 0] >= R[2, 2]:
+        s = 2.0 * math.sqrt(max(1.0 + R[0, 0] - R[1, 1] - R[2, 2], 1e-300))
+        w, x, y, z = (R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s
+    elif R[1, 1] >= R[2, 2]:
+        s = 2.0 * math.sqrt(max(1.0 + R[1, 1] - R[0, 0] - R[2, 2], 1e-300))
+        w, x, y, z = (R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s
+    else:
+        s = 2.0 * math.sqrt(max(1.0 + R[2, 2] - R[0, 0] - R[1, 1], 1e-300))
+        w, x, y, z = (R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s
+    norm = math.sqrt(w * w + x * x + y * y + z * z)
+    sign = 1.0 if w >= 0.0 else -1.0
+    out[row, 0] = sign * w / norm
+    out[row, 1] = sign * x / norm
+    out[row, 2] = sign * y / norm
+    out[row, 3] = sign * z / norm
+
+
+quaternion_into = njit(R2, W2, i8)(quaternion_into)
+
+
+def quaternions(R: FloatArray) -> FloatArray:
+    """The unit quaternions (w, x, y, z), w >= 0, (N, 4) of rotation matrices R (N, 3, 3)."""
+    out = np.empty((R.shape[0], 4))
+    for i in range(R.shape[0]):
+        quaternion_into(R[i], out, i)
+    return out
+
+
+quaternions = njit(R3)(quaternions)
+
+
+def rotation_steps(R: FloatArray) -> FloatArray:
+    """log(R_{k+1} R_k^T) (N - 1, 3) [rad]: the base-frame turn from each rotation of R (N, 3, 3)
+    to the next (a secant angular velocity times dt)."""
+    out = np.zeros((max(R.shape[0] - 1, 0), 3))
+    flat = out.reshape(-1)
+    E = np.empty((3, 3))
+    for k in range(R.shape[0] - 1):
+        for i in range(3):
+            for j in range(3):
+                E[i, j] = R[k + 1, i, 0] * R[k, j, 0] + R[k + 1, i, 1] * R[k, j, 1] + R[k + 1, i, 2] * R[k, j, 2]
+        so3_log_into(E, flat, 3 * k)
+    return out
+
+
+rotation_steps = njit(R3)(rotation_steps)

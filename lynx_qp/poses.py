@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._checks import as_float_array, check_finite
 from .exceptions import InvalidInputError
-from .lie import orientation_error, slerp_many
+from .lie import orientation_error, quaternions, slerp_many
 from .trajectories import Circle, Reference, Waypoints, timing
 
 FloatArray = NDArray[np.float64]
@@ -74,8 +74,8 @@ def rotation(value: ArrayLike, form: str = "matrix", name: str = "orientation") 
 
 
 def quaternion(R: ArrayLike) -> FloatArray:
-    """The unit quaternions (w, x, y, z), w >= 0, of rotation matrices R (..., 3, 3): (..., 4)."""
-    return np.asarray(_scipy_rotation().from_matrix(R).as_quat(canonical=True, scalar_first=True))
+    """The unit quaternion (w, x, y, z), w >= 0, (4,) of a rotation matrix R (3, 3) (lie.quaternions)."""
+    return np.asarray(quaternions(np.asarray(R, dtype=np.float64).reshape(1, 3, 3))[0])
 
 
 class Orientation:

@@ -1,7 +1,8 @@
 """The rollout engine: a scenario's control loop, its per-step record and the record's metrics.
 
 Each step k: the controller sees q_k and the reference at t_k = k dt (pose and feed-forward
-twist) and returns dq_k; the plant turns it into q_{k+1}. The loop records only what it cannot
+twist; a poses.PoseReference gives the orientation too, else the start orientation is held)
+and returns dq_k; the plant turns it into q_{k+1}. The loop records only what it cannot
 recompute (q, dq, status, step time); poses, errors and singular values come afterwards from
 the recorded q, batched, so the loop stays lean.
 """
@@ -20,7 +21,9 @@ from numpy.typing import NDArray
 
 from .arm import SerialArm
 from .controllers import make_controller
+from .lie import quaternions, rotation_steps
 from .plants import make_plant
+from .poses import PoseReference
 from .sim_kernels import trace
 from .trajectories import JointVelocity, Reference
 
@@ -91,10 +94,10 @@ class Record:
     t (N+1,) [s]; q (N+1, n) [rad] ([m] for a prismatic joint); dq (N+1, n) [rad/s] ([m/s]),
     the command applied during step k
     (row 0 zero); p, p_ref (N+1, 3) [m] end effector and reference; position_error (N+1,) [m];
-    orientation_error (N+1,) [rad], the start orientation's error over the weighted angular
-    axes; sigma_min (N+1,), the smallest of the min(k, n) singular values of W J (k weighted
-    axes); step_time_s (N+1,) [s], the controller's time (row 0 NaN); status: N+1 strings
-    (row 0 "start").
+    orientation_error (N+1,) [rad], the reference orientation's error (the start orientation's
+    when the reference has none) over the weighted angular axes; sigma_min (N+1,), the smallest
+    of the min(k, n) singular values of W J (k weighted axes); step_time_s (N+1,) [s], the
+    controller's time (row 0 NaN); status: N+1 strings (row 0 "start").
     """
 
     scenario: str
@@ -119,6 +122,11 @@ class Record:
     """(n,) True for a prismatic joint, whose q is [m] and dq [m/s] (None: all revolute)."""
     joint_names: tuple[str, ...] | None = None
     """The robot's joint names (None: q0, q1, ...)."""
+    quaternion: FloatArray | None = None
+    """(N+1, 4) the end effector's orientation as a unit quaternion (w, x, y, z), w >= 0 (None:
+    not recorded)."""
+    quaternion_ref: FloatArray | None = None
+    """(N+1, 4) the reference's orientation, as `quaternion` (None: the start orientation held)."""
 
 
 def rollout(scenario: Scenario, progress: bool = False) -> Record:
@@ -126,9 +134,15 @@ def rollout(scenario: Scenario, progress: bool = False) -> Record:
     robot, dt, steps = scenario.robot, scenario.dt, scenario.steps
     n = robot.n
     t: FloatArray = np.arange(steps + 1, dtype=np.float64) * dt
-    p_ref = scenario.reference.positions(t)
+    reference = scenario.reference
+    p_ref = reference.positions(t)
     q = np.array(scenario.start[:n], dtype=np.float64)
-    R0 = robot.fk(q)[:3, :3]
+    posed = isinstance(reference, PoseReference)
+    R_ref = (
+        reference.rotations(t)
+        if isinstance(reference, PoseReference)
+        else np.broadcast_to(robot.fk(q)[:3, :3], (steps + 1, 3, 3))
+    )
     Q = np.empty((steps + 1, n))
     DQ = np.zeros((steps + 1, n))
     times = np.full(steps + 1, np.nan)
@@ -157,13 +171,17 @@ def rollout(scenario: Scenario, progress: bool = False) -> Record:
             options=spec.options,
         )
         targets = np.tile(np.eye(4), (steps, 1, 1))
-        targets[:, :3, :3] = R0
+        targets[:, :3, :3] = R_ref[:-1]
         targets[:, :3, 3] = p_ref[:-1]
         feedforward = np.zeros((steps, 6))
         if spec.feedforward == "analytic":
-            feedforward[:, :3] = scenario.reference.velocities(t[:-1])
+            feedforward[:, :3] = reference.velocities(t[:-1])
+            if isinstance(reference, PoseReference):
+                feedforward[:, 3:] = reference.angular_velocities(t[:-1])
         else:
             feedforward[:, :3] = np.diff(p_ref, axis=0) / dt
+            if posed:
+                feedforward[:, 3:] = rotation_steps(R_ref) / dt
         step = controller.step
         step(q, targets[0], feedforward[0])  # warm-up (first-call caches): step times are steady state
         controller.reset()
@@ -176,7 +194,7 @@ def rollout(scenario: Scenario, progress: bool = False) -> Record:
                 state = "nan"  # recorded as a NaN step; the plant got no motion
             q = Q[k + 1]
             status[k + 1] = state + "+plant_unstable" if plant.unstable else state
-    return _record(scenario, t, Q, DQ, p_ref, R0, times, status)
+    return _record(scenario, t, Q, DQ, p_ref, R_ref, times, status)
 
 
 def _progress(steps: range, enabled: bool, label: str) -> Any:
@@ -196,7 +214,7 @@ def _record(
     Q: FloatArray,
     DQ: FloatArray,
     p_ref: FloatArray,
-    R0: FloatArray,
+    R_ref: FloatArray,
     times: FloatArray,
     status: list[str],
 ) -> Record:
@@ -205,9 +223,10 @@ def _record(
     Q_safe = np.where(finite[:, None], Q, 0.0)
     weights = np.asarray(scenario.weights, dtype=np.float64)
     positions = np.empty((len(t), 3))
+    orientation = np.empty((len(t), 4))
     orientation_error = np.empty(len(t))
     sigma = np.empty(len(t))
-    trace(robot.chain.table, Q_safe, np.ascontiguousarray(R0), weights, positions, orientation_error, sigma)
+    trace(robot.chain.table, Q_safe, R_ref, weights, positions, orientation, orientation_error, sigma)
     p = np.where(finite[:, None], positions, np.nan)
     return Record(
         scenario=scenario.name,
@@ -230,12 +249,21 @@ def _record(
         weights=weights,
         prismatic=robot.prismatic,
         joint_names=robot.joint_names,
+        quaternion=np.where(finite[:, None], orientation, np.nan),
+        quaternion_ref=quaternions(np.ascontiguousarray(R_ref))
+        if isinstance(scenario.reference, PoseReference)
+        else None,
     )
 
 
 def _nan_max(values: FloatArray) -> float | None:
     finite = values[np.isfinite(values)]
     return float(finite.max()) if len(finite) else None
+
+
+def _nan_rms(values: FloatArray) -> float:
+    finite = values[np.isfinite(values)]
+    return float(np.sqrt(np.mean(finite**2))) if len(finite) else 0.0
 
 
 def _nan_min(values: FloatArray) -> float | None:
@@ -281,6 +309,7 @@ def summarize(record: Record) -> dict[str, Any]:
         "rms_position_error_m": float(np.sqrt(np.mean(error**2))) if all_finite else None,
         "final_position_error_m": float(error[-1]) if math.isfinite(error[-1]) else None,
         "max_orientation_error_rad": _nan_max(record.orientation_error) or 0.0,
+        "rms_orientation_error_rad": _nan_rms(record.orientation_error),
         "peak_joint_speed_ratio": _nan_max(speed_ratio.max(axis=1)) if len(dq) else 0.0,
         "velocity_limit_violations": int(np.count_nonzero(velocity_violations)),
         "position_limit_violations": int(np.count_nonzero(position_violations)),
@@ -304,6 +333,10 @@ def csv_columns(record: Record) -> dict[str, Any]:
         columns[axis] = record.p[:, i]
     for i, axis in enumerate("xyz"):
         columns[f"{axis}_ref"] = record.p_ref[:, i]
+    for name, values in (("quat", record.quaternion), ("quat_ref", record.quaternion_ref)):
+        if values is not None:
+            for i, part in enumerate("wxyz"):
+                columns[f"{name}_{part}" if name == "quat" else f"quat_{part}_ref"] = values[:, i]
     columns["position_error"] = record.position_error
     columns["orientation_error"] = record.orientation_error
     columns["sigma_min"] = record.sigma_min

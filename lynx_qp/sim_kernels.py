@@ -1,5 +1,5 @@
 """The simulation's compiled kernels: the kinematic plant's step into the record, and the
-record's post-processing pass (positions, orientation errors, sigma_min), kept apart from the
+record's post-processing pass (positions, orientations, orientation errors, sigma_min), kept apart from the
 Python around them (rollout, plants) so that each side can be mutation-tested in its own mode
 (these as plain Python under NUMBA_DISABLE_JIT, the rest compiled)."""
 
@@ -10,9 +10,9 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from ._jit import R1, R2, W1, W2, f8, i8, njit
+from ._jit import R1, R2, R3, W1, W2, f8, i8, njit
 from .kinematics import frame_pose_jacobian_into
-from .lie import pose_error
+from .lie import pose_error, quaternion_into
 from .linalg import kth_singular_value
 
 FloatArray = NDArray[np.float64]
@@ -47,14 +47,15 @@ with_rotation = njit(W2, R2)(with_rotation)
 
 
 def trace(
-    table: FloatArray, Q: FloatArray, R0: FloatArray, w: FloatArray, p: FloatArray, angle: FloatArray,
-    sigma: FloatArray,
+    table: FloatArray, Q: FloatArray, R_ref: FloatArray, w: FloatArray, p: FloatArray, quaternion: FloatArray,
+    angle: FloatArray, sigma: FloatArray,
 ) -> None:  # fmt: skip
     """Per row k of Q (N, n), in one compiled pass without (N, 4, 4) or (N, 6, n) arrays: p[k]
-    (3,) the end-effector position [m]; angle[k] the norm over the weighted angular axes of
-    the rotation vector of R0 R(q)^T [rad] (0 if none weighted); sigma[k] the min(k, n)-th
-    singular value of W J (NaN if no axis is weighted), by the controller's Jacobi (lynx_qp.linalg)
-    on the k x k W J (W J)^T (k <= n) or on J^T W^2 J."""
+    (3,) the end-effector position [m]; quaternion[k] (4,) its orientation (w, x, y, z), w >= 0;
+    angle[k] the norm over the weighted angular axes of the rotation vector of R_ref[k] R(q)^T
+    [rad] (R_ref (N, 3, 3) the reference orientations; 0 if no angular axis is weighted);
+    sigma[k] the min(k, n)-th singular value of W J (NaN if no axis is weighted), by the
+    controller's Jacobi (lynx_qp.linalg) on the k x k W J (W J)^T (k <= n) or on J^T W^2 J."""
     n = Q.shape[1]
     rows = np.flatnonzero(w != 0.0)
     k = rows.shape[0]
@@ -64,16 +65,16 @@ def trace(
     work = np.empty((8, 3))
     offset = np.zeros(3)
     M = np.empty((m, m))
-    E = np.zeros((4, 4))  # the reference pose: R0, no translation (only its rotation is used)
+    E = np.zeros((4, 4))  # the reference pose: R_ref[k], no translation (only its rotation is used)
     E[3, 3] = 1.0
-    target = with_rotation(E, R0)
     for index in range(Q.shape[0]):
         frame_pose_jacobian_into(table, Q[index], n, offset, T, J, work)
         for i in range(3):
             p[index, i] = T[i, 3]
+        quaternion_into(T[:3, :3], quaternion, index)
         total = 0.0
         if w[3] > 0.0 or w[4] > 0.0 or w[5] > 0.0:
-            rotation = pose_error(T, target, 1.0)
+            rotation = pose_error(T, with_rotation(E, R_ref[index]), 1.0)
             for i in range(3):
                 if w[3 + i] > 0.0:
                     total += rotation[3 + i] * rotation[3 + i]
@@ -100,4 +101,4 @@ def trace(
         sigma[index] = kth_singular_value(M, m)
 
 
-trace = njit(R2, R2, R2, R1, W2, W1, W1)(trace)
+trace = njit(R2, R2, R3, R1, W2, W2, W1, W1)(trace)

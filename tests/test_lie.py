@@ -61,3 +61,28 @@ def test_interpolate_and_inverse() -> None:
     np.testing.assert_allclose(half[:3, 3], [0.5, 1.0, 1.5])
     np.testing.assert_allclose(half[:3, :3], Rotation.from_rotvec([0.0, 0.0, 0.5]).as_matrix(), atol=1e-15)
     np.testing.assert_allclose(lie.compose(b, lie.inverse(b)), np.eye(4), atol=1e-15)
+
+
+def test_quaternions_equal_scipy_on_every_branch() -> None:
+    """lie.quaternions (Shepperd's four branches: the trace or one diagonal entry largest) against
+    scipy, w >= 0, on random rotations and on half turns about x, y, z (w = 0) and near them."""
+    rotations = [Rotation.random(200, random_state=7)]
+    for axis in np.eye(3):
+        for angle in (np.pi, np.pi - 1e-9, 3.0, 1e-12):
+            rotations.append(Rotation.from_rotvec([angle * axis]))
+    R = np.concatenate([r.as_matrix() for r in rotations])
+    expected = Rotation.from_matrix(R).as_quat(canonical=True, scalar_first=True)
+    got = lie.quaternions(R)
+    same = np.minimum(np.abs(got - expected).max(axis=1), np.abs(got + expected).max(axis=1))  # w = 0: either sign
+    assert same.max() < 1e-12
+    assert (got[:, 0] >= 0).all()
+    np.testing.assert_allclose(Rotation.from_quat(got, scalar_first=True).as_matrix(), R, atol=1e-12)
+
+
+def test_rotation_steps_are_the_turns_between_neighbours() -> None:
+    R = Rotation.random(6, random_state=8).as_matrix()
+    steps = lie.rotation_steps(R)
+    assert steps.shape == (5, 3)
+    for k in range(5):
+        np.testing.assert_allclose(lie.so3_exp(steps[k]) @ R[k], R[k + 1], atol=1e-12)
+    assert lie.rotation_steps(R[:1]).shape == (0, 3)

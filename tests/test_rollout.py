@@ -294,8 +294,8 @@ def test_the_records_sigma_min_is_numpys_singular_value(weights: np.ndarray) -> 
     panda = lq.load_arm(Path(__file__).resolve().parents[1] / "examples" / "arms" / "panda.urdf", "panda_hand_tcp")
     for arm in (lq.lynx(), panda):
         Q = np.vstack([arm.random_configurations(500, rng), np.zeros((1, arm.n))])
-        out, p, angle = np.empty(len(Q)), np.empty((len(Q), 3)), np.empty(len(Q))
-        trace(arm._table, Q, np.eye(3), weights, p, angle, out)
+        out, p, angle, quaternion = np.empty(len(Q)), np.empty((len(Q), 3)), np.empty(len(Q)), np.empty((len(Q), 4))
+        trace(arm._table, Q, np.broadcast_to(np.eye(3), (len(Q), 3, 3)), weights, p, quaternion, angle, out)
         np.testing.assert_allclose(p, arm.fk(Q)[:, :3, 3], rtol=0, atol=1e-14)
         k = int(np.count_nonzero(weights))
         expected = np.linalg.svd(arm.jacobian(Q) * weights[:, None], compute_uv=False)[:, min(k, arm.n) - 1]
@@ -325,16 +325,91 @@ def test_the_records_trace_is_position_weighted_rotation_error_and_sigma_min(rob
     Q = robot.random_configurations(4, rng)
     R0 = Rotation.from_rotvec([0.3, -0.2, 0.5]).as_matrix() @ robot.fk(Q[0])[:3, :3]
     w = np.array(weights, dtype=float)
-    p, angle, sigma = np.empty((4, 3)), np.empty(4), np.empty(4)
-    trace(robot._table, Q, R0, w, p, angle, sigma)
+    p, angle, sigma, quaternion = np.empty((4, 3)), np.empty(4), np.empty(4), np.empty((4, 4))
+    R_ref = np.array([Rotation.from_rotvec([0.1 * k, 0.0, -0.2]).as_matrix() @ R0 for k in range(4)])  # one a row
+    trace(robot._table, Q, R_ref, w, p, quaternion, angle, sigma)
     k = int(np.count_nonzero(w))
     for row, q in enumerate(Q):
         T = robot.fk(q)
         np.testing.assert_allclose(p[row], T[:3, 3], atol=1e-12)
-        rotation = Rotation.from_matrix(R0 @ T[:3, :3].T).as_rotvec()
+        rotation = Rotation.from_matrix(R_ref[row] @ T[:3, :3].T).as_rotvec()
+        x, y, z, w_part = Rotation.from_matrix(T[:3, :3]).as_quat()
+        np.testing.assert_allclose(quaternion[row], np.sign(w_part) * np.array([w_part, x, y, z]), atol=1e-12)
         np.testing.assert_allclose(angle[row], np.linalg.norm(rotation[w[3:] > 0]), atol=1e-9)
         if k == 0:
             assert np.isnan(sigma[row])
         else:
             values = np.linalg.svd(np.diag(w) @ robot.jacobian(q), compute_uv=False)
             np.testing.assert_allclose(sigma[row], values[min(k, robot.n) - 1], rtol=1e-9, atol=1e-12)
+
+
+def _pose_circle(panda: lq.SerialArm, closed_loop: bool, feedforward: str = "secant") -> Scenario:
+    """A 4 cm circle with the tool tilting 30 degrees and turning 90 degrees about its axis and
+    back (12 s), full-pose weights, on the Panda."""
+    from scipy.spatial.transform import Rotation
+
+    from lynx_qp.poses import OrientationWaypoints, PoseReference
+
+    q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+    T0 = panda.fk(q0)
+    tilt = T0[:3, :3] @ Rotation.from_rotvec([np.pi / 6, 0.0, 0.0]).as_matrix()  # about the tool's own x
+    turned = tilt @ Rotation.from_rotvec([0.0, 0.0, np.pi / 2]).as_matrix()
+    orientation = OrientationWaypoints(T0[:3, :3], [tilt, turned, T0[:3, :3]], [4.0, 8.0, 12.0], "smooth")
+    circle = Circle(T0[:3, 3] - [0.04, 0.0, 0.0], 0.04, [0.0, 0.0, 1.0], 12.0, T0[:3, 3])
+    spec = ControllerSpec(type="qp", closed_loop=closed_loop, feedforward=feedforward)
+    reference = PoseReference(circle, orientation)
+    return Scenario("pose_circle", panda, q0, 0.01, 12.0, reference, np.ones(6), spec)
+
+
+@pytest.fixture(scope="module")
+def panda() -> lq.SerialArm:
+    return lq.load_arm(Path(__file__).resolve().parents[1] / "examples" / "arms" / "panda.urdf", "panda_hand_tcp")
+
+
+@pytest.mark.parametrize("feedforward", ["secant", "analytic"])
+def test_a_pose_reference_is_tracked_in_orientation_too(panda: lq.SerialArm, feedforward: str) -> None:
+    """The record's orientation error is the reference orientation's (turning along the path),
+    the targets carry it and the feed-forward its angular velocity: the closed loop holds the
+    pose circle to 10 um and 1e-4 rad (secant feed-forward); the record's quaternions are the poses' and the
+    reference's."""
+    scenario = _pose_circle(panda, closed_loop=True, feedforward=feedforward)
+    record = rollout(scenario)
+    summary = summarize(record)
+    # the analytic feed-forward (the velocities at t_k) is first order in dt: the secant (default) is not
+    position, angle = (1e-5, 1e-4) if feedforward == "secant" else (2e-5, 5e-4)
+    assert summary["max_position_error_m"] < position
+    assert summary["max_orientation_error_rad"] < angle
+    assert 0 < summary["rms_orientation_error_rad"] <= summary["max_orientation_error_rad"]
+    from scipy.spatial.transform import Rotation
+
+    reference = scenario.reference
+    assert isinstance(reference, lq.poses.PoseReference)
+    expected_ref = Rotation.from_matrix(reference.rotations(record.t)).as_quat(canonical=True, scalar_first=True)
+    assert record.quaternion_ref is not None and record.quaternion is not None
+    np.testing.assert_allclose(record.quaternion_ref, expected_ref, atol=1e-12)
+    achieved = Rotation.from_matrix(panda.fk(record.q)[:, :3, :3]).as_quat(canonical=True, scalar_first=True)
+    np.testing.assert_allclose(record.quaternion, achieved, atol=1e-12)
+    turned = Rotation.from_matrix(reference.rotations(np.array([8.0]))[0] @ reference.rotations(np.array([0.0]))[0].T)
+    assert turned.magnitude() > 1.0  # the orientation really moves along the path
+
+
+def test_a_pose_reference_open_loop_turns_by_its_angular_feedforward(panda: lq.SerialArm) -> None:
+    """Open loop, only the feed-forward twist moves the tool: it follows the turning orientation
+    to within the secant's first-order drift (without the angular part it would stay behind
+    by the whole 90-degree turn)."""
+    summary = summarize(rollout(_pose_circle(panda, closed_loop=False)))
+    assert summary["max_orientation_error_rad"] < 2e-3
+
+
+def test_the_csv_has_the_pose_as_quaternions_for_a_pose_reference(panda: lq.SerialArm) -> None:
+    scenario = replace(_pose_circle(panda, closed_loop=True), duration=0.5)
+    record = rollout(scenario)
+    rows = list(csv.DictReader(csv_text(record).splitlines()))
+    header = list(rows[0])
+    assert header[header.index("z_ref") + 1 : header.index("z_ref") + 9] == [
+        "quat_w", "quat_x", "quat_y", "quat_z", "quat_w_ref", "quat_x_ref", "quat_y_ref", "quat_z_ref",
+    ]  # fmt: skip
+    last = rows[-1]
+    np.testing.assert_allclose([float(last[f"quat_{p}"]) for p in "wxyz"], record.quaternion[-1], rtol=0, atol=0)
+    plain = next(iter(csv.DictReader(csv_text(rollout(circle_scenario(lq.lynx(), duration=0.1))).splitlines())))
+    assert "quat_w" in plain and "quat_w_ref" not in plain  # a reference without orientation: no reference column

@@ -44,6 +44,7 @@ def test_every_metric_of_a_record_made_by_hand() -> None:
         "rms_position_error_m": pytest.approx(0.0024494897427831783, rel=1e-12),  # sqrt(30e-6 / 5)
         "final_position_error_m": 0.002,
         "max_orientation_error_rad": 0.02,  # the NaN row left out
+        "rms_orientation_error_rad": pytest.approx(0.011180339887498949, rel=1e-12),  # sqrt(5e-4 / 4), NaN left out
         "peak_joint_speed_ratio": 1.5,  # 3.0 / 2.0
         "velocity_limit_violations": 1,  # step 3 (3.0); step 2 is within the 1e-9 tolerance
         "position_limit_violations": 1,  # 1 + 1e-6 is past q_max by more than the tolerance
@@ -75,6 +76,7 @@ def test_a_run_with_no_orientation_error_and_no_finite_sigma() -> None:
     record = _record()
     summary = summarize(replace(record, orientation_error=np.full(5, NAN), sigma_min=np.full(5, NAN)))
     assert summary["max_orientation_error_rad"] == 0.0 and summary["min_singular_value"] is None
+    assert summary["rms_orientation_error_rad"] == 0.0
 
 
 def test_write_record_writes_summary_json_indented_by_two_and_the_csv(tmp_path: Path) -> None:
