@@ -27,7 +27,7 @@ MALFORMED = [
     (
         "nested_unknown.yaml",
         "duration: 1\nreference: {type: circle, center: [0.2, 0, 0.2], radius: 0.03, period: 5, spin: 2}\n",
-        "reference.spin: unknown key; accepted keys: ['type', 'center', 'radius', 'normal', 'period']",
+        "reference.spin: unknown key; accepted keys: ['type', 'orientation', 'center', 'radius', 'normal', 'period']",
     ),
     (
         "controller_unknown.yaml",
@@ -133,12 +133,12 @@ MALFORMED = [
     (
         "unknown_reference.yaml",
         "duration: 1\nreference: {type: spline}\n",
-        "reference.type: must be one of ['hold', 'line', 'circle', 'waypoints', 'joint_velocity']; got 'spline'",
+        "reference.type: must be one of ['hold', 'line', 'circle', 'waypoints', 'pose_waypoints', 'pose_file', 'joint_velocity']; got 'spline'",
     ),
     (
         "no_reference_type.yaml",
         "duration: 1\nreference: {center: [0, 0, 0]}\n",
-        "reference.type: must be one of ['hold', 'line', 'circle', 'waypoints', 'joint_velocity']; got None",
+        "reference.type: must be one of ['hold', 'line', 'circle', 'waypoints', 'pose_waypoints', 'pose_file', 'joint_velocity']; got None",
     ),
     (
         "line_neither.yaml",

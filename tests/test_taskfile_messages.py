@@ -11,7 +11,7 @@ from lynx_qp.exceptions import TaskFileError
 from lynx_qp.taskfile import load_task
 
 HOLD = "duration: 1\nreference: {type: hold}\n"
-KINDS = "['hold', 'line', 'circle', 'waypoints', 'joint_velocity']"
+KINDS = "['hold', 'line', 'circle', 'waypoints', 'pose_waypoints', 'pose_file', 'joint_velocity']"
 
 CASES = {
     "a controller list": (HOLD + "controller: [1, 2]\n", "controller: must be a mapping; got [1, 2]"),
@@ -94,7 +94,7 @@ CASES = {
     ),
     "an unknown reference key": (
         "duration: 1\nreference: {type: hold, speed: 1}\n",
-        "reference.speed: unknown key; accepted keys: ['type']",
+        "reference.speed: unknown key; accepted keys: ['type', 'orientation']",
     ),
     "an unknown key of a bad reference": (
         "duration: 1\nreference: {type: spiral, speed: 1}\n",

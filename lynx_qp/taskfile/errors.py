@@ -117,8 +117,8 @@ def _keys_of_the_file(loc: tuple[Any, ...], data: Any) -> tuple[Any, ...]:
             if part in here:
                 kept.append(part)
                 here = here[part]
-            elif len(kept) == 1 and kept[0] in _TAGGED and part in _TAGGED[kept[0]]:
-                continue  # the tag
+            elif (len(kept) == 1 and kept[0] in _TAGGED and part in _TAGGED[kept[0]]) or here.get("type") == part:
+                continue  # the tag (of a registry's union, or of a nested one: reference.orientation)
             else:
                 kept.append(part)  # a missing key
                 here = None
