@@ -195,6 +195,13 @@ def _run(args: argparse.Namespace) -> int:
             dt = done.scenario.dt
             text = ", ".join(f"{name} {steps} steps ({steps * dt:.3g} s)" for name, steps in value.items())
             print(f"{key:<{width}}  {text or 'none'}")
+        elif key == "out_of_reach":  # when and where the reference left what the arm can reach
+            text = "never" if value is None else (
+                f"from t = {value['first_t_s']:.3g} s to {value['last_t_s']:.3g} s, first at "
+                f"({', '.join(f'{x:.3g}' for x in value['reference_m'])}) m, {value['distance_m']:.3g} m from the base "
+                f"(reach {done.scenario.robot.reach:.3g} m)"
+            )  # fmt: skip
+            print(f"{key:<{width}}  {text}")
         else:
             print(f"{key:<{width}}  {_format(value)}")
     print(f"written to {done.out}/")

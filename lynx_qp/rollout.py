@@ -32,6 +32,9 @@ FloatArray = NDArray[np.float64]
 LIMIT_TOLERANCE = 1e-9
 """Tolerance of the limit-violation counts [rad, rad/s]."""
 FEEDFORWARDS = ("secant", "analytic")
+OUT_OF_REACH = "+out_of_reach"
+"""Added to a step's status when its reference position is farther from the base origin than
+the arm's reach (robot.reach, the sum of its chain's offsets): no configuration gets there."""
 
 
 @dataclass(frozen=True)
@@ -194,6 +197,8 @@ def rollout(scenario: Scenario, progress: bool = False) -> Record:
                 state = "nan"  # recorded as a NaN step; the plant got no motion
             q = Q[k + 1]
             status[k + 1] = state + "+plant_unstable" if plant.unstable else state
+        for k in np.flatnonzero(np.linalg.norm(p_ref[:-1], axis=1) > robot.reach):  # after the loop: lean
+            status[k + 1] += OUT_OF_REACH
     return _record(scenario, t, Q, DQ, p_ref, R_ref, times, status)
 
 
@@ -284,6 +289,11 @@ def summarize(record: Record) -> dict[str, Any]:
 
     The position-error figures are null when the error was not finite at some step (a command
     that blew up); nan_steps counts the steps with a non-finite dq, q or error.
+
+    steps_out_of_reach: the steps whose reference position was beyond the arm's reach (their
+    status ends in "+out_of_reach"); out_of_reach: null, or when the reference first left
+    (first_t_s [s], the reference's time of that step), where (reference_m (3,) [m], distance_m
+    from the base origin [m]) and the last such step's time (last_t_s [s]).
     """
     dq, q = record.dq[1:], record.q[1:]
     finite_steps = np.isfinite(dq).all(axis=1) & np.isfinite(q).all(axis=1)
@@ -298,6 +308,7 @@ def summarize(record: Record) -> dict[str, Any]:
     at_limit = (q <= record.q_min + AT_LIMIT) | (q >= record.q_max - AT_LIMIT)  # (N, n)
     names = record.joint_names or tuple(f"q{i}" for i in range(q.shape[1]))
     pressed = {names[i]: int(count) for i, count in enumerate(at_limit.sum(axis=0)) if count}
+    beyond = [k for k, state in enumerate(record.status) if state.endswith(OUT_OF_REACH)]  # steps k >= 1
     return {
         "task": record.scenario,
         "controller": record.controller,
@@ -320,6 +331,15 @@ def summarize(record: Record) -> dict[str, Any]:
         "statuses": dict(Counter(record.status[1:])),
         "steps_at_position_limit": int(np.count_nonzero(at_limit.any(axis=1))),
         "joints_at_position_limit": pressed,
+        "steps_out_of_reach": len(beyond),
+        "out_of_reach": None
+        if not len(beyond)
+        else {
+            "first_t_s": float(record.t[beyond[0] - 1]),
+            "reference_m": [float(x) for x in record.p_ref[beyond[0] - 1]],
+            "distance_m": float(np.linalg.norm(record.p_ref[beyond[0] - 1])),
+            "last_t_s": float(record.t[beyond[-1] - 1]),
+        },
     }
 
 

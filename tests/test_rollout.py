@@ -413,3 +413,24 @@ def test_the_csv_has_the_pose_as_quaternions_for_a_pose_reference(panda: lq.Seri
     np.testing.assert_allclose([float(last[f"quat_{p}"]) for p in "wxyz"], record.quaternion[-1], rtol=0, atol=0)
     plain = next(iter(csv.DictReader(csv_text(rollout(circle_scenario(lq.lynx(), duration=0.1))).splitlines())))
     assert "quat_w" in plain and "quat_w_ref" not in plain  # a reference without orientation: no reference column
+
+
+def test_a_reference_beyond_the_arms_reach_is_flagged_counted_and_located(robot: lq.LynxArm) -> None:
+    """A line to (5, 0, 0) m: the steps whose reference lies beyond robot.reach from the base
+    end in "+out_of_reach", the summary counts them and says when and where it first left."""
+    from lynx_qp.trajectories import Line
+
+    q0 = np.zeros(5)
+    line = Line.to(robot.fk(q0)[:3, 3], [5.0, 0.0, 0.0], 1.0)
+    scenario = Scenario("far", robot, q0, 0.01, 0.5, line, np.array([1.0, 1, 1, 0, 0, 0]))
+    record = rollout(scenario)
+    summary = summarize(record)
+    beyond = np.linalg.norm(record.p_ref[:-1], axis=1) > robot.reach
+    assert 0 < beyond.sum() < 50  # it leaves the reach part way
+    assert [s.endswith("+out_of_reach") for s in record.status[1:]] == list(beyond)
+    assert summary["steps_out_of_reach"] == int(beyond.sum())
+    first = int(np.argmax(beyond))
+    where = summary["out_of_reach"]
+    assert where["first_t_s"] == record.t[first] and where["reference_m"] == list(record.p_ref[first])
+    assert where["distance_m"] > robot.reach >= np.linalg.norm(record.p_ref[first - 1])
+    assert summarize(rollout(circle_scenario(robot, duration=0.2)))["out_of_reach"] is None

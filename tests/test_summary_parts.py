@@ -55,6 +55,8 @@ def test_every_metric_of_a_record_made_by_hand() -> None:
         "statuses": {"optimal": 3, "fallback": 1},  # the start row is not a step
         "steps_at_position_limit": 3,  # steps 1 (elbow at -1), 2 (shoulder within 1e-6), 3 (past)
         "joints_at_position_limit": {"shoulder": 2, "elbow": 1},
+        "steps_out_of_reach": 0,
+        "out_of_reach": None,
     }
 
 
