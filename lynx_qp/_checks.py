@@ -25,6 +25,11 @@ def _describe(value: object) -> str:
     return text if len(text) <= 120 else text[:117] + "..."
 
 
+def _holds_bool(value: list[object] | tuple[object, ...]) -> bool:
+    """Whether a (nested) list or tuple holds a bool anywhere."""
+    return any(isinstance(x, (bool, np.bool_)) or (isinstance(x, (list, tuple)) and _holds_bool(x)) for x in value)
+
+
 def _is_arraylike(value: object) -> bool:
     return isinstance(value, (list, tuple, np.ndarray))
 
@@ -33,7 +38,17 @@ def as_float_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
     """`value` as a float64 array, or InvalidInputError naming `name`."""
     if value is None:
         raise InvalidInputError(f"{name} must be an array of numbers; got None")
-    kind = value.dtype.kind if isinstance(value, np.ndarray) else np.asarray(value).dtype.kind
+    if isinstance(value, np.ndarray):
+        kind = value.dtype.kind
+    else:
+        try:
+            kind = np.asarray(value).dtype.kind
+        except ValueError:  # a ragged nesting
+            raise InvalidInputError(
+                f"{name} must be an array of numbers of one shape (rows of equal length); got {_describe(value)}"
+            ) from None
+        if kind != "b" and isinstance(value, (list, tuple)) and _holds_bool(value):  # numpy would make True 1.0
+            raise InvalidInputError(f"{name} must be numbers, not True or False; got {repr(value)[:120]}")
     if kind in "USb" or (kind == "O" and not _all_numbers(value)):  # a string or a bool is no number
         raise InvalidInputError(f"{name} must be an array of numbers; got {_describe(value)}")
     if np.iscomplexobj(value):

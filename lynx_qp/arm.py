@@ -27,6 +27,9 @@ _IDENTITY = np.eye(4)
 _IDENTITY.flags.writeable = False
 
 
+_LIMITS = ("q_min", "q_max", "dq_max")
+
+
 def _frozen(array: ArrayLike) -> FloatArray:
     frozen = np.array(array, dtype=np.float64)
     frozen.flags.writeable = False
@@ -84,6 +87,7 @@ class SerialArm:
         name: str = "arm",
         joint_names: Sequence[str] | None = None,
         points: Sequence[tuple[int, ArrayLike]] | None = None,
+        source: ArmSource | None = None,
     ) -> None:
         table = as_float_array("dh", dh)
         if table.ndim != 2 or table.shape[1] != 4 or table.shape[0] < 1:
@@ -93,8 +97,9 @@ class SerialArm:
             )
         check_finite("dh", table)
         self.dh = _frozen(table)
-        self.source = None
+        self.source = source
         self._setup(Chain.from_dh(table), q_min, q_max, dq_max, name, joint_names, points, base_point=False)
+        self._sealed = True
 
     @classmethod
     def from_chain(
@@ -119,7 +124,19 @@ class SerialArm:
         arm._setup(chain, q_min, q_max, dq_max, name, joint_names, points, base_point=True)
         if frames is not None:
             arm._set_frames(frames)
+        arm._sealed = True
         return arm
+
+    def __setattr__(self, name: str, value: object) -> None:
+        """The arm's public attributes are frozen once it is built: a controller or Configuration
+        built on it keeps what it read, so an assignment would silently not reach them."""
+        if not name.startswith("_") and self.__dict__.get("_sealed", False):
+            make = "robot.with_limits(q_min=..., q_max=..., dq_max=...)" if name in _LIMITS else "a new arm"
+            raise InvalidInputError(
+                f"{type(self).__name__}.{name} cannot be assigned: what is built on this arm keeps the value it "
+                f"read; make {make} instead"
+            )
+        super().__setattr__(name, value)
 
     def _set_frames(self, frames: Mapping[str, tuple[int, ArrayLike]]) -> None:
         names = []
@@ -212,11 +229,13 @@ class SerialArm:
     ) -> SerialArm:
         """A copy of this arm (same class, chain and points) with the given limits replaced."""
         arm = copy.copy(self)
+        arm._sealed = False
         arm._set_limits(
             self.q_min if q_min is None else q_min,
             self.q_max if q_max is None else q_max,
             self.dq_max if dq_max is None else dq_max,
         )
+        arm._sealed = True
         return arm
 
     @staticmethod

@@ -48,7 +48,8 @@ class IKResult:
 
     q: (n,) within the limits [rad, or m for a prismatic joint]; error_m: position error |p(q) -
     p*| [m]; orientation_error_rad: |log(R* R(q)^T)| [rad] (whatever the weights); residual: the
-    weighted error |W e(q)|; success: residual <= tol; starts: how many starts were run;
+    weighted error |W e(q)|; success: every weighted axis's error (base frame) within tol; starts:
+    how many starts were run;
     seconds: the call's time [s].
     """
 
@@ -390,7 +391,10 @@ def solve_ik(
         raise InvalidInputError(f"tol must be a number in (0, 1) [m, rad]; got {tol!r}")
     if isinstance(starts, bool) or not isinstance(starts, (int, np.integer)) or not 1 <= starts <= 10_000:
         raise InvalidInputError(f"starts must be an integer from 1 to 10000; got {starts!r}")
-    search = IKSearch(robot, goal, w, first, float(tol), int(starts))
+    weighted = w > 0.0
+    scaled = w / w.max()  # the same minimiser; LM's damping is scaled for weights near 1
+    # |W e| <= tol min(w) puts every weighted axis within tol (|e_i| <= tol min(w) / w_i)
+    search = IKSearch(robot, goal, scaled, first, float(tol) * float(scaled[weighted].min()), int(starts))
     search.advance(int(starts))
     assert search.best_q is not None
     T = robot.fk(search.best_q)
@@ -399,8 +403,8 @@ def solve_ik(
         q=search.best_q,
         error_m=float(np.linalg.norm(error[:3])),
         orientation_error_rad=float(np.linalg.norm(error[3:])),
-        residual=float(search.best_residual),
-        success=bool(search.best_residual <= tol),
+        residual=float(np.linalg.norm(w * error)),
+        success=bool(np.all(np.abs(error[weighted]) <= tol)),
         starts=search.tried,
         seconds=time.perf_counter() - begin,
     )

@@ -132,3 +132,18 @@ def test_q_as_strings_or_bools_is_refused(robot: lq.LynxArm, bad: object) -> Non
         robot.fk(bad)  # type: ignore[arg-type]
     with pytest.raises(lq.InvalidInputError, match="q must be"):
         lq.QPController(robot).solve(bad, [0.01, 0.0, 0.0])  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        ([[1, 2], [3]], "of one shape (rows of equal length)"),
+        ([True, 0.1, 0.2], "not True or False; got [True, 0.1, 0.2]"),
+        ([[0.0, False]], "not True or False"),
+        ((1.0, np.True_), "not True or False"),
+    ],
+)
+def test_ragged_lists_and_bools_among_numbers_are_refused_by_name(value: object, message: str) -> None:
+    with pytest.raises(InvalidInputError, match=r"^q must") as caught:
+        as_float_array("q", value)
+    assert message in str(caught.value)

@@ -199,3 +199,16 @@ def test_the_default_is_the_full_pose_and_success_means_every_weighted_axis_met(
     full = lq.solve_ik(robot, target, q0=q)
     assert not full.success and full.residual > 1e-3
     assert full.orientation_error_rad > 1e-3 or full.error_m > 1e-3  # the errors say what was missed
+
+
+def test_success_means_every_weighted_axis_is_met_whatever_the_weights_scale() -> None:
+    """Weights scaled down to 1e-9 give the same answer as weights 1 (the minimiser is the same),
+    and success is True only when each weighted axis is within tol."""
+    robot = lq.lynx()
+    target = robot.fk([0.4, -0.1, 0.2, -0.3, 0.5])
+    small = lq.solve_ik(robot, target, weights=[1e-9, 1e-9, 1e-9, 0, 0, 0], q0=[0.0] * 5)
+    assert small.success and small.error_m < 1e-9
+    far = robot.fk([0.0] * 5)
+    far[:3, 3] = [2.0, 0.0, 0.0]  # out of reach
+    missed = lq.solve_ik(robot, far, weights=[1, 1, 1, 0, 0, 0], starts=2)
+    assert not missed.success and missed.error_m > 1.0

@@ -246,3 +246,30 @@ def test_positive_limits_at_their_bounds_are_taken(tmp_path: Path) -> None:
     scenario, _ = load_task(path)
     assert scenario.controller.options["ddq_max"] == 1e6
     assert list(scenario.robot.dq_max) == [1000.0, 1.0, 1.0, 1.0, 1e-9]
+
+
+@pytest.mark.parametrize(
+    ("text", "wanted"),
+    [
+        (
+            "controller: {type: qp, closed-loop: false}",
+            "controller.closed-loop: unknown key; accepted keys: ['type', 'closed_loop'",
+        ),
+        ("controller: {type: qp, Gain: 3}", "controller.Gain: unknown key"),
+        ("limits: {DQ_max: 3}", "limits.DQ_max: unknown key; accepted keys: ['dq_max'"),
+        ("Name: circle", "Name: unknown key; accepted keys: ['name'"),
+    ],
+)
+def test_a_key_with_capitals_or_hyphens_is_named_where_it_is(tmp_path: Path, text: str, wanted: str) -> None:
+    path = tmp_path / "task.yaml"
+    path.write_text(f"duration: 1\nreference: {{type: hold}}\n{text}\n")
+    with pytest.raises(TaskFileError) as caught:
+        load_task(path)
+    assert str(caught.value).startswith(f"{path}: {wanted}"), str(caught.value)
+
+
+def test_a_misspelt_required_key_is_named_before_the_key_it_leaves_missing(tmp_path: Path) -> None:
+    path = tmp_path / "task.yaml"
+    path.write_text("duration: 1\nreference: {type: circle, center: [0.2, 0, 0.2], radus: 0.03, period: 5}\n")
+    with pytest.raises(TaskFileError, match=r"reference\.radus: unknown key.*\(and 1 more problem\)"):
+        load_task(path)

@@ -408,7 +408,7 @@ def test_rows_that_are_not_a_pair_of_real_arrays_are_named(robot: lq.LynxArm, go
         (np.eye(5)[:1], np.array([-np.inf])),
     ],
 )
-@pytest.mark.parametrize("solver", ["compiled", "daqp"])
+@pytest.mark.parametrize("solver", ["compiled", "daqp", "osqp"])
 def test_rows_no_dq_can_meet_are_infeasible_and_strict_raises(
     robot: lq.LynxArm, G: np.ndarray, h: np.ndarray, solver: str
 ) -> None:
@@ -429,3 +429,39 @@ def test_contradicting_rows_with_another_solver_are_infeasible_and_strict_raises
     assert abs(sol.dq[0]) <= 1.0 + 1e-9  # between the two rows: each broken by at most 1 (least squares)
     with pytest.raises(lq.InfeasibleError):
         lq.QPController(robot, 0.01, limits=[rows], solver="daqp", strict=True).solve(q, [0.05, 0.0, 0.0])
+
+
+@pytest.mark.parametrize("solver", ["daqp", "osqp"])
+def test_a_backend_breaking_a_row_by_its_tolerance_gives_the_proven_answer(robot: lq.LynxArm, solver: str) -> None:
+    """Rows dq0 <= 0.5 and dq0 >= 0.5 + 1e-7 cannot both hold: a backend that answers within its
+    own tolerance is not taken; the step gives the compiled least-violation answer, flagged."""
+    G = np.zeros((2, 5))
+    G[0, 0], G[1, 0] = 1.0, -1.0
+    rows = _Rows((G, np.array([0.5, -(0.5 + 1e-7)])))
+    q = np.array([0.3, -0.4, 0.5, -0.6, 0.7])
+    compiled = lq.QPController(robot, 0.01, limits=[rows]).solve(q, [0.5, 0.0, 0.0])
+    other = lq.QPController(robot, 0.01, limits=[rows], solver=solver).solve(q, [0.5, 0.0, 0.0])
+    assert compiled.status & lq.Status.INFEASIBLE and other.status & lq.Status.INFEASIBLE
+    np.testing.assert_allclose(other.dq, compiled.dq, atol=1e-9)
+
+
+class _Objective(lq.Task):
+    def __init__(self, got: object) -> None:
+        self.got = got
+
+    def compute_objective(self, state: lq.StepState) -> object:  # type: ignore[override]
+        return self.got
+
+
+@pytest.mark.parametrize(
+    ("got", "message"),
+    [
+        (None, "compute_objective gave NoneType; it must return a pair (H, c)"),
+        (1.0, "compute_objective gave float; it must return a pair (H, c)"),
+        ((1.0, np.zeros(5), 0), "compute_objective gave a tuple of 3; it must return a pair (H, c)"),
+        (("1", np.zeros(5)), "gave H = '1'; H must be a float or a (5, 5) matrix of numbers"),
+    ],
+)
+def test_an_objective_that_is_not_a_pair_is_named(robot: lq.LynxArm, got: object, message: str) -> None:
+    with pytest.raises(lq.InvalidInputError, match=re.escape(message)):
+        lq.QPController(robot, 0.01, tasks=[_Objective(got)]).solve(np.full(5, 0.1), [0.05, 0.0, 0.0])

@@ -182,6 +182,11 @@ def check_objective(task: object, H: object, c: object, n: int) -> tuple[FloatAr
             raise InvalidInputError(f"task {name} gave H = {H!r}; a float H (H I) must be finite and >= 0")
         H_out: FloatArray | float = float(H)
     else:
+        kind = np.asarray(H).dtype.kind if isinstance(H, (np.ndarray, list, tuple)) else "O"
+        if kind not in "fiu":
+            raise InvalidInputError(
+                f"task {name} gave H = {H!r:.60}; H must be a float or a ({n}, {n}) matrix of numbers"
+            )
         H_array = np.asarray(H, dtype=np.float64)
         if H_array.shape != (n, n) or not np.all(np.isfinite(H_array)):
             raise InvalidInputError(
@@ -278,9 +283,16 @@ def collect(tasks: Sequence[Task], limits: Sequence[Limit], state: StepState) ->
     c: FloatArray | None = None
     diagonal = 0.0
     for task in tasks:
-        H_task, c_task = task.compute_objective(state)
+        objective = task.compute_objective(state)
         if not _trusted(task):
-            H_task, c_task = check_objective(task, H_task, c_task, n)
+            if not (isinstance(objective, (tuple, list)) and len(objective) == 2):
+                got = objective
+                what = f"a {type(got).__name__} of {len(got)}" if isinstance(got, (tuple, list)) else type(got).__name__
+                raise InvalidInputError(
+                    f"task {type(task).__name__}'s compute_objective gave {what}; it must return a pair (H, c)"
+                )
+            objective = check_objective(task, objective[0], objective[1], n)
+        H_task, c_task = objective
         if H is None or c is None:
             H, c = np.zeros((n, n)), np.zeros(n)
         if isinstance(H_task, float):

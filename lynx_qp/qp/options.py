@@ -230,6 +230,8 @@ class Options:
 
     @try_unconstrained.setter
     def try_unconstrained(self, value: bool) -> None:
+        if not isinstance(value, (bool, np.bool_)):
+            raise InvalidInputError(f"try_unconstrained must be True or False; got {value!r}")
         self._try_unconstrained = bool(value)
         self._stale()
 

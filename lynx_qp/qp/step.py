@@ -555,7 +555,14 @@ def solve_with(
     G, h = E2[n:], E1[3 * n :]
     H, c, lb, ub = out[4 + n :], out[3], out[1], out[2]
     rows = h.shape[0] > 0
-    solved = backend.solve(H, c, lb, ub, G if rows else None, h if rows else None) if np.isfinite(H).all() else None
+    possible = not rows or not bool(np.any(h == -np.inf))  # a row no dq meets: the proven answer at once
+    solved = None
+    if possible and np.isfinite(H).all():
+        solved = backend.solve(H, c, lb, ub, G if rows else None, h if rows else None)
+    if solved is not None and rows:  # a backend's tolerance may break a row: the proven answer then
+        trial = np.clip(np.asarray(solved, dtype=np.float64), lb, ub)
+        if np.any(G @ trial > h + ROW_TOLERANCE * (1.0 + np.abs(h))):
+            solved = None
     inaccurate = False
     if solved is None:  # the smallest least-squares minimiser, clipped; with rows, the slack QP
         finite = bool(np.isfinite(H).all() and np.isfinite(c).all())

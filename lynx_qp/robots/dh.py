@@ -33,12 +33,13 @@ def _number(where: str, value: Any, angle: bool) -> float:
     raise ArmFileError(f"{where}: expected {allowed}; got {value!r}")
 
 
-def arm_from_dict(data: Any, source: str = "arm") -> SerialArm:
+def arm_from_dict(data: Any, source: str = "arm", origin: ArmSource | None = None) -> SerialArm:
     """Build a SerialArm from an arm description (the parsed contents of an arm file).
 
     Format: {name: str, joints: [{name, a [m], alpha [rad], d [m], offset [rad], q_min [rad],
     q_max [rad], dq_max [rad/s]}, ...], points: [{frame: int, offset: [x, y, z] [m]}, ...]};
-    name, offset (0), dq_max (2.0) and points (frame origins) are optional.
+    name, offset (0), dq_max (2.0) and points (frame origins) are optional. source: the file's
+    name in errors; origin: where the arm was read from (the arm's `source`).
     """
     if not isinstance(data, dict):
         raise ArmFileError(f"{source}: expected a mapping with keys {sorted(_ARM_KEYS)}; got {type(data).__name__}")
@@ -89,7 +90,16 @@ def arm_from_dict(data: Any, source: str = "arm") -> SerialArm:
                 raise ArmFileError(f"{where}.offset: expected a list of 3 numbers [m]; got {offset!r}")
             points.append((frame, [_number(f"{where}.offset[{j}]", x, angle=False) for j, x in enumerate(offset)]))
     try:
-        return SerialArm(rows, lower, upper, speed, name=str(data.get("name", "arm")), joint_names=names, points=points)
+        return SerialArm(
+            rows,
+            lower,
+            upper,
+            speed,
+            name=str(data.get("name", "arm")),
+            joint_names=names,
+            points=points,
+            source=origin,
+        )
     except InvalidInputError as error:
         raise ArmFileError(f"{source}: {error}") from None
 
@@ -99,6 +109,4 @@ def load_dh_file(path: Path) -> SerialArm:
     from .._yaml import parse
 
     text = read_text(path, "an arm file is YAML text")
-    arm = arm_from_dict(parse(text, str(path), ArmFileError), source=str(path))
-    arm.source = ArmSource(path, "yaml")
-    return arm
+    return arm_from_dict(parse(text, str(path), ArmFileError), source=str(path), origin=ArmSource(path, "yaml"))

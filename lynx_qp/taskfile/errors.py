@@ -111,7 +111,7 @@ def _keys_of_the_file(loc: tuple[Any, ...], data: Any) -> tuple[Any, ...]:
     kept: list[Any] = []
     here: Any = data
     for part in loc:
-        if _member_label(part):
+        if _member_label(part) and not (isinstance(here, dict) and part in here):  # a key of the file is kept
             continue
         if isinstance(here, dict):
             if part in here:
@@ -212,7 +212,8 @@ def validate(data: dict[str, Any], source: str) -> TaskFileBase:
     try:
         return task_file_model().model_validate(data)
     except ValidationError as failure:
-        errors = failure.errors()
+        # an unknown key first: a misspelt required key is the cause of its "missing" error
+        errors = sorted(failure.errors(), key=lambda error: error["type"] != "extra_forbidden")
         loc, text = _message(errors[0], data)
         more = f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})" if len(errors) > 1 else ""
         raise TaskFileError(f"{source}: {path_text(loc)}: {text}{more}") from None

@@ -428,3 +428,13 @@ def test_damping_adaptive_by_name_is_the_default_and_other_words_are_named(robot
     np.testing.assert_array_equal(changed.solve(q, v).dq, default.dq)
     with pytest.raises(lq.InvalidInputError, match=r"damping must be None or 'adaptive'.*got 'adaptiv'"):
         lq.QPController(robot, 0.01, damping="adaptiv")
+
+
+@pytest.mark.parametrize("value", ["False", "no", np.nan, 1, None])
+def test_try_unconstrained_takes_only_true_or_false(value: object) -> None:
+    with pytest.raises(lq.InvalidInputError, match="try_unconstrained must be True or False"):
+        lq.QPController(lq.lynx(), 0.01, try_unconstrained=value)  # type: ignore[arg-type]
+    controller = lq.QPController(lq.lynx(), 0.01)
+    with pytest.raises(lq.InvalidInputError, match="try_unconstrained must be True or False"):
+        controller.try_unconstrained = value  # type: ignore[assignment]
+    assert controller.try_unconstrained is True
