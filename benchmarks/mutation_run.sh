@@ -25,7 +25,7 @@ B_CONFIG='[tool.mutmut]
 source_paths = ["lynx_qp"]
 only_mutate = [
     "lynx_qp/sim_kernels.py", "lynx_qp/kinematics.py", "lynx_qp/ik.py", "lynx_qp/qp/controller.py",
-    "lynx_qp/qp/limits.py", "lynx_qp/qp/fast.py", "lynx_qp/qp/linalg.py", "lynx_qp/qp/boxqp.py",
+    "lynx_qp/qp/limits.py", "lynx_qp/linalg.py", "lynx_qp/poses.py", "lynx_qp/qp/boxqp.py",
     "lynx_qp/qp/tasks.py",
 ]
 also_copy = ["README.md", "examples/", "tasks/"]

@@ -134,7 +134,7 @@ def bounded_lm(
                         total += J[k, a] * J[k, b] * w[k] * w[k]
                 A[a, b] = total
             A[a, a] += mu * (1.0 + A[a, a]) if free[a] else 1.0
-        if not cholesky(A, 0.0, 0.0, L):  # positive definite but for rounding: damp more
+        if not cholesky(A, 0.0, 0.0, L):  # A >= mu (1 + A_aa) I: only NaN or inf input gets here
             mu *= 8.0
             if mu > 1e12:
                 break
@@ -214,7 +214,7 @@ def _free_step(
     for a in range(k):  # rank-deficient rows (a singular pose): damped, as a truncated pinv would
         M[a, a] += 1e-10 * largest + 1e-300
     L = np.empty((k, k))
-    if not cholesky(M, 0.0, 0.0, L):  # positive definite but for rounding: no free move
+    if not cholesky(M, 0.0, 0.0, L):  # damped above: only NaN or inf input gets here (no free move)
         for j in range(n):
             step[j] = 0.0
         return math.sqrt(residual)

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._jit import R1, R2, R3, W1, W2, f8, i8, njit
+from .exceptions import InvalidInputError
 
 FloatArray = NDArray[np.float64]
 
@@ -162,12 +163,23 @@ def slerp(R_a: ArrayLike, R_b: ArrayLike, s: float) -> FloatArray:
     arc: exp(s log(R_b R_a^T)) R_a (the base-frame angular velocity of a uniform s is constant)."""
     Ra = np.ascontiguousarray(R_a, dtype=np.float64)
     step = orientation_error(R_b, Ra)
-    return slerp_many(Ra[None], step[None], np.array([float(s)]))[0]
+    return _slerp_many(Ra[None], step[None], np.array([float(s)]))[0]
 
 
 def slerp_many(R_a: FloatArray, steps: FloatArray, s: FloatArray) -> FloatArray:
     """exp(s_i steps_i) R_a,i (N, 3, 3): rotations R_a (N, 3, 3) turned by the fractions s (N,)
     of base-frame rotation vectors steps (N, 3) [rad] (slerp's formula, for many at once)."""
+    N = np.shape(s)[0] if np.ndim(s) == 1 else -1
+    if N < 0 or np.shape(R_a) != (N, 3, 3) or np.shape(steps) != (N, 3):
+        raise InvalidInputError(
+            f"slerp_many takes R_a (N, 3, 3), steps (N, 3) and s (N,); got shapes {np.shape(R_a)}, "
+            f"{np.shape(steps)}, {np.shape(s)}"
+        )
+    return _slerp_many(R_a, steps, s)
+
+
+def _slerp_many(R_a: FloatArray, steps: FloatArray, s: FloatArray) -> FloatArray:
+    """slerp_many's kernel (shapes checked)."""
     out = np.empty((s.shape[0], 3, 3))
     for i in range(s.shape[0]):
         turn = so3_exp(s[i] * steps[i])
@@ -177,7 +189,7 @@ def slerp_many(R_a: FloatArray, steps: FloatArray, s: FloatArray) -> FloatArray:
     return out
 
 
-slerp_many = njit(R3, R2, R1)(slerp_many)
+_slerp_many = njit(R3, R2, R1)(_slerp_many)
 
 
 def interpolate(T_a: ArrayLike, T_b: ArrayLike, s: float) -> FloatArray:

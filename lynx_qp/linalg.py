@@ -99,7 +99,8 @@ cholesky = njit(R2, f8, f8, W2)(cholesky)
 
 
 def solve_lower(L: FloatArray, b: FloatArray, out: FloatArray, m: int) -> None:
-    """out = L^-1 b for the leading m x m block of a lower triangular L (forward substitution)."""
+    """out = L^-1 b for the leading m x m block of a lower triangular L (forward substitution; out
+    may be b)."""
     for i in range(m):
         total = b[i]
         for k in range(i):

@@ -23,18 +23,19 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._checks import as_float_array, check_finite
+from ._checks import as_float_array, as_pose, check_finite
 from .exceptions import InvalidInputError
-from .lie import orientation_error, quaternions, slerp_many
-from .trajectories import Circle, Reference, Waypoints, timing
+from .lie import quaternions, rotation_steps, slerp_many
+from .trajectories import Circle, JointVelocity, Reference, Waypoints, check_knots, timing
 
 FloatArray = NDArray[np.float64]
 
 FORMS = ("matrix", "quaternion", "rpy")
 """The named forms of an orientation."""
-UNIT_TOLERANCE = 1e-6
-"""How far a quaternion's norm from 1, or R^T R from I, may be before it is refused (a file's
-printed digits are within it); what is accepted is made exactly unit."""
+QUATERNION_TOLERANCE = 1e-3
+"""How far a quaternion's norm may be from 1 before it is refused (four printed digits are
+within it: [0.7071, 0, 0, 0.7071]); what is accepted is normalised. A matrix is checked as a
+pose's rotation is (_checks.as_pose: 1e-6) and made the nearest rotation."""
 POSE_FILE_COLUMNS = ("t", "x", "y", "z", "qw", "qx", "qy", "qz")
 """The columns of a pose file: time [s], position [m], unit quaternion (w first)."""
 
@@ -58,18 +59,17 @@ def rotation(value: ArrayLike, form: str = "matrix", name: str = "orientation") 
     Rotation = _scipy_rotation()
     if form == "quaternion":
         norm = float(np.linalg.norm(array))
-        if abs(norm - 1.0) > UNIT_TOLERANCE:
-            raise InvalidInputError(f"{name} must be a unit quaternion (w, x, y, z); got norm {norm:.9g}: {array}")
+        if abs(norm - 1.0) > QUATERNION_TOLERANCE:
+            raise InvalidInputError(
+                f"{name} must be a unit quaternion (w, x, y, z), its norm within {QUATERNION_TOLERANCE:g} of 1; "
+                f"got norm {norm:.9g}: {array}"
+            )
         return np.asarray(Rotation.from_quat(array, scalar_first=True).as_matrix())
     if form == "rpy":
         return np.asarray(Rotation.from_euler("xyz", array).as_matrix())  # lower case: the fixed axes
-    defect = float(np.max(np.abs(array.T @ array - np.eye(3))))
-    determinant = float(np.linalg.det(array))
-    if defect > UNIT_TOLERANCE or determinant < 0:
-        raise InvalidInputError(
-            f"{name} must be a rotation matrix (R^T R = I, det R = +1); got max |R^T R - I| = {defect:.3g}, "
-            f"det R = {determinant:.6g}"
-        )
+    pose = np.eye(4)
+    pose[:3, :3] = array
+    as_pose(name, pose)  # a pose's rotation check, its message
     return np.asarray(Rotation.from_matrix(array).as_matrix())  # the nearest rotation
 
 
@@ -117,9 +117,8 @@ class OrientationWaypoints(Orientation):
         chain = [rotation(start, "matrix", "start")]
         chain += [rotation(key, "matrix", f"rotations[{i}]") for i, key in enumerate(keys)]
         self.keys = np.array(chain)
-        self.times, self.interpolation = _knots(times, len(keys), interpolation)
-        # each segment's turn as a base-frame rotation vector: R(s) = exp(s step) R_a
-        self.steps = np.array([orientation_error(b, a) for a, b in zip(self.keys[:-1], self.keys[1:], strict=True)])
+        self.times, self.interpolation = check_knots(times, len(keys), interpolation, "rotation")
+        self.steps = rotation_steps(self.keys)  # each segment's base-frame turn: R(s) = exp(s step) R_a
 
     def rotations(self, t: FloatArray) -> FloatArray:
         index, s, _ = timing(self.times, t, self.interpolation)
@@ -137,19 +136,19 @@ class NormalToCircle(Orientation):
     its normal."""
 
     def __init__(self, circle: Circle, axis: str = "z", sign: float = 1.0) -> None:
+        if not isinstance(circle, Circle):
+            raise InvalidInputError(f"circle must be a trajectories.Circle; got {type(circle).__name__}")
         if axis not in ("x", "y", "z"):
             raise InvalidInputError(f"axis must be 'x', 'y' or 'z' (the tool axis along the normal); got {axis!r}")
-        if sign not in (1, -1):
+        if isinstance(sign, bool) or sign not in (1, -1):
             raise InvalidInputError(f"sign must be +1 (along the normal) or -1 (against it); got {sign!r}")
         self.circle, self.axis, self.sign = circle, "xyz".index(axis), float(sign)
 
     def rotations(self, t: FloatArray) -> FloatArray:
-        c = self.circle
-        theta = (2 * math.pi / c.period) * np.asarray(t, dtype=np.float64)
-        radial = np.cos(theta)[:, None] * c.u + np.sin(theta)[:, None] * c.w
-        normal = np.broadcast_to(self.sign * c.normal, radial.shape)
+        radial = self.circle.radial(np.asarray(t, dtype=np.float64))
+        normal = np.broadcast_to(self.sign * self.circle.normal, radial.shape)
         # a right-handed frame: the normal axis, then the radial one cyclically next to it
-        R = np.empty((len(theta), 3, 3))
+        R = np.empty((len(radial), 3, 3))
         a, b, d = self.axis, (self.axis + 1) % 3, (self.axis + 2) % 3
         R[:, :, a] = normal
         R[:, :, b] = radial
@@ -157,8 +156,7 @@ class NormalToCircle(Orientation):
         return R
 
     def angular_velocities(self, t: FloatArray) -> FloatArray:
-        rate = 2 * math.pi / self.circle.period
-        return np.broadcast_to(rate * self.circle.normal, (len(t), 3)).copy()
+        return np.broadcast_to(self.circle.angular_rate * self.circle.normal, (len(t), 3)).copy()
 
 
 class PoseReference(Reference):
@@ -166,7 +164,7 @@ class PoseReference(Reference):
     matrix (3, 3) held throughout): poses (N, 4, 4) and twists (N, 6) [m/s, rad/s] at t (N,)."""
 
     def __init__(self, path: Reference, orientation: Orientation | ArrayLike) -> None:
-        if isinstance(path, PoseReference) or not isinstance(path, Reference):
+        if isinstance(path, (PoseReference, JointVelocity)) or not isinstance(path, Reference):
             raise InvalidInputError(f"path must be a position reference (Line, Circle, Waypoints, Hold); got {path!r}")
         self.path = path
         self.orientation = orientation if isinstance(orientation, Orientation) else FixedOrientation(orientation)
@@ -198,23 +196,18 @@ class PoseReference(Reference):
         return np.hstack([self.velocities(t), self.angular_velocities(t)])
 
 
-def _knots(times: ArrayLike, count: int, interpolation: str) -> tuple[FloatArray, str]:
-    """([0, times...] (count + 1,), interpolation) checked as Waypoints checks them."""
-    check = Waypoints(np.zeros(3), np.zeros((count, 3)), times, interpolation)  # its checks, its messages
-    return check.times, check.interpolation
-
-
 class PoseWaypoints(PoseReference):
     """Through poses (k, 4, 4) at `times` (k,) [s] from `start` (4, 4) at t = 0: positions as
     trajectories.Waypoints, orientations as OrientationWaypoints, both under `interpolation`."""
 
     def __init__(self, start: ArrayLike, poses: ArrayLike, times: ArrayLike, interpolation: str = "linear") -> None:
-        first = as_float_array("start", start)
+        first = as_pose("start", start)
         keys = as_float_array("poses", poses)
-        if first.shape != (4, 4):
-            raise InvalidInputError(f"start must be a pose of shape (4, 4); got shape {first.shape}")
         if keys.ndim != 3 or keys.shape[1:] != (4, 4) or len(keys) < 1:
             raise InvalidInputError(f"poses must have shape (k, 4, 4) with k >= 1; got shape {keys.shape}")
+        for k, pose in enumerate(keys):
+            as_pose(f"poses[{k}]", pose)
+        check_knots(times, len(keys), interpolation, "pose")
         super().__init__(
             Waypoints(first[:3, 3], keys[:, :3, 3], times, interpolation),
             OrientationWaypoints(first[:3, :3], keys[:, :3, :3], times, interpolation),
@@ -246,45 +239,58 @@ class PoseFile(PoseReference):
 
 
 def _read_pose_file(file: Path) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """(times (k,), positions (k, 3), rotations (k, 3, 3)) of a pose file, checked."""
+    """(times (k,), positions (k, 3), rotations (k, 3, 3)) of a pose file, checked; a fault names
+    the file, its line and the column."""
     try:
-        text = file.read_text()
+        text = file.read_text(encoding="utf-8-sig")  # a byte-order mark is no part of the header
     except OSError as error:
         raise InvalidInputError(f"{file}: cannot read the pose file ({error.strerror or error})") from None
-    reader = csv.reader(line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#"))
-    header = [name.strip() for name in next(reader, [])]
+    except UnicodeDecodeError as error:
+        raise InvalidInputError(
+            f"{file}: not a text file in UTF-8 (byte {error.start}); a pose file is a CSV"
+        ) from None
+    lines = [(number, line) for number, line in enumerate(text.splitlines(), start=1)]
+    lines = [(number, line) for number, line in lines if line.strip() and not line.lstrip().startswith("#")]
+    if not lines:
+        raise InvalidInputError(f"{file}: the pose file is empty; its first line must name the columns")
+    header = [name.strip() for name in next(csv.reader([lines[0][1]]))]
     missing = [name for name in POSE_FILE_COLUMNS if name not in header]
     if missing:
         raise InvalidInputError(
-            f"{file}: the header must name the columns {', '.join(POSE_FILE_COLUMNS)}; missing {', '.join(missing)} "
-            f"(header: {', '.join(header) or 'none'})"
+            f"{file}: line {lines[0][0]}: the header must name the columns {', '.join(POSE_FILE_COLUMNS)}; missing "
+            f"{', '.join(missing)} (header: {', '.join(header) or 'none'})"
         )
     where = [header.index(name) for name in POSE_FILE_COLUMNS]
-    rows: list[list[float]] = []
-    for number, row in enumerate(reader, start=2):  # line 1 is the header (comments and blank lines skipped)
-        values = []
-        for name, column in zip(POSE_FILE_COLUMNS, where, strict=True):
-            cell = row[column].strip() if column < len(row) else ""
+    data = np.empty((len(lines) - 1, len(POSE_FILE_COLUMNS)))
+    for k, (number, row) in enumerate(
+        zip([n for n, _ in lines[1:]], csv.reader(line for _, line in lines[1:]), strict=True)
+    ):
+        for j, (name, column) in enumerate(zip(POSE_FILE_COLUMNS, where, strict=True)):
+            if column >= len(row) or not row[column].strip():
+                raise InvalidInputError(f"{file}: line {number}, column {name}: missing")
+            cell = row[column].strip()
             try:
-                value = float(cell)
+                data[k, j] = float(cell)
             except ValueError:
-                raise InvalidInputError(
-                    f"{file}: data row {number - 1}, column {name}: not a number: {cell!r}"
-                ) from None
-            if not math.isfinite(value):
-                raise InvalidInputError(f"{file}: data row {number - 1}, column {name}: must be finite; got {cell!r}")
-            values.append(value)
-        rows.append(values)
-    if not rows:
+                raise InvalidInputError(f"{file}: line {number}, column {name}: not a number: {cell!r}") from None
+            if not math.isfinite(data[k, j]):
+                raise InvalidInputError(f"{file}: line {number}, column {name}: must be finite; got {cell!r}")
+    if not len(data):
         raise InvalidInputError(f"{file}: the pose file has a header but no rows")
-    data = np.array(rows)
+    numbers = [n for n, _ in lines[1:]]
     for k in range(1, len(data)):
         if not data[k, 0] > data[k - 1, 0]:
             raise InvalidInputError(
-                f"{file}: data row {k + 1}, column t: times must be strictly increasing; got {data[k, 0]:g} after "
+                f"{file}: line {numbers[k]}, column t: times must be strictly increasing; got {data[k, 0]:g} after "
                 f"{data[k - 1, 0]:g}"
             )
-    rotations = np.array(
-        [rotation(data[k, 4:8], "quaternion", f"{file}: data row {k + 1}, columns qw..qz") for k in range(len(data))]
-    )
+    norms = np.linalg.norm(data[:, 4:8], axis=1)
+    bad = np.flatnonzero(np.abs(norms - 1.0) > QUATERNION_TOLERANCE)
+    if len(bad):
+        k = int(bad[0])
+        raise InvalidInputError(
+            f"{file}: line {numbers[k]}, columns qw..qz must be a unit quaternion (w, x, y, z), its norm within "
+            f"{QUATERNION_TOLERANCE:g} of 1; got norm {norms[k]:.9g}"
+        )
+    rotations = np.asarray(_scipy_rotation().from_quat(data[:, 4:8], scalar_first=True).as_matrix())
     return data[:, 0], data[:, 1:4], rotations

@@ -110,12 +110,21 @@ class Circle(Reference):
         self.u = in_plane / np.linalg.norm(in_plane)
         self.w = np.cross(self.normal, self.u)
 
+    @property
+    def angular_rate(self) -> float:
+        """[rad/s]: d theta / dt = 2 pi / period."""
+        return 2 * math.pi / self.period
+
+    def radial(self, t: FloatArray) -> FloatArray:
+        """Unit vectors (N, 3) from the center toward the point at t (N,) [s]."""
+        theta = self.angular_rate * t
+        return np.cos(theta)[:, None] * self.u + np.sin(theta)[:, None] * self.w
+
     def positions(self, t: FloatArray) -> FloatArray:
-        theta = (2 * math.pi / self.period) * t
-        return self.center + self.radius * (np.cos(theta)[:, None] * self.u + np.sin(theta)[:, None] * self.w)
+        return self.center + self.radius * self.radial(t)
 
     def velocities(self, t: FloatArray) -> FloatArray:
-        rate = 2 * math.pi / self.period
+        rate = self.angular_rate
         theta = rate * t
         return self.radius * rate * (-np.sin(theta)[:, None] * self.u + np.cos(theta)[:, None] * self.w)
 
@@ -123,11 +132,29 @@ class Circle(Reference):
 INTERPOLATIONS = ("linear", "smooth")
 
 
+def check_knots(times: ArrayLike, count: int, interpolation: str, what: str = "point") -> tuple[FloatArray, str]:
+    """([0, times...] (count + 1,), interpolation): `times` (count,) [s] checked (one per `what`,
+    finite, > 0, strictly increasing) and `interpolation` one of INTERPOLATIONS; else
+    InvalidInputError saying which."""
+    knots = as_float_array("times", times)
+    if knots.shape != (count,):
+        raise InvalidInputError(f"times must have shape ({count},), one per {what} [s]; got shape {knots.shape}")
+    check_finite("times", knots)
+    if knots[0] <= 0 or np.any(np.diff(knots) <= 0):
+        raise InvalidInputError(f"times must be strictly increasing and > 0 [s]; got {knots}")
+    if interpolation not in INTERPOLATIONS:
+        raise InvalidInputError(f"interpolation must be one of {list(INTERPOLATIONS)}; got {interpolation!r}")
+    return np.concatenate([[0.0], knots]), interpolation
+
+
 def timing(times: FloatArray, t: FloatArray, interpolation: str) -> tuple[NDArray[np.intp], FloatArray, FloatArray]:
     """The timing law of waypoints at knots `times` (k + 1,) [s] (0 first, increasing): at each
     t (N,) [s], the segment index (N,), the fraction s in [0, 1] of the segment done and its rate
-    ds/dt [1/s] (0 after the last knot). "linear": s = tau, the segment's phase; "smooth": the
-    minimum-jerk s = 10 tau^3 - 15 tau^4 + 6 tau^5, at rest (and without acceleration) at every knot."""
+    ds/dt [1/s] (0 before 0 and from the last knot on; at a knot, the next segment's).
+    "linear": s = tau, the segment's phase; "smooth": the minimum-jerk s = 10 tau^3 - 15 tau^4
+    + 6 tau^5, at rest (and without acceleration) at every knot."""
+    if interpolation not in INTERPOLATIONS:
+        raise InvalidInputError(f"interpolation must be one of {list(INTERPOLATIONS)}; got {interpolation!r}")
     clipped = np.clip(t, 0.0, times[-1])
     index = np.clip(np.searchsorted(times, clipped, side="right") - 1, 0, len(times) - 2)
     length = times[index + 1] - times[index]
@@ -136,7 +163,7 @@ def timing(times: FloatArray, t: FloatArray, interpolation: str) -> tuple[NDArra
         s, rate = tau, np.ones_like(tau)
     else:
         s, rate = tau**3 * (10 - 15 * tau + 6 * tau**2), 30 * tau**2 * (1 - tau) ** 2
-    return index, s, np.where(t < times[-1], rate / length, 0.0)
+    return index, s, np.where((t >= 0.0) & (t < times[-1]), rate / length, 0.0)
 
 
 class Waypoints(Reference):
@@ -153,17 +180,8 @@ class Waypoints(Reference):
         if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 1:
             raise InvalidInputError(f"points must have shape (k, 3) with k >= 1 [m]; got shape {pts.shape}")
         check_finite("points", pts)
-        knots = as_float_array("times", times)
-        if knots.shape != (len(pts),):
-            raise InvalidInputError(f"times must have shape ({len(pts)},), one per point [s]; got shape {knots.shape}")
-        check_finite("times", knots)
-        if knots[0] <= 0 or np.any(np.diff(knots) <= 0):
-            raise InvalidInputError(f"times must be strictly increasing and > 0 [s]; got {knots}")
-        if interpolation not in INTERPOLATIONS:
-            raise InvalidInputError(f"interpolation must be one of {list(INTERPOLATIONS)}; got {interpolation!r}")
+        self.times, self.interpolation = check_knots(times, len(pts), interpolation)
         self.points = np.vstack([_point("start", start), pts])
-        self.times = np.concatenate([[0.0], knots])
-        self.interpolation = interpolation
 
     def positions(self, t: FloatArray) -> FloatArray:
         index, s, _ = timing(self.times, t, self.interpolation)

@@ -212,3 +212,27 @@ def test_success_means_every_weighted_axis_is_met_whatever_the_weights_scale() -
     far[:3, 3] = [2.0, 0.0, 0.0]  # out of reach
     missed = lq.solve_ik(robot, far, weights=[1, 1, 1, 0, 0, 0], starts=2)
     assert not missed.success and missed.error_m > 1.0
+
+
+def test_bounded_lm_reaches_answers_with_a_joint_at_its_limit() -> None:
+    """Targets whose answer presses one joint against a limit, from starts near it: the bounded
+    LM frees only the joints that can move (a joint at a bound whose gradient points out is held)
+    and converges within 30 steps in every case (freeing them all and clipping stalls in 18 of
+    100: the clipped step is not the bounded problem's)."""
+    from lynx_qp import ik
+
+    robot = lq.lynx()
+    rng = np.random.default_rng(5)
+    worst = 0.0
+    for _ in range(100):
+        answer = robot.random_configurations(1, rng)[0]
+        joint = rng.integers(0, 4)
+        answer[joint] = robot.q_max[joint] if rng.random() < 0.5 else robot.q_min[joint]
+        start = np.clip(answer + rng.normal(0.0, 0.3, 5), robot.q_min, robot.q_max)
+        weights = np.array([1.0, 1, 1, 0, 0, 0])
+        q, residual = ik.bounded_lm(
+            robot.chain.table, start, robot.fk(answer), weights, robot.q_min, robot.q_max, 1e-10, 30, False
+        )
+        assert np.all(q >= robot.q_min) and np.all(q <= robot.q_max)
+        worst = max(worst, residual)
+    assert worst <= 1e-9

@@ -116,8 +116,9 @@ def test_orientation_forms_equal_scipy() -> None:
         ([1.0, 0.1, 0.0, 0.0], "quaternion", "unit quaternion"),
         ([1.0, np.nan, 0.0, 0.0], "quaternion", "finite"),
         ([0.0, 0.0], "rpy", "shape (3,)"),
-        (np.diag([1.0, 1.0, -1.0]), "matrix", "det R = +1"),
-        (2 * np.eye(3), "matrix", "R^T R = I"),
+        (np.diag([1.0, 1.0, -1.0]), "matrix", "max |R^T R - I| = 0, det R = -1"),
+        (2 * np.eye(3), "matrix", "max |R^T R - I| = 3, det R = 8"),
+        ([1.0015, 0.0, 0.0, 0.0], "quaternion", "norm within 0.001 of 1; got norm 1.0015"),
         (np.eye(3), "euler", "one of"),
     ],
 )
@@ -158,18 +159,23 @@ def test_pose_file_plays_back_resampled(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("t,x,y,z,qw,qx,qy\n0,0,0,0,1,0,0\n", "missing qz"),
         (
-            "t,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n0.0,0,0,0,1,0,0,0\n",
-            "data row 2, column t: times must be strictly increasing",
+            "t,x,y,z,qw,qx,qy\n0,0,0,0,1,0,0\n",
+            "line 1: the header must name the columns t, x, y, z, qw, qx, qy, qz; missing qz",
         ),
-        ("t,x,y,z,qw,qx,qy,qz\n0,0,nan,0,1,0,0,0\n", "data row 1, column y: must be finite"),
+        (
+            "t,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n# a comment\n0.0,0,0,0,1,0,0,0\n",
+            "line 4, column t: times must be strictly increasing",
+        ),
+        ("t,x,y,z,qw,qx,qy,qz\n0,0,nan,0,1,0,0,0\n", "line 2, column y: must be finite"),
         (
             "t,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,0,0\n1,0,0,0,0.9,0,0,0\n",
-            "data row 2, columns qw..qz must be a unit quaternion",
+            "line 3, columns qw..qz must be a unit quaternion",
         ),
-        ("t,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,zero,0\n", "data row 1, column qy: not a number"),
+        ("t,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0,zero,0\n", "line 2, column qy: not a number"),
+        ("t,x,y,z,qw,qx,qy,qz\n0,0,0,0,1,0\n", "line 2, column qy: missing"),
         ("t,x,y,z,qw,qx,qy,qz\n", "no rows"),
+        ("", "the pose file is empty"),
     ],
 )
 def test_pose_file_faults_name_the_file_row_and_column(tmp_path: Path, text: str, message: str) -> None:
@@ -182,3 +188,70 @@ def test_pose_file_faults_name_the_file_row_and_column(tmp_path: Path, text: str
 def test_a_missing_pose_file_is_named(tmp_path: Path) -> None:
     with pytest.raises(InvalidInputError, match=r"nowhere\.csv: cannot read"):
         poses.PoseFile(tmp_path / "nowhere.csv")
+
+
+def test_a_pose_file_that_is_not_utf8_text_is_named(tmp_path: Path) -> None:
+    path = tmp_path / "poses.csv"
+    path.write_bytes(b"t,x,y,z,qw,qx,qy,qz\n0,0,0,0,\xff,0,0,0\n")
+    with pytest.raises(InvalidInputError, match="not a text file in UTF-8"):
+        poses.PoseFile(path)
+
+
+def test_a_pose_file_in_any_column_order_with_a_bom_negative_quaternions_and_one_row(tmp_path: Path) -> None:
+    """Columns are found by name (extra ones ignored), a byte-order mark is no part of the
+    header, q and -q are the same rotation, and one row holds its pose."""
+    turn = Rotation.from_rotvec([0.0, -0.5, 0.0])
+    x, y, z, w = -turn.as_quat()  # the negated quaternion
+    path = tmp_path / "poses.csv"
+    path.write_text(f"\ufeffqz,extra,t,qy,qx,qw,z,y,x\n{z},7,2.0,{y},{x},{w},0.3,0.2,0.1\n", encoding="utf-8")
+    reference = poses.PoseFile(path)
+    T = reference.poses(np.array([0.0, 5.0]))
+    np.testing.assert_allclose(T[:, :3, 3], [[0.1, 0.2, 0.3]] * 2, atol=1e-15)
+    np.testing.assert_allclose(T[0, :3, :3], turn.as_matrix(), atol=1e-12)
+    np.testing.assert_allclose(reference.twists(np.array([0.0, 5.0])), 0.0)
+
+
+def test_the_rate_at_a_knot_is_the_next_segments_and_zero_outside_the_path() -> None:
+    """Sampled at t = k dt a rollout lands on knots: there the rate is the segment that starts
+    (right-continuous), 0 from the last knot on and before 0, as the orientation holds there."""
+    keys = _keys(21, 3)
+    for interpolation in ("linear", "smooth"):
+        profile = poses.OrientationWaypoints(keys[0], keys[1:], [1.0, 3.0], interpolation)
+        omega = profile.angular_velocities(np.array([-0.5, 1.0, 3.0, 4.0]))
+        np.testing.assert_allclose(omega[[0, 2, 3]], 0.0)
+        expected = profile.steps[1] / 2.0 if interpolation == "linear" else np.zeros(3)
+        np.testing.assert_allclose(omega[1], expected, atol=1e-15)
+        np.testing.assert_allclose(profile.rotations(np.array([-0.5]))[0], keys[0], atol=1e-15)
+    with pytest.raises(InvalidInputError, match="interpolation must be one of"):
+        poses.OrientationWaypoints(keys[0], keys[1:], [1.0, 3.0], "linera")
+
+
+@pytest.mark.parametrize("axis", ["x", "y", "z"])
+@pytest.mark.parametrize("sign", [1, -1])
+def test_normal_to_circle_is_a_right_handed_frame_for_every_axis_and_sign(axis: str, sign: int) -> None:
+    circle = Circle(center=[0.3, 0.0, 0.2], radius=0.04, normal=[0.2, -0.3, 1.0], period=4.0, start=[0.4, 0.0, 0.2])
+    R = poses.NormalToCircle(circle, axis=axis, sign=sign).rotations(np.linspace(0.0, 4.0, 9))
+    index = "xyz".index(axis)
+    np.testing.assert_allclose(R[:, :, index], np.broadcast_to(sign * circle.normal, (9, 3)), atol=1e-12)
+    np.testing.assert_allclose(np.linalg.det(R), 1.0, atol=1e-12)
+    np.testing.assert_allclose(np.einsum("nij,nik->njk", R, R), np.broadcast_to(np.eye(3), (9, 3, 3)), atol=1e-12)
+
+
+def test_bad_profile_arguments_are_named() -> None:
+    circle = Circle(center=[0.3, 0.0, 0.2], radius=0.04, normal=[0.0, 0.0, 1.0], period=4.0, start=[0.4, 0.0, 0.2])
+    with pytest.raises(InvalidInputError, match="sign must be"):
+        poses.NormalToCircle(circle, sign=True)  # type: ignore[arg-type]
+    with pytest.raises(InvalidInputError, match=r"circle must be a trajectories\.Circle"):
+        poses.NormalToCircle(Line([0, 0, 0], [1, 0, 0]))  # type: ignore[arg-type]
+    with pytest.raises(InvalidInputError, match="path must be a position reference"):
+        poses.PoseReference(poses.PoseReference(circle, np.eye(3)), np.eye(3))
+    bad = np.eye(4)
+    bad[3] = [5.0, 5.0, 5.0, 7.0]
+    with pytest.raises(InvalidInputError, match=r"poses\[1\]'s last row"):
+        poses.PoseWaypoints(np.eye(4), [np.eye(4), bad], [1.0, 2.0])
+    with pytest.raises(InvalidInputError, match="one per pose"):
+        poses.PoseWaypoints(np.eye(4), [np.eye(4)], [1.0, 2.0])
+    with pytest.raises(InvalidInputError, match="one per rotation"):
+        poses.OrientationWaypoints(np.eye(3), [np.eye(3)], [1.0, 2.0])
+    with pytest.raises(InvalidInputError, match=r"slerp_many takes R_a \(N, 3, 3\)"):
+        lie.slerp_many(np.eye(3)[None], np.zeros((1, 3)), np.zeros(4))
