@@ -19,7 +19,7 @@ from lynx_qp.exceptions import TaskFileError
 from lynx_qp.taskfile import REFERENCE_TYPES, ReferenceOptions, ReferenceType, path_text, validate
 from lynx_qp.trajectories import Hold, Reference
 
-BUILT_IN = ["hold", "line", "circle", "waypoints", "joint_velocity"]
+BUILT_IN = ["hold", "line", "circle", "waypoints", "pose_waypoints", "pose_file", "joint_velocity"]
 
 
 class Inner(FileModel):

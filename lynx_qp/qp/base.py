@@ -182,12 +182,14 @@ def check_objective(task: object, H: object, c: object, n: int) -> tuple[FloatAr
             raise InvalidInputError(f"task {name} gave H = {H!r}; a float H (H I) must be finite and >= 0")
         H_out: FloatArray | float = float(H)
     else:
-        kind = np.asarray(H).dtype.kind if isinstance(H, (np.ndarray, list, tuple)) else "O"
-        if kind not in "fiu":
+        try:
+            if np.asarray(H).dtype.kind in "USb":  # a string or a bool is no number
+                raise ValueError
+            H_array = np.asarray(H, dtype=np.float64)
+        except (TypeError, ValueError):
             raise InvalidInputError(
                 f"task {name} gave H = {H!r:.60}; H must be a float or a ({n}, {n}) matrix of numbers"
-            )
-        H_array = np.asarray(H, dtype=np.float64)
+            ) from None
         if H_array.shape != (n, n) or not np.all(np.isfinite(H_array)):
             raise InvalidInputError(
                 f"task {name} gave H of shape {H_array.shape}{'' if H_array.shape != (n, n) else ' with NaN or inf'}; "
