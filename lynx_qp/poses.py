@@ -78,7 +78,26 @@ def quaternion(R: ArrayLike) -> FloatArray:
     return np.asarray(quaternions(np.asarray(R, dtype=np.float64).reshape(1, 3, 3))[0])
 
 
-class Orientation:
+class _BuiltOnce:
+    """An object whose parts derive from each other (a profile's segment turns from its keys):
+    built once, its attributes cannot be assigned afterwards (make a new one)."""
+
+    _sealed = False
+
+    def __setattr__(self, name: str, value: object) -> None:
+        if self._sealed:
+            kind = type(self).__name__
+            raise InvalidInputError(f"{kind}.{name} cannot be assigned: a {kind} is built once; make a new one")
+        super().__setattr__(name, value)
+
+    def _seal(self) -> None:
+        for value in vars(self).values():
+            if isinstance(value, np.ndarray):
+                value.flags.writeable = False
+        object.__setattr__(self, "_sealed", True)
+
+
+class Orientation(_BuiltOnce):
     """How the tool's orientation goes over time, in the base frame."""
 
     def rotations(self, t: FloatArray) -> FloatArray:
@@ -95,6 +114,7 @@ class FixedOrientation(Orientation):
 
     def __init__(self, R: ArrayLike) -> None:
         self.R = rotation(R, "matrix", "orientation")
+        self._seal()
 
     def rotations(self, t: FloatArray) -> FloatArray:
         return np.broadcast_to(self.R, (len(t), 3, 3)).copy()
@@ -119,6 +139,7 @@ class OrientationWaypoints(Orientation):
         self.keys = np.array(chain)
         self.times, self.interpolation = check_knots(times, len(keys), interpolation, "rotation")
         self.steps = rotation_steps(self.keys)  # each segment's base-frame turn: R(s) = exp(s step) R_a
+        self._seal()
 
     def rotations(self, t: FloatArray) -> FloatArray:
         index, s, _ = timing(self.times, t, self.interpolation)
@@ -143,6 +164,7 @@ class NormalToCircle(Orientation):
         if isinstance(sign, bool) or sign not in (1, -1):
             raise InvalidInputError(f"sign must be +1 (along the normal) or -1 (against it); got {sign!r}")
         self.circle, self.axis, self.sign = circle, "xyz".index(axis), float(sign)
+        self._seal()
 
     def rotations(self, t: FloatArray) -> FloatArray:
         radial = self.circle.radial(np.asarray(t, dtype=np.float64))
@@ -159,7 +181,7 @@ class NormalToCircle(Orientation):
         return np.broadcast_to(self.circle.angular_rate * self.circle.normal, (len(t), 3)).copy()
 
 
-class PoseReference(Reference):
+class PoseReference(_BuiltOnce, Reference):
     """A position reference `path` with an `orientation` (an Orientation, or one rotation
     matrix (3, 3) held throughout): poses (N, 4, 4) and twists (N, 6) [m/s, rad/s] at t (N,)."""
 
@@ -168,6 +190,7 @@ class PoseReference(Reference):
             raise InvalidInputError(f"path must be a position reference (Line, Circle, Waypoints, Hold); got {path!r}")
         self.path = path
         self.orientation = orientation if isinstance(orientation, Orientation) else FixedOrientation(orientation)
+        self._seal()
 
     def positions(self, t: FloatArray) -> FloatArray:
         return self.path.positions(t)

@@ -140,7 +140,6 @@ def rollout(scenario: Scenario, progress: bool = False) -> Record:
     reference = scenario.reference
     p_ref = reference.positions(t)
     q = np.array(scenario.start[:n], dtype=np.float64)
-    posed = isinstance(reference, PoseReference)
     R_ref = (
         reference.rotations(t)
         if isinstance(reference, PoseReference)
@@ -183,7 +182,7 @@ def rollout(scenario: Scenario, progress: bool = False) -> Record:
                 feedforward[:, 3:] = reference.angular_velocities(t[:-1])
         else:
             feedforward[:, :3] = np.diff(p_ref, axis=0) / dt
-            if posed:
+            if isinstance(reference, PoseReference):
                 feedforward[:, 3:] = rotation_steps(R_ref) / dt
         step = controller.step
         step(q, targets[0], feedforward[0])  # warm-up (first-call caches): step times are steady state

@@ -255,3 +255,24 @@ def test_bad_profile_arguments_are_named() -> None:
         poses.OrientationWaypoints(np.eye(3), [np.eye(3)], [1.0, 2.0])
     with pytest.raises(InvalidInputError, match=r"slerp_many takes R_a \(N, 3, 3\)"):
         lie.slerp_many(np.eye(3)[None], np.zeros((1, 3)), np.zeros(4))
+
+
+def test_a_profile_or_pose_reference_cannot_be_changed_after_it_is_built() -> None:
+    """Its parts derive from each other (the segment turns from the keys): an assignment, or an
+    edit of its arrays in place, is refused and the object answers as it was built."""
+    keys = _keys(31, 3)
+    profile = poses.OrientationWaypoints(keys[0], keys[1:], [1.0, 2.0])
+    before = profile.rotations(np.array([0.5, 1.5]))
+    circle = Circle(center=[0.3, 0.0, 0.2], radius=0.04, normal=[0.0, 0.0, 1.0], period=4.0, start=[0.4, 0.0, 0.2])
+    built = [
+        (profile, "keys", keys),
+        (poses.FixedOrientation(keys[0]), "R", keys[1]),
+        (poses.NormalToCircle(circle), "axis", 0),
+        (poses.PoseReference(circle, profile), "orientation", poses.FixedOrientation(keys[0])),
+    ]
+    for thing, name, value in built:
+        with pytest.raises(InvalidInputError, match=rf"{type(thing).__name__}\.{name} cannot be assigned"):
+            setattr(thing, name, value)
+    with pytest.raises(ValueError, match="read-only"):
+        profile.keys[1] = keys[0]
+    np.testing.assert_array_equal(profile.rotations(np.array([0.5, 1.5])), before)
