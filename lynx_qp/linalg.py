@@ -135,3 +135,65 @@ def gram_rows(A: FloatArray, k: int, M: FloatArray) -> None:
 
 
 gram_rows = njit(R2, i8, W2)(gram_rows)
+
+
+def null_space(A: FloatArray, k: int, tolerance: float, Z: FloatArray) -> int:
+    """An orthonormal basis of the null space of A[:k] (A (>= k, N)), written into the first
+    columns of Z (N, N); returns its dimension N - r, r the numerical rank: Householder QR of
+    A[:k]^T with column pivoting, stopped when every remaining row's part outside the span of
+    those taken is at most `tolerance` times the largest row norm (those rows count as
+    dependent). The basis is Q's last N - r columns, exactly orthogonal to the rows taken."""
+    N = A.shape[1]
+    M = np.empty((N, k))
+    largest = 0.0
+    for i in range(k):
+        total = 0.0
+        for j in range(N):
+            M[j, i] = A[i, j]
+            total += A[i, j] * A[i, j]
+        largest = max(largest, total)
+    Q = np.zeros((N, N))
+    for i in range(N):
+        Q[i, i] = 1.0
+    v = np.empty(N)
+    limit = tolerance * tolerance * largest
+    r = 0
+    while r < min(N, k):
+        best, best_norm = r, -1.0
+        for col in range(r, k):  # the pivot: the largest remaining part (recomputed: k, N are small)
+            total = 0.0
+            for i in range(r, N):
+                total += M[i, col] * M[i, col]
+            if total > best_norm:
+                best, best_norm = col, total
+        if not best_norm > limit:  # also stops on NaN
+            break
+        for i in range(N):
+            M[i, r], M[i, best] = M[i, best], M[i, r]
+        alpha = -math.sqrt(best_norm) if M[r, r] >= 0.0 else math.sqrt(best_norm)
+        norm2 = 0.0
+        for i in range(r, N):
+            v[i] = M[i, r] - alpha if i == r else M[i, r]
+            norm2 += v[i] * v[i]
+        for col in range(r, k):  # M <- (I - 2 v v^T / v^T v) M
+            total = 0.0
+            for i in range(r, N):
+                total += v[i] * M[i, col]
+            factor = 2.0 * total / norm2
+            for i in range(r, N):
+                M[i, col] -= factor * v[i]
+        for row in range(N):  # Q <- Q (I - 2 v v^T / v^T v)
+            total = 0.0
+            for i in range(r, N):
+                total += Q[row, i] * v[i]
+            factor = 2.0 * total / norm2
+            for i in range(r, N):
+                Q[row, i] -= factor * v[i]
+        r += 1
+    for j in range(r, N):
+        for i in range(N):
+            Z[i, j - r] = Q[i, j]
+    return N - r
+
+
+null_space = njit(R2, i8, f8, W2)(null_space)

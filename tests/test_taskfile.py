@@ -32,7 +32,7 @@ MALFORMED = [
     (
         "controller_unknown.yaml",
         GOOD + "controller: {type: qp, lambda: 2}\n",
-        "controller.lambda: unknown key; accepted keys: ['type', 'closed_loop', 'gain', 'feedforward', 'damping', 'solver', 'position_gain', 'rest', 'guide', 'frame', 'posture']",
+        "controller.lambda: unknown key; accepted keys: ['type', 'closed_loop', 'gain', 'feedforward', 'damping', 'solver', 'position_gain', 'rest', 'guide', 'frame', 'posture', 'scaling']",
     ),
     ("wrong_type.yaml", "duration: one\nreference: {type: hold}\n", "duration: must be a number; got 'one'"),
     ("bool_type.yaml", GOOD + "controller: {closed_loop: 1}\n", "controller.closed_loop: must be true or false; got 1"),
@@ -456,6 +456,19 @@ def test_every_qp_option_has_a_task_file_key_that_reaches_the_controller(tmp_pat
     assert (guide.weight, guide.gain, guide.release, guide.engage, guide.follow) == (0.5, 20.0, 2e-4, 2e-3, False)
     np.testing.assert_array_equal(qp.ddq_max, [10, 20, 30, 40, 50])
     assert isinstance(qp.damping, lq.AdaptiveDamping) and qp.damping.threshold == 0.03
+
+
+def test_the_scaling_key_reaches_the_controller_and_refuses_another_solver(tmp_path: Path) -> None:
+    path = tmp_path / "task.yaml"
+    path.write_text(GOOD + "controller: {scaling: direction}\n")
+    qp, _ = _qp_of(path)
+    assert qp.scaling == "direction"
+    path.write_text(GOOD + "controller: {scaling: direction, solver: osqp}\n")
+    with pytest.raises(lq.TaskFileError, match=r"task.yaml: controller.scaling: 'direction' is solved by the compiled"):
+        _qp_of(path)
+    path.write_text(GOOD + "controller: {scaling: uniform}\n")
+    with pytest.raises(lq.TaskFileError, match=r"controller.scaling: must be one of \['direction'\]; got 'uniform'"):
+        _qp_of(path)
 
 
 def test_left_out_keys_take_the_librarys_one_default(tmp_path: Path) -> None:

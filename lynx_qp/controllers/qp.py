@@ -23,7 +23,7 @@ from .base import Controller, ControllerOptions, FloatArray
 class QPStepController(Controller):
     """lynx-qp's QPController (damping, hard velocity and position limits) with the same
     weights; closed loop through `track`, open loop through `solve`. Options (damping,
-    solver, position_gain, ddq_max, posture, rest, guide, frame) go to QPController."""
+    solver, position_gain, ddq_max, posture, rest, guide, frame, scaling) go to QPController."""
 
     name = "qp"
 
@@ -81,8 +81,9 @@ class GuideModel(FileModel):
 class QPOptions(ControllerOptions):
     """qp: damping (a constant lambda, 'adaptive' or AdaptiveDamping's keys), solver,
     position_gain, rest (false: off; left out: the zero configuration clipped into the
-    limits), guide (true, false or GuideTask's keys), frame, posture; and limits.ddq_max.
-    A key left out takes QPController's default."""
+    limits), guide (true, false or GuideTask's keys), frame, posture, scaling ("direction":
+    a command beyond the limits is scaled along its direction); and limits.ddq_max. A key left
+    out takes QPController's default."""
 
     type: Literal["qp"] = "qp"
     damping: Any = None
@@ -92,6 +93,7 @@ class QPOptions(ControllerOptions):
     guide: bool | GuideModel | None = None  # None: the library's default (on)
     frame: Literal["base", "tool"] | None = None
     posture: PostureModel | None = None
+    scaling: Literal["direction"] | None = None
 
     accelerations: ClassVar[bool] = True
 
@@ -175,6 +177,13 @@ class QPOptions(ControllerOptions):
             options["guide"] = self.guide
         if self.frame is not None:
             options["frame"] = self.frame
+        if self.scaling is not None:
+            if self.solver not in (None, "compiled"):
+                raise TaskFileError(
+                    f"{source}: controller.scaling: 'direction' is solved by the compiled step alone; "
+                    f"controller.solver is {self.solver!r} (leave it out or write compiled)"
+                )
+            options["scaling"] = self.scaling
         if self.posture is not None:
             q_rest = sized(source, "controller.posture.q", self.posture.q, (robot.n,), "[rad]")
             options["posture"] = PostureTask(q_rest, **self.posture.model_dump(exclude_none=True, exclude={"q"}))

@@ -38,13 +38,15 @@ FloatArray = NDArray[np.float64]
 _NO_OMEGA = np.full(3, np.nan)
 _NO_TWIST = np.zeros(6)
 _NO_GUIDE = np.zeros(STATE_SIZE)
-_UNCOMMON = core.FALLBACK | core.INFEASIBLE
+_UNCOMMON = core.FALLBACK | core.INFEASIBLE | core.SCALED | core.STUCK
 _solve_entry = core.solve_entry
 _track_entry = core.track_entry
 _solve_plain = core.solve_plain
 _track_plain = core.track_plain
 _solve_rows = core.solve_rows
 _track_rows = core.track_rows
+_solve_direction = core.solve_direction
+_track_direction = core.track_direction
 _REFUSED = core.BAD_INPUT | core.TOO_FAST | core.BAD_WEIGHTS
 _GUIDE_BUSY = core.GUIDE_BUSY
 _NO_RHS = np.zeros(0)
@@ -73,7 +75,9 @@ class QPController(Options):
     to fall back toward near singularities (RestPostureTask). guide: True (default), False or a
     GuideTask: `track` consults `solve_ik` so that a target some in-limit configuration reaches
     is reached (qp/guide.py has the rules). strict: raise InfeasibleError when the rows cannot
-    all hold, instead of the safe answer.
+    all hold, instead of the safe answer. scaling: None (a command beyond the limits is met
+    in the least-squares sense, which may bend its direction) or "direction" (its largest fraction
+    the limits allow, exactly along it: Solution.scale, statuses "scaled" and "stuck").
 
     Every option is an attribute that takes effect at the next step; so do the parameters of the
     terms it holds (c.damping.floor = 0.01, c.posture.weight = 1.0, c.tasks.append(task)).
@@ -98,6 +102,7 @@ class QPController(Options):
         rest: ArrayLike | None = None,
         guide: bool | GuideTask = True,
         strict: bool = False,
+        scaling: str | None = None,
     ) -> None:
         if not isinstance(robot, SerialArm):
             raise InvalidInputError(f"robot must be a SerialArm (e.g. lynx_qp.lynx()); got {type(robot).__name__}")
@@ -116,6 +121,7 @@ class QPController(Options):
         self._joint_limits = JointLimits(robot)
         self.damping = damping
         self.solver = solver
+        self.scaling = scaling
         self.weights = weights
         self.frame = frame
         self.position_gain = position_gain
@@ -187,6 +193,8 @@ class QPController(Options):
         self._dq_prev = params[core.HEADER : core.HEADER + n]  # the acceleration reference, in the program
         self._dq_prev[:] = previous
         self._primary_offset = int(self._program[0, 1])
+        self._direction = self._scaling is not None
+        self._out_shape = (5 + 2 * n if self._direction else 4 + 2 * n, n)  # direction: alpha in the last row
         self._generation = Parameters.generation
 
     def _extras(
@@ -285,7 +293,11 @@ class QPController(Options):
         w = self._weights if weights is None else _weights(weights)
         out = np.empty(self._out_shape)
         extras = self._no_extras
-        if not self._has_user:
+        if self._direction:
+            if self._has_user:
+                extras = self._extras(q_now, v_now, omega_now, w, None, None)
+            result = _solve_direction(self._model, q_now, v_now, omega_now, w, *extras, out)
+        elif not self._has_user:
             result = _solve_plain(self._model, q_now, v_now, omega_now, w, out)
         else:
             rows = None if self._row_makers is None else self._rows(q_now, v_now, omega_now, w, None, None)
@@ -333,7 +345,11 @@ class QPController(Options):
         out = np.empty(self._out_shape)
         extras = self._no_extras
         rows = None
-        if not self._has_user:
+        if self._direction:
+            if self._has_user:
+                extras = self._extras(q_now, target, ff, w, target, None if twist_ff is None else ff)
+            result = _track_direction(self._model, q_now, target, ff, w, *extras, out)
+        elif not self._has_user:
             result = _track_plain(self._model, q_now, target, ff, w, out)
         else:
             user_ff = None if twist_ff is None else ff
@@ -353,7 +369,9 @@ class QPController(Options):
                 self._repack()
             self._write_guide()
             self._params[core.DECIDED] = 1.0
-            if rows is not None:
+            if self._direction:
+                result = _track_direction(self._model, q_now, target, ff, w, *extras, out)
+            elif rows is not None:
                 result = _track_rows(self._model, q_now, target, ff, w, rows[0], rows[1], out)
             elif not self._has_user:  # the plain entry again (the version with extras holds the rows solver)
                 result = _track_plain(self._model, q_now, target, ff, w, out)

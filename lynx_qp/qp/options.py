@@ -90,7 +90,7 @@ class TermList(list):
 class Options:
     """The options of QPController (see its docstring): robot, dt, damping, solver, weights,
     frame, position_gain, ddq_max, posture, tracking_gain, try_unconstrained, tasks, limits,
-    rest, guide, strict. Any other public name is refused."""
+    rest, guide, strict, scaling. Any other public name is refused."""
 
     _robot: SerialArm
     _n: int
@@ -99,6 +99,8 @@ class Options:
     _primary: FrameTask
     _joint_limits: JointLimits
     _generation: int
+    _scaling: str | None
+    _solver: str
 
     def __setattr__(self, name: str, value: object) -> None:
         if not name.startswith("_") and not isinstance(getattr(type(self), name, None), property):
@@ -144,7 +146,13 @@ class Options:
 
     @solver.setter
     def solver(self, value: str) -> None:
-        self._backend = make_backend(value, self._n)
+        backend = make_backend(value, self._n)
+        if backend is not None and getattr(self, "_scaling", None) is not None:
+            raise InvalidInputError(
+                f"solver {value!r} cannot take scaling={self._scaling!r}, which the compiled step alone solves; "
+                "set scaling=None first"
+            )
+        self._backend = backend
         self._solver = value
         self._stale()
 
@@ -293,6 +301,26 @@ class Options:
         self._stale()
 
     @property
+    def scaling(self) -> str | None:
+        """None (the default: a command the limits cannot meet is met in the least-squares sense,
+        which may bend its direction) or "direction": the largest fraction alpha <= 1 of the
+        command that the limits allow is met exactly along its direction (Solution.scale; statuses
+        "scaled" and "stuck"), the other terms in what is left. Needs solver="compiled"."""
+        return self._scaling
+
+    @scaling.setter
+    def scaling(self, value: str | None) -> None:
+        if value is not None and not (isinstance(value, str) and value in SCALINGS):
+            raise InvalidInputError(f"scaling must be None or one of {list(SCALINGS)}; got {value!r}")
+        if value is not None and getattr(self, "_backend", None) is not None:
+            raise InvalidInputError(
+                f"scaling={value!r} is solved by the compiled step alone; the controller's solver is "
+                f"{self._solver!r} (use solver='compiled')"
+            )
+        self._scaling = value
+        self._stale()
+
+    @property
     def strict(self) -> bool:
         """Whether a step whose rows cannot all hold raises InfeasibleError."""
         return self._strict
@@ -309,5 +337,6 @@ class Options:
 
 OPTIONS = (
     "dt", "damping", "solver", "weights", "frame", "position_gain", "ddq_max", "posture", "tracking_gain",
-    "try_unconstrained", "tasks", "limits", "rest", "guide", "strict",
+    "try_unconstrained", "tasks", "limits", "rest", "guide", "strict", "scaling",
 )  # fmt: skip
+SCALINGS = ("direction",)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+import math
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,6 +31,12 @@ class Status(enum.Flag):
     """An iterative solver's answer could not be refined to the exact optimum."""
     INFEASIBLE = 16
     """The rows G dq <= h could not all hold within the bounds: the dq breaking them least."""
+    SCALED = 32
+    """scaling="direction": the limits allow only a fraction alpha < 1 of the command (Solution.scale),
+    met exactly along its direction."""
+    STUCK = 64
+    """scaling="direction": alpha < 0.01 (a singular direction, or limits that allow no motion
+    along it), or no dq keeps the direction within the limits (scale NaN: the default mode's answer)."""
 
     def __str__(self) -> str:
         word = _WORDS.get(self._value_)
@@ -57,7 +64,7 @@ _WORDS: dict[int, str] = {}
 
 def status_of(flags: int, notes: tuple[str, ...] = ()) -> Status:
     """The Status of a compiled step's flags (limits.OUTSIDE 1, RELAXED 2; step's FALLBACK 16,
-    INFEASIBLE 32) and of the notes a caller adds ("solver_inaccurate")."""
+    INFEASIBLE 32, SCALED 1024, STUCK 2048) and of the notes a caller adds ("solver_inaccurate")."""
     status = Status.OPTIMAL
     if flags & 1:
         status |= Status.OUTSIDE_LIMITS
@@ -67,6 +74,10 @@ def status_of(flags: int, notes: tuple[str, ...] = ()) -> Status:
         status |= Status.SOLVER_FALLBACK
     if flags & 32:
         status |= Status.INFEASIBLE
+    if flags & 2048:
+        status |= Status.STUCK
+    elif flags & 1024:
+        status |= Status.SCALED
     if "solver_inaccurate" in notes:
         status |= Status.SOLVER_INACCURATE
     return status
@@ -118,6 +129,13 @@ class Solution:
             n = self._out.shape[1]
             self._sigma_min = float(kth_singular_value(self._out[4 : 4 + n], self._weighted))
         return self._sigma_min
+
+    @property
+    def scale(self) -> float:
+        """scaling="direction": alpha in [0, 1], the fraction of the command met exactly along its
+        direction (NaN when no dq keeps the direction: status "stuck"); NaN in the default mode."""
+        n = self._out.shape[1]
+        return float(self._out[4 + 2 * n, 0]) if self._out.shape[0] > 4 + 2 * n else math.nan
 
     @property
     def lb(self) -> FloatArray:

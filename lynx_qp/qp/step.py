@@ -13,6 +13,14 @@ exactly: the unconstrained minimiser when it meets every bound and row, else the
 hold give the dq that breaks them least (a QP with slacks, weighted far above the
 objective), flagged INFEASIBLE; a QP that is not finite gives the smallest dq that keeps
 every bound and breaks the rows least, flagged FALLBACK. dq is never NaN.
+
+With scaling="direction" (direction_solve; the entries solve_direction and track_direction)
+the primary task's weighted axes are met exactly at a fraction alpha of its command,
+
+    maximise alpha in [0, 1]  subject to  J_w dq = alpha xi_w, the bounds and rows,
+
+the other terms minimised in what is left (Drake's DiffIK formulation), flagged SCALED when
+alpha < 1 and STUCK when alpha < STUCK_BELOW.
 """
 
 from __future__ import annotations
@@ -31,7 +39,7 @@ from ..configuration import Configuration
 from ..exceptions import InfeasibleError, InvalidInputError
 from ..kinematics import frame_from_frames, frame_pose_jacobian_into, frames_into
 from ..lie import pose_defects
-from ..linalg import cholesky, gram_rows, kth_singular_value, solve_lower, solve_upper
+from ..linalg import cholesky, gram_rows, kth_singular_value, null_space, solve_lower, solve_upper
 from .base import Limit, StepState, Task, check_terms, collect, rows_valid
 from .boxqp import OPTIMAL, box_qp
 from .damping import DAMPING_SIZE, AdaptiveDamping, ConstantDamping, damping_lambda, singular_proximity
@@ -74,7 +82,18 @@ SOLVED_BOX, SOLVED_ROWS, FALLBACK, INFEASIBLE, BAD_INPUT, GUIDE_BUSY, TOO_FAST, 
     256,
     512,
 )
-WEIGHTED_SHIFT = 10  # flags >> WEIGHTED_SHIFT: min(k, n), k the weighted axes
+SCALED, STUCK = 1024, 2048
+"""scaling="direction": the command was scaled by alpha < 1; alpha < STUCK_BELOW (or no dq keeps
+the direction within the limits: the default mode's answer then)."""
+WEIGHTED_SHIFT = 12  # flags >> WEIGHTED_SHIFT: min(k, n), k the weighted axes
+STUCK_BELOW = 0.01
+"""alpha under which a direction-preserving step is stuck (Drake's DiffIK threshold)."""
+ALPHA_TARGET = 2.0
+"""direction_solve's alpha term is 1/2 s (ALPHA_TARGET - alpha)^2, s the primary task's scale: its
+pull at alpha <= 1 is at least s, far above the other terms' (a posture, the damping), while the
+unconstrained minimiser stays near the command (no large numbers to cancel)."""
+RANK_TOLERANCE = 1e-10
+"""A weighted row within this fraction of the largest row of the span of the others is dependent."""
 LAZY = -1.0
 """sigma_min when at least the damping threshold (or the damping is constant): the step does not
 depend on its value, which Solution computes when read."""
@@ -185,7 +204,7 @@ measure = njit(R2, R1, I2, R1, W1)(measure)
 
 def _step_core(
     table: FloatArray, q: FloatArray, F: FloatArray, program: NDArray[np.int64], params: FloatArray,
-    E2: FloatArray | None, E1: FloatArray | None, out: FloatArray,
+    E2: FloatArray | None, E1: FloatArray | None, out: FloatArray, scale: FloatArray | None,
 ) -> tuple[int, float, float, float]:  # fmt: skip
     """One step: dq, lb, ub, c, the tasks' H and the whole H into out (4 + 2n, n) rows 0, 1, 2,
     3, 4:4+n, 4+n:; returns (flags, sigma_min (may be LAZY), damping lambda, singular proximity).
@@ -197,6 +216,8 @@ def _step_core(
     (n + m, n): a user's H, then rows G; E1 (3n + m,): a user's c, lb, ub, then h (empty_extras
     when none). Both None: no user terms, the version the plain entries compile, whose branches
     on them numba prunes, so it holds neither the rows solver (dual_qp) nor the safe answer.
+    scale (1,): scaling="direction" (direction_solve), alpha written into it (NaN when no dq keeps
+    the direction); None (pruned) in the default mode's entries.
     """
     n = q.shape[0]
     options = params[:HEADER]
@@ -258,6 +279,11 @@ def _step_core(
     if options[2] != 0.0:
         return flags | weighted_flag, sigma, lam, proximity
     dq = out[0]
+    if scale is not None and E2 is not None and E1 is not None:  # scaling="direction" (pruned elsewhere)
+        kept = direction_solve(rows, program, params, primary, H, c, lb, ub, E2[n:], E1[3 * n :], dq, scale)
+        if kept >= 0:
+            return flags | kept | weighted_flag, sigma, lam, proximity
+        flags |= STUCK  # no dq keeps the direction within the limits: the default answer follows
     total = 0.0
     for i in range(n):
         total += c[i]
@@ -278,11 +304,11 @@ def _step_core(
         if within and E2 is not None and E1 is not None and options[1] != 0.0:
             within = _rows_hold(E2[n:], E1[3 * n :], dq)
     elif finite:  # H singular to working precision (no damping, few weighted axes): a touch of damping
-        scale = 1.0
+        biggest = 1.0
         for i in range(n):
-            scale = max(scale, abs(H[i, i]))
+            biggest = max(biggest, abs(H[i, i]))
         for i in range(n):
-            H[i, i] += 1e-10 * scale
+            H[i, i] += 1e-10 * biggest
             dq[i] = 0.0
     if within and options[0] != 0.0:
         return flags | weighted_flag, sigma, lam, proximity
@@ -306,6 +332,173 @@ def _nearest_zero(lb: FloatArray, ub: FloatArray, dq: FloatArray) -> None:
 
 
 _nearest_zero = inline(_nearest_zero)
+
+
+def direction_solve(
+    rows: FloatArray, program: NDArray[np.int64], params: FloatArray, xi: FloatArray, H: FloatArray, c: FloatArray,
+    lb: FloatArray, ub: FloatArray, G: FloatArray, h: FloatArray, dq: FloatArray, scale: FloatArray,
+) -> int:  # fmt: skip
+    """scaling="direction": dq meeting the primary frame task's weighted axes exactly at a
+    fraction alpha of its command xi (6,), J_w dq = alpha xi_w, alpha in [0, 1] as large as the
+    bounds lb <= dq <= ub and rows G dq <= h allow; then, alpha held, the other terms (H, c less
+    the primary task's part) minimised in what is left. rows[:k]: the primary's weighted rows
+    w_r J_r (frame_objective). In x = (dq, alpha) each stage's equalities are eliminated exactly
+    (x = x0 + Z y, Z a basis of the null space of [W J_w, -W xi_w], with alpha's row in the
+    second stage) and its QP in y solved by dual_qp. Writes dq and scale[0] = alpha; returns
+    SOLVED_ROWS, with SCALED or STUCK, or -1 when no dq keeps the direction within the limits
+    (dq untouched, alpha NaN)."""
+    n = H.shape[0]
+    N = n + 1
+    o = program[0, 1]  # the primary: the program's first term (a FRAME)
+    k = 0
+    for r in range(6):
+        if params[o + F_W + r] != 0.0:
+            k += 1
+    A = np.zeros((k + 1, N))  # the primary's equalities, then (second stage) alpha's
+    Hs = np.zeros((N, N))  # the other terms, in x
+    cs = np.zeros(N)
+    size = 0.0
+    for i in range(n):
+        size += H[i, i]
+        cs[i] = c[i]
+        for j in range(n):
+            Hs[i, j] = H[i, j]
+    size = max(size / n, 1e-300)  # the objective's scale (the primary's rows dominate it)
+    largest = 0.0
+    row = 0
+    for r in range(6):
+        w = params[o + F_W + r]
+        if w == 0.0:
+            continue
+        b = w * xi[r]
+        A[row, n] = -b
+        total = b * b
+        for j in range(n):
+            A[row, j] = rows[row, j]
+            total += rows[row, j] * rows[row, j]
+            cs[j] += rows[row, j] * b  # the primary's part of c taken out
+            for i in range(n):
+                Hs[i, j] -= rows[row, i] * rows[row, j]  # and of H
+        largest = max(largest, total)
+        row += 1
+    A[k, n] = max(math.sqrt(largest), 1.0)
+    for i in range(n):
+        Hs[i, i] += 1e-9 * size  # the other terms may be 0 in the null space: the smallest dq then
+    m = h.shape[0]
+    count = 2 + m
+    for i in range(n):
+        count += (1 if ub[i] < math.inf else 0) + (1 if lb[i] > -math.inf else 0)
+    Gx = np.zeros((count, N))  # the limits in x: dq's bounds, 0 <= alpha <= 1, a user's rows
+    hx = np.empty(count)
+    u = 0
+    for i in range(N):
+        high = ub[i] if i < n else 1.0
+        low = lb[i] if i < n else 0.0
+        if high < math.inf:
+            Gx[u, i] = 1.0
+            hx[u] = high
+            u += 1
+        if low > -math.inf:
+            Gx[u, i] = -1.0
+            hx[u] = -low
+            u += 1
+    for r in range(m):
+        hx[u] = h[r]
+        for j in range(n):
+            Gx[u, j] = G[r, j]
+        u += 1
+    x = np.zeros(N)
+    Z = np.empty((N, N))
+    Hq = np.zeros((N, N))
+    cq = np.zeros(N)
+    for stage in range(2):
+        if stage == 0:  # alpha: 1/2 size (ALPHA_TARGET - alpha)^2, dq barely regularised
+            d = null_space(A, k, RANK_TOLERANCE, Z)
+            for i in range(n):
+                Hq[i, i] = 1e-6 * size
+            Hq[n, n] = size
+            cq[n] = -ALPHA_TARGET * size
+        else:  # alpha held: the other terms
+            d = null_space(A, k + 1, RANK_TOLERANCE, Z)
+            for i in range(N):
+                cq[i] = cs[i]
+                for j in range(N):
+                    Hq[i, j] = Hs[i, j]
+        if d == 0:
+            if stage == 0:
+                for r in range(count):  # x = 0 alone: where the limits allow it
+                    if hx[r] < 0.0:
+                        scale[0] = math.nan
+                        return -1
+            break
+        HZ = np.empty((N, d))
+        for i in range(N):
+            for j in range(d):
+                total = 0.0
+                for e in range(N):
+                    total += Hq[i, e] * Z[e, j]
+                HZ[i, j] = total
+        Hy = np.empty((d, d))
+        cy = np.empty(d)
+        gradient = np.empty(N)  # of the stage's objective at x
+        for i in range(N):
+            total = cq[i]
+            for e in range(N):
+                total += Hq[i, e] * x[e]
+            gradient[i] = total
+        for a in range(d):
+            total = 0.0
+            for i in range(N):
+                total += Z[i, a] * gradient[i]
+            cy[a] = total
+            for b in range(d):
+                total = 0.0
+                for i in range(N):
+                    total += Z[i, a] * HZ[i, b]
+                Hy[a, b] = total
+        Gy = np.empty((count, d))
+        hy = np.empty(count)
+        for r in range(count):
+            total = 0.0
+            for i in range(N):
+                total += Gx[r, i] * x[i]
+            hy[r] = hx[r] - total
+            for j in range(d):
+                total = 0.0
+                for i in range(N):
+                    total += Gx[r, i] * Z[i, j]
+                Gy[r, j] = total
+        y = np.zeros(d)
+        free = np.full(d, math.inf)
+        if dual_qp(Hy, cy, -free, free, Gy, hy, y) != OPTIMAL:
+            if stage == 0:
+                scale[0] = math.nan
+                return -1
+            break  # (rounding at the first stage's limits): its answer
+        for i in range(N):
+            for j in range(d):
+                x[i] += Z[i, j] * y[j]
+    # within rounding of the limits: shrunk toward 0 where that meets them (the direction kept
+    # exactly), then clipped (where a limit excludes 0: q outside its limits, an acceleration bound)
+    t = 1.0
+    for r in range(count):
+        total = 0.0
+        for i in range(N):
+            total += Gx[r, i] * x[i]
+        if total > hx[r] >= 0.0:
+            t = min(t, hx[r] / total)
+    for i in range(n):
+        dq[i] = min(max(t * x[i], lb[i]), ub[i])
+    alpha = min(max(t * float(x[n]), 0.0), 1.0)
+    scale[0] = 1.0 if alpha > 1.0 - 1e-12 else alpha  # the bound alpha <= 1 met, to rounding
+    if alpha < STUCK_BELOW:
+        return STUCK | SOLVED_ROWS
+    if alpha < 1.0 - 1e-9:
+        return SCALED | SOLVED_ROWS
+    return SOLVED_ROWS
+
+
+direction_solve = inline(direction_solve)
 
 
 def _add_user_terms(
@@ -435,7 +628,7 @@ def frames_and_step(
     n = q.shape[0]
     F = np.empty((n + 1, 4, 4))
     frames_into(table, q, F)
-    return step_with_frames(table, q, F, program, params, E2, E1, out)
+    return step_with_frames(table, q, F, program, params, E2, E1, out, None)
 
 
 def step_core(
@@ -455,10 +648,10 @@ def step_core_plain(
 
 def step_with_frames(
     table: FloatArray, q: FloatArray, F: FloatArray, program: NDArray[np.int64], params: FloatArray,
-    E2: FloatArray | None, E1: FloatArray | None, out: FloatArray,
+    E2: FloatArray | None, E1: FloatArray | None, out: FloatArray, scale: FloatArray | None,
 ) -> tuple[int, float, float, float]:  # fmt: skip
-    """step_core with the chain frames F (n + 1, 4, 4) at q already computed."""
-    result = _step_core(table, q, F, program, params, E2, E1, out)
+    """step_core with the chain frames F (n + 1, 4, 4) at q already computed (scale: _step_core's)."""
+    result = _step_core(table, q, F, program, params, E2, E1, out, scale)
     if params[KEEP] != 0.0 and params[ASSEMBLE] == 0.0:
         for i in range(q.shape[0]):
             params[HEADER + i] = out[0, i]
@@ -543,7 +736,7 @@ def finish(
     return Solution(out[0], status, elapsed, sigma, lam, solver, out, flags >> WEIGHTED_SHIFT, notes)
 
 
-_STATUS_BITS = 1 | 2 | FALLBACK | INFEASIBLE
+_STATUS_BITS = 1 | 2 | FALLBACK | INFEASIBLE | SCALED | STUCK
 _STATUSES: dict[int, Status] = {}
 
 
@@ -746,7 +939,7 @@ solve_command = inline(solve_command)
 
 def solve_step(
     table: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, program: NDArray[np.int64],
-    params: FloatArray, E2: FloatArray | None, E1: FloatArray | None, out: FloatArray,
+    params: FloatArray, E2: FloatArray | None, E1: FloatArray | None, out: FloatArray, scale: FloatArray | None,
 ) -> tuple[int, float, float, float]:  # fmt: skip
     """QPController.solve's step: solve_command, then step_core (a refused input: its flag,
     nothing done; the caller raises)."""
@@ -755,7 +948,7 @@ def solve_step(
         return refused, math.nan, math.nan, 0.0
     F = np.empty((q.shape[0] + 1, 4, 4))
     frames_into(table, q, F)
-    return step_with_frames(table, q, F, program, params, E2, E1, out)
+    return step_with_frames(table, q, F, program, params, E2, E1, out, scale)
 
 
 solve_step = inline(solve_step)
@@ -766,7 +959,7 @@ def solve_entry(
     params: FloatArray, E2: FloatArray, E1: FloatArray, out: FloatArray,
 ) -> tuple[int, float, float, float]:  # fmt: skip
     """solve_step compiled on its own: the entry of a step with a user's terms (E2, E1)."""
-    return solve_step(table, q, v, omega, w, program, params, E2, E1, out)
+    return solve_step(table, q, v, omega, w, program, params, E2, E1, out, None)
 
 
 solve_entry = njit(R2, R1, R1, R1, R1, I2, W1, R2, R1, W2)(solve_entry)
@@ -833,6 +1026,7 @@ track_command = inline(track_command)
 def track_step(
     table: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, program: NDArray[np.int64],
     params: FloatArray, guide: FloatArray, E2: FloatArray | None, E1: FloatArray | None, out: FloatArray,
+    scale: FloatArray | None,
 ) -> tuple[int, float, float, float]:  # fmt: skip
     """QPController.track's step: track_checks, the guide's per-call test (guide.guide_check, when
     guide[ON] and the header's DECIDED is 0: GUIDE_BUSY returned, nothing else done, when its
@@ -847,7 +1041,7 @@ def track_step(
     if guide[GUIDE_ON] != 0.0 and params[DECIDED] == 0.0 and guide_check(F[n], target, w, guide):
         return GUIDE_BUSY, math.nan, math.nan, 0.0  # F[n]: the end effector's pose (the chain's last frame)
     track_command(target, ff, w, program, params)
-    result = step_with_frames(table, q, F, program, params, E2, E1, out)
+    result = step_with_frames(table, q, F, program, params, E2, E1, out, scale)
     guide[GUIDE_NEAR] = result[3]
     return result
 
@@ -860,7 +1054,7 @@ def track_entry(
     params: FloatArray, guide: FloatArray, E2: FloatArray, E1: FloatArray, out: FloatArray,
 ) -> tuple[int, float, float, float]:  # fmt: skip
     """track_step compiled on its own (as solve_entry)."""
-    return track_step(table, q, target, ff, w, program, params, guide, E2, E1, out)
+    return track_step(table, q, target, ff, w, program, params, guide, E2, E1, out, None)
 
 
 track_entry = njit(R2, R1, R2, R1, R1, I2, W1, W1, R2, R1, W2)(track_entry)
@@ -936,7 +1130,7 @@ def solve_plain(
     """solve_entry for a controller's model (pack_model) without a user's terms: the common call,
     with the fewest arguments to pass."""
     table, program, params, _ = model_parts(model)
-    return solve_step(table, q, v, omega, w, program, params, None, None, out)  # no extras: no rows solver compiled
+    return solve_step(table, q, v, omega, w, program, params, None, None, out, None)  # no extras: no rows solver
 
 
 solve_plain = njit(C1, R1, R1, R1, R1, W2)(solve_plain)
@@ -974,7 +1168,7 @@ def solve_rows(
     if not valid:
         return BAD_INPUT, math.nan, math.nan, 0.0
     table, program, params, _ = model_parts(model)
-    return solve_step(table, q, v, omega, w, program, params, E2, E1, out)
+    return solve_step(table, q, v, omega, w, program, params, E2, E1, out, None)
 
 
 solve_rows = njit(C1, R1, R1, R1, R1, R2, R1, W2)(solve_rows)
@@ -985,7 +1179,7 @@ def track_plain(
 ) -> tuple[int, float, float, float]:
     """track_entry for a controller's model without a user's terms (as solve_plain)."""
     table, program, params, guide = model_parts(model)
-    return track_step(table, q, target, ff, w, program, params, guide, None, None, out)
+    return track_step(table, q, target, ff, w, program, params, guide, None, None, out, None)
 
 
 track_plain = njit(C1, R1, R2, R1, R1, W2)(track_plain)
@@ -1000,7 +1194,32 @@ def track_rows(
     if not valid:
         return BAD_INPUT, math.nan, math.nan, 0.0
     table, program, params, guide = model_parts(model)
-    return track_step(table, q, target, ff, w, program, params, guide, E2, E1, out)
+    return track_step(table, q, target, ff, w, program, params, guide, E2, E1, out, None)
 
 
 track_rows = njit(C1, R1, R2, R1, R1, R2, R1, W2)(track_rows)
+
+
+def solve_direction(
+    model: FloatArray, q: FloatArray, v: FloatArray, omega: FloatArray, w: FloatArray, E2: FloatArray,
+    E1: FloatArray, out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """solve's step with scaling="direction" (direction_solve), a user's terms in E2, E1
+    (empty_extras when none); out (5 + 2n, n): its last row's first entry receives alpha."""
+    table, program, params, _ = model_parts(model)
+    return solve_step(table, q, v, omega, w, program, params, E2, E1, out, out[out.shape[0] - 1, :1])
+
+
+solve_direction = njit(C1, R1, R1, R1, R1, R2, R1, W2)(solve_direction)
+
+
+def track_direction(
+    model: FloatArray, q: FloatArray, target: FloatArray, ff: FloatArray, w: FloatArray, E2: FloatArray,
+    E1: FloatArray, out: FloatArray,
+) -> tuple[int, float, float, float]:  # fmt: skip
+    """track's step with scaling="direction" (as solve_direction)."""
+    table, program, params, guide = model_parts(model)
+    return track_step(table, q, target, ff, w, program, params, guide, E2, E1, out, out[out.shape[0] - 1, :1])
+
+
+track_direction = njit(C1, R1, R2, R1, R1, R2, R1, W2)(track_direction)

@@ -43,6 +43,7 @@ CASES: dict[str, tuple[Any, dict[str, Any]]] = {
     "rest": (np.zeros(5), {"rest": np.zeros(5)}),
     "guide": (lq.GuideTask(weight=2.0), {"guide": lq.GuideTask(weight=2.0)}),
     "strict": (True, {"strict": True}),
+    "scaling": ("direction", {"scaling": "direction"}),
 }
 
 

@@ -282,3 +282,130 @@ def test_a_qp_that_is_not_finite_without_rows_gives_the_smallest_dq_in_the_bound
     assert sol.status & lq.Status.SOLVER_FALLBACK and sol.solver == "fallback"
     np.testing.assert_allclose(sol.dq, sol.ub, atol=1e-12)  # the dq nearest 0 within the bounds
     assert np.all(sol.ub < 0.0)
+
+
+# -- scaling="direction": the command met exactly along its direction, scaled by alpha ----------
+
+
+def _off_axis(achieved: np.ndarray, command: np.ndarray) -> float:
+    """|the part of `achieved` off the command's axis| / |the part along it|."""
+    axis = command / np.linalg.norm(command)
+    along = achieved @ axis
+    return float(np.linalg.norm(achieved - along * axis) / abs(along))
+
+
+def _largest_alpha(J: np.ndarray, xi: np.ndarray, lb: np.ndarray, ub: np.ndarray) -> float:
+    """max alpha with J dq = alpha xi, lb <= dq <= ub, 0 <= alpha <= 1 (scipy's LP: an independent answer)."""
+    from scipy.optimize import linprog
+
+    n = J.shape[1]
+    got = linprog(
+        np.r_[np.zeros(n), -1.0], A_eq=np.hstack([J, -xi[:, None]]), b_eq=np.zeros(J.shape[0]),
+        bounds=[*zip(lb, ub, strict=True), (0.0, 1.0)], method="highs",
+    )  # fmt: skip
+    assert got.status == 0
+    return float(-got.fun)
+
+
+def _too_fast_twists(panda: lq.SerialArm, count: int, factor: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(q, xi): configurations inside the limits and twists whose pinv answer is `factor` x the speed limit."""
+    rng = np.random.default_rng(11)
+    cases = []
+    for q in panda.random_configurations(count, rng, margin=0.2):
+        xi = rng.normal(size=6)
+        xi *= factor / np.max(np.abs(np.linalg.pinv(panda.jacobian(q)) @ xi) / panda.dq_max)
+        cases.append((q, xi))
+    return cases
+
+
+def test_direction_scaling_meets_a_too_fast_twist_exactly_along_it_where_the_default_bends_it(
+    panda: lq.SerialArm,
+) -> None:
+    direct = lq.QPController(panda, 0.01, scaling="direction", guide=False)
+    default = lq.QPController(panda, 0.01, guide=False)
+    bends = []
+    for q, xi in _too_fast_twists(panda, 12, 3.0):
+        J = panda.jacobian(q)
+        s = direct.solve(q, xi[:3], xi[3:])
+        assert s.status == "scaled" and 0.0 < s.scale < 1.0
+        assert _off_axis(J @ s.dq, xi) < 1e-9
+        np.testing.assert_allclose(J @ s.dq, s.scale * xi, rtol=0, atol=1e-12 * np.abs(xi).max())
+        assert np.all(s.dq >= s.lb - 1e-12) and np.all(s.dq <= s.ub + 1e-12)
+        assert s.scale == pytest.approx(_largest_alpha(J, xi, s.lb, s.ub), abs=1e-9)
+        plain = default.solve(q, xi[:3], xi[3:])
+        assert np.isnan(plain.scale)
+        bends.append(_off_axis(J @ plain.dq, xi))
+    assert min(bends) > 0.05  # the least-squares answer trades one axis against another
+
+
+def test_direction_scaling_meets_a_command_within_the_limits_in_full_and_exactly(panda: lq.SerialArm) -> None:
+    direct = lq.QPController(panda, 0.01, scaling="direction", guide=False)
+    for q, xi in _too_fast_twists(panda, 6, 0.3):
+        s = direct.solve(q, xi[:3], xi[3:])
+        assert s.status == "optimal" and s.scale == 1.0
+        np.testing.assert_allclose(panda.jacobian(q) @ s.dq, xi, rtol=0, atol=1e-12 * np.abs(xi).max())
+
+
+def test_direction_scaling_is_stuck_at_a_singular_start_commanded_along_the_lost_direction(
+    robot: lq.LynxArm,
+) -> None:
+    q = np.array([0.0, 0.0, -np.pi / 2, 0.0, 0.0])  # LYNX.md: the arm vertical, singular
+    J_v = robot.jacobian(q)[:3]
+    lost = np.linalg.svd(J_v)[0][:, -1]  # the direction no joint velocity gives
+    assert np.linalg.svd(J_v, compute_uv=False)[-1] < 1e-12
+    controller = lq.QPController(robot, 0.01, scaling="direction", guide=False, weights=[1, 1, 1, 0, 0, 0])
+    s = controller.solve(q, 0.05 * lost)
+    assert s.status == "stuck" and 0.0 <= s.scale < 1e-12  # 0 to rounding
+    assert np.abs(J_v @ s.dq).max() < 1e-12
+    moving = controller.solve(q, 0.05 * np.linalg.svd(J_v)[0][:, 0])  # a direction it can take
+    assert moving.status == "optimal" and moving.scale == 1.0
+
+
+def test_direction_scaling_minimises_the_other_terms_among_the_exact_answers(panda: lq.SerialArm) -> None:
+    q = panda.random_configurations(1, np.random.default_rng(3), margin=0.3)[0]
+    posture = lq.PostureTask(np.clip(q + 0.5, panda.q_min, panda.q_max), weight=1.0, gain=1.0)
+    controller = lq.QPController(
+        panda, 0.01, scaling="direction", guide=False, posture=posture, weights=[1, 1, 1, 0, 0, 0],
+        damping=lq.ConstantDamping(0.0),
+    )  # fmt: skip
+    v = np.array([0.02, -0.01, 0.015])
+    s = controller.solve(q, v)
+    assert s.status == "optimal" and s.scale == 1.0
+    # min 1/2 |dq - g (q_rest - q)|^2 subject to J_v dq = v, by its KKT system
+    J_v = panda.jacobian(q)[:3]
+    pull = posture.gain * (posture.q_rest - q)
+    K = np.block([[np.eye(7), J_v.T], [J_v, np.zeros((3, 3))]])
+    expected = np.linalg.solve(K, np.r_[pull, v])[:7]
+    np.testing.assert_allclose(s.dq, expected, rtol=0, atol=1e-7)
+    assert np.abs(s.dq - np.linalg.pinv(J_v) @ v).max() > 1e-3  # the posture moved it in the null space
+
+
+class _SlowJoint(lq.Limit):
+    """A user's row: joint 0 at most 0.05 rad/s."""
+
+    def compute_inequalities(self, state: lq.StepState) -> tuple[np.ndarray, np.ndarray]:
+        return np.eye(1, state.q.shape[0]), np.array([0.05])
+
+
+def test_direction_scaling_keeps_a_users_rows_and_tracks_along_the_pose_error(panda: lq.SerialArm) -> None:
+    q = panda.random_configurations(1, np.random.default_rng(5), margin=0.3)[0]
+    target = panda.fk(np.clip(q + 0.6, panda.q_min, panda.q_max))
+    controller = lq.QPController(panda, 0.01, scaling="direction", guide=False, limits=[_SlowJoint()])
+    s = controller.track(q, target)
+    assert s.status == "scaled" and 0.0 < s.scale < 1.0
+    assert s.dq[0] <= 0.05 + 1e-12
+    xi = lq.lie.pose_error(panda.fk(q), target, controller.tracking_gain)  # track's command, no feed-forward
+    assert _off_axis(panda.jacobian(q) @ s.dq, xi) < 1e-9
+
+
+def test_direction_scaling_is_checked(panda: lq.SerialArm) -> None:
+    with pytest.raises(lq.InvalidInputError, match=r"scaling must be None or one of \['direction'\]; got 'uniform'"):
+        lq.QPController(panda, scaling="uniform")
+    with pytest.raises(lq.InvalidInputError, match="solver='compiled'"):
+        lq.QPController(panda, scaling="direction", solver="osqp")
+    controller = lq.QPController(panda, scaling="direction")
+    with pytest.raises(lq.InvalidInputError, match="set scaling=None first"):
+        controller.solver = "osqp"
+    controller.scaling = None
+    controller.solver = "osqp"
+    assert controller.solve(np.zeros(7) + 0.1, [0.01, 0, 0]).solver == "osqp"
