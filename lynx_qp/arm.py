@@ -11,7 +11,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import kinematics
-from ._checks import as_configuration, as_float_array, as_index, check_finite
+from ._checks import as_configuration, as_float_array, as_index, as_pose, check_finite
 from .exceptions import InvalidInputError
 from .kinematics import Chain
 
@@ -28,6 +28,14 @@ _IDENTITY.flags.writeable = False
 
 
 _LIMITS = ("q_min", "q_max", "dq_max")
+
+
+def _inverse(T: FloatArray) -> FloatArray:
+    """The inverse of a rigid transform (4, 4)."""
+    inverse = np.eye(4)
+    inverse[:3, :3] = T[:3, :3].T
+    inverse[:3, 3] = -T[:3, :3].T @ T[:3, 3]
+    return inverse
 
 
 def _frozen(array: ArrayLike) -> FloatArray:
@@ -76,6 +84,8 @@ class SerialArm:
     """Whether q may carry one more entry than the chain has joints (the course's gripper opening,
     ignored); only the Lynx declares one."""
     source: ArmSource | None
+    tool: FloatArray = _IDENTITY
+    """(4, 4) the TCP in the arm's own end-effector frame (with_tool); the identity when none."""
 
     def __init__(
         self,
@@ -131,7 +141,10 @@ class SerialArm:
         """The arm's public attributes are frozen once it is built: a controller or Configuration
         built on it keeps what it read, so an assignment would silently not reach them."""
         if not name.startswith("_") and self.__dict__.get("_sealed", False):
-            make = "robot.with_limits(q_min=..., q_max=..., dq_max=...)" if name in _LIMITS else "a new arm"
+            make = (
+                "robot.with_limits(q_min=..., q_max=..., dq_max=...)" if name in _LIMITS
+                else "robot.with_tool(T)" if name == "tool" else "a new arm"
+            )  # fmt: skip
             raise InvalidInputError(
                 f"{type(self).__name__}.{name} cannot be assigned: what is built on this arm keeps the value it "
                 f"read; make {make} instead"
@@ -235,6 +248,42 @@ class SerialArm:
             self.q_max if q_max is None else q_max,
             self.dq_max if dq_max is None else dq_max,
         )
+        arm._sealed = True
+        return arm
+
+    def with_tool(self, tool: ArrayLike) -> SerialArm:
+        """A copy of this arm whose end effector is the TCP `tool` (4, 4) [m]: its pose in the
+        arm's own end-effector frame (a translation and a rotation; it replaces any tool given
+        before). fk, jacobian, the controllers and the references then act on the TCP; the
+        named frames and joint points stay where they were on the arm, and the TCP becomes the
+        last joint point (joint_positions draws the tool as the last segment)."""
+        T = as_pose("tool", tool)
+        bare = self.__dict__.get("_without_tool", self)  # the arm as built, its limits this arm's
+        placements = bare.chain.placements.copy()
+        placements[-1] = placements[-1] @ T
+        arm = copy.copy(self)
+        arm._sealed = False
+        arm.chain = Chain.make(placements, bare.chain.axes, bare.chain.prismatic)
+        arm._table = arm.chain.table
+        change = _inverse(T)  # the bare end-effector frame -> the TCP's
+        offsets = bare._frame_offsets.copy()
+        moved = bare._frame_index == bare.n
+        offsets[moved] = change @ offsets[moved]
+        offsets.flags.writeable = False
+        arm._frame_offsets = offsets
+        points = bare.point_offsets.copy()
+        frames = bare.point_frames.copy()
+        on_end = frames == bare.n
+        points[on_end] = points[on_end] @ change[:3, :3].T + change[:3, 3]
+        if np.linalg.norm(points[-1]) > 1e-12 or frames[-1] != bare.n:  # the TCP: the last point
+            points = np.vstack([points, np.zeros(3)])
+            frames = np.append(frames, bare.n)
+        frames.flags.writeable = False
+        arm.point_frames = frames
+        arm.point_offsets = _frozen(points)
+        arm.n_points = len(frames)
+        arm.tool = _frozen(T)
+        arm._without_tool = bare
         arm._sealed = True
         return arm
 

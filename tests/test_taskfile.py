@@ -22,7 +22,7 @@ MALFORMED = [
     (
         "top_unknown.yaml",
         GOOD + "foo: 1\n",
-        "foo: unknown key; accepted keys: ['name', 'robot', 'start', 'dt', 'duration', 'reference', 'weights', 'controller', 'limits', 'plant', 'benchmark']",
+        "foo: unknown key; accepted keys: ['name', 'robot', 'tool', 'start', 'dt', 'duration', 'reference', 'weights', 'controller', 'limits', 'plant', 'benchmark']",
     ),
     (
         "nested_unknown.yaml",
@@ -103,12 +103,12 @@ MALFORMED = [
     (
         "empty.yaml",
         "",
-        "the file is empty; a task file is a mapping with keys ['name', 'robot', 'start', 'dt', 'duration', 'reference', 'weights', 'controller', 'limits', 'plant', 'benchmark']",
+        "the file is empty; a task file is a mapping with keys ['name', 'robot', 'tool', 'start', 'dt', 'duration', 'reference', 'weights', 'controller', 'limits', 'plant', 'benchmark']",
     ),
     (
         "a_list.yaml",
         "- 1\n- 2\n",
-        "expected a mapping with keys ['name', 'robot', 'start', 'dt', 'duration', 'reference', 'weights', 'controller', 'limits', 'plant', 'benchmark']; got a list: [1, 2]",
+        "expected a mapping with keys ['name', 'robot', 'tool', 'start', 'dt', 'duration', 'reference', 'weights', 'controller', 'limits', 'plant', 'benchmark']; got a list: [1, 2]",
     ),
     (
         "unknown_controller.yaml",
@@ -469,6 +469,26 @@ def test_the_scaling_key_reaches_the_controller_and_refuses_another_solver(tmp_p
     path.write_text(GOOD + "controller: {scaling: uniform}\n")
     with pytest.raises(lq.TaskFileError, match=r"controller.scaling: must be one of \['direction'\]; got 'uniform'"):
         _qp_of(path)
+
+
+def test_the_tool_key_makes_the_tcp_the_end_effector(tmp_path: Path) -> None:
+    path = tmp_path / "task.yaml"
+    path.write_text(GOOD + "tool: {position: [0, 0, 0.05], rotation: {rpy: [0, pi/2, 0]}}\n")
+    scenario, _ = load_task(path)
+    T = np.eye(4)
+    T[:3, :3] = [[0, 0, 1], [0, 1, 0], [-1, 0, 0]]
+    T[:3, 3] = [0, 0, 0.05]
+    np.testing.assert_allclose(scenario.robot.tool, T, rtol=0, atol=1e-15)
+    q = scenario.start
+    np.testing.assert_allclose(scenario.robot.fk(q), lq.lynx().fk(q) @ T, rtol=0, atol=1e-12)
+    path.write_text(GOOD + "tool: {position: [0, 0, 0.05]}\n")
+    assert load_task(path)[0].robot.tool[2, 3] == 0.05
+    path.write_text(GOOD + "tool: {rotation: {quaternion: [1, 0, 0, 0.5]}}\n")
+    with pytest.raises(lq.TaskFileError, match=r"task.yaml: tool.rotation: .*quaternion"):
+        load_task(path)
+    path.write_text(GOOD + "tool: {offset: [0, 0, 1]}\n")
+    with pytest.raises(lq.TaskFileError, match=r"tool.offset: unknown key; accepted keys: \['position', 'rotation'\]"):
+        load_task(path)
 
 
 def test_left_out_keys_take_the_librarys_one_default(tmp_path: Path) -> None:

@@ -76,7 +76,7 @@ CASES = {
     ),
     "a top-level key": (
         HOLD + "foo: 1\n",
-        "foo: unknown key; accepted keys: ['name', 'robot', 'start', 'dt', 'duration', 'reference', 'weights', "
+        "foo: unknown key; accepted keys: ['name', 'robot', 'tool', 'start', 'dt', 'duration', 'reference', 'weights', "
         "'controller', 'limits', 'plant', 'benchmark']",
     ),
     "a dls key": (

@@ -48,6 +48,17 @@ def override_controller(data: dict[str, Any], kind: str) -> list[str]:
 
 
 def _robot(model: TaskFileBase, folder: Path, source: str) -> SerialArm:
+    arm = _limited_robot(model, folder, source)
+    if model.tool is None:
+        return arm
+    try:
+        return arm.with_tool(model.tool.pose())
+    except LynxQPError as error:
+        raise TaskFileError(f"{source}: tool: {error}") from None
+
+
+def _limited_robot(model: TaskFileBase, folder: Path, source: str) -> SerialArm:
+    """The task file's arm with its `limits` (the tool not yet)."""
     if model.robot == "lynx":
         base: SerialArm = lynx()
     else:

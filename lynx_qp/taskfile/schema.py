@@ -8,13 +8,14 @@ import re
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
+import numpy as np
 from pydantic import Discriminator, Field, Tag, ValidationInfo, create_model, field_validator
 
 from .._checks import MAX_WEIGHT
-from .._fields import MAX_ANGLE, MAX_TIME, Angle, FileModel, show
+from .._fields import MAX_ANGLE, MAX_TIME, Angle, FileModel, Vector3, show
 from ..controllers import CONTROLLER_TYPES, DEFAULT_CONTROLLER, ControllerOptions
 from ..robots import SUFFIXES as ARM_SUFFIXES
-from .references import REFERENCE_TYPES, ReferenceOptions
+from .references import REFERENCE_TYPES, ReferenceOptions, RotationSpec
 
 MAX_STEPS = 10_000_000
 """Most control steps (duration / dt) a task file may ask for."""
@@ -93,6 +94,22 @@ class RobotFileModel(FileModel):
     end_effector: str | None = None
 
 
+class ToolModel(FileModel):
+    """The TCP in the arm's end-effector frame: `position` [m] and `rotation` (one of rpy [rad],
+    quaternion (w, x, y, z) or matrix; left out: none)."""
+
+    position: Vector3 = [0.0, 0.0, 0.0]  # noqa: RUF012  (pydantic copies defaults)
+    rotation: RotationSpec | None = None
+
+    def pose(self) -> np.ndarray:
+        """The tool's pose (4, 4)."""
+        T = np.eye(4)
+        T[:3, 3] = self.position
+        if self.rotation is not None:
+            T[:3, :3] = self.rotation.value()
+        return T
+
+
 def _default_controller() -> Any:
     return CONTROLLER_TYPES[DEFAULT_CONTROLLER].options(type=DEFAULT_CONTROLLER)
 
@@ -103,6 +120,7 @@ class TaskFileBase(FileModel):
 
     name: str | None = None
     robot: Any = "lynx"
+    tool: ToolModel | None = None
     start: list[Angle] | None = None
     dt: Annotated[float, Field(gt=0, le=1.0)] = 0.01
     duration: Annotated[float, Field(gt=0, le=MAX_TIME)]
