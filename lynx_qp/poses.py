@@ -2,8 +2,9 @@
 
 A `PoseReference` pairs a position reference (trajectories.py: Line, Circle, Waypoints, Hold)
 with an orientation profile: `FixedOrientation`, `OrientationWaypoints` (SLERP between key
-orientations under the waypoints' timing law) or `NormalToCircle` (a tool axis kept along a
-circle's normal, turning with the circle). `PoseWaypoints` and `PoseFile` (a CSV of t, x, y,
+orientations under the waypoints' timing law), `NormalToCircle` (a tool axis kept along a
+circle's normal, turning with the circle) or `TurningWithAzimuth` (another profile turned
+about the base axis with the path: what a 5-joint arm can reach). `PoseWaypoints` and `PoseFile` (a CSV of t, x, y,
 z, qw, qx, qy, qz) give both at once. Each gives, on an array of times t (N,) [s], the
 rotations (N, 3, 3), poses (N, 4, 4) and the feed-forward twist (N, 6) [m/s, rad/s] in the
 base frame, its angular part the interpolation's own angular velocity.
@@ -179,6 +180,61 @@ class NormalToCircle(Orientation):
 
     def angular_velocities(self, t: FloatArray) -> FloatArray:
         return np.broadcast_to(self.circle.angular_rate * self.circle.normal, (len(t), 3)).copy()
+
+
+class TurningWithAzimuth(Orientation):
+    """`inner`'s orientation turned about the base z axis by the path's azimuth since t = 0 (the
+    angle of its position about that axis): R(t) = Rz(theta(t) - theta(0)) R_inner(t). A 5-joint
+    arm on a base joint (the Lynx) reaches the orientations whose tool axis lies in the plane
+    through the base axis and its TCP; one such orientation at the start stays reachable as the
+    path turns about the base. The path must keep off the base axis (1 mm)."""
+
+    MIN_RADIUS = 1e-3
+    """[m]: the closest the path may come to the base z axis (the azimuth is undefined on it)."""
+
+    def __init__(self, inner: Orientation, path: Reference) -> None:
+        if not isinstance(inner, Orientation):
+            raise InvalidInputError(f"inner must be an Orientation; got {type(inner).__name__}")
+        if not isinstance(path, Reference) or isinstance(path, JointVelocity):
+            raise InvalidInputError(f"path must be a position reference; got {type(path).__name__}")
+        self.inner, self.path = inner, path
+        self._start = self._azimuth(np.zeros(1))[0][0]  # (cos, sin) of theta(0)
+        self._seal()
+
+    def _azimuth(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """((N, 2) cos and sin of the path's azimuth, (N,) its rate [rad/s]) at t."""
+        p = self.path.positions(t)
+        rho2 = p[:, 0] ** 2 + p[:, 1] ** 2
+        if np.any(rho2 < self.MIN_RADIUS**2):
+            k = int(np.argmin(rho2))
+            raise InvalidInputError(
+                f"the path passes {math.sqrt(rho2[k]):.3g} m from the base z axis at t = {t[k]:g} s, where its "
+                f"azimuth is undefined (an orientation turning with it needs at least {self.MIN_RADIUS:g} m)"
+            )
+        rho = np.sqrt(rho2)
+        v = self.path.velocities(t)
+        rate = (p[:, 0] * v[:, 1] - p[:, 1] * v[:, 0]) / rho2
+        return np.stack([p[:, 0] / rho, p[:, 1] / rho], axis=1), rate
+
+    def _turns(self, t: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """(Rz(theta(t) - theta(0)) (N, 3, 3), the azimuth's rate (N,))."""
+        direction, rate = self._azimuth(np.asarray(t, dtype=np.float64))
+        c0, s0 = self._start
+        c = direction[:, 0] * c0 + direction[:, 1] * s0  # cos(theta - theta0)
+        s = direction[:, 1] * c0 - direction[:, 0] * s0
+        turn = np.zeros((len(c), 3, 3))
+        turn[:, 0, 0], turn[:, 0, 1], turn[:, 1, 0], turn[:, 1, 1], turn[:, 2, 2] = c, -s, s, c, 1.0
+        return turn, rate
+
+    def rotations(self, t: FloatArray) -> FloatArray:
+        turn, _ = self._turns(t)
+        return turn @ self.inner.rotations(t)
+
+    def angular_velocities(self, t: FloatArray) -> FloatArray:
+        turn, rate = self._turns(t)
+        omega = np.einsum("nij,nj->ni", turn, self.inner.angular_velocities(t))
+        omega[:, 2] += rate
+        return omega
 
 
 class PoseReference(_BuiltOnce, Reference):

@@ -230,7 +230,8 @@ def _record(
     orientation = np.empty((len(t), 4))
     orientation_error = np.empty(len(t))
     sigma = np.empty(len(t))
-    trace(robot.chain.table, Q_safe, R_ref, weights, positions, orientation, orientation_error, sigma)
+    tool_axes = scenario.controller.options.get("frame") == "tool"  # the qp controller's weights on the tool's axes
+    trace(robot.chain.table, Q_safe, R_ref, weights, tool_axes, positions, orientation, orientation_error, sigma)
     p = np.where(finite[:, None], positions, np.nan)
     return Record(
         scenario=scenario.name,

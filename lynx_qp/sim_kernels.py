@@ -10,7 +10,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from ._jit import R1, R2, R3, W1, W2, f8, i8, njit
+from ._jit import R1, R2, R3, W1, W2, boolean, f8, i8, njit
 from .kinematics import frame_pose_jacobian_into
 from .lie import pose_error, quaternion_into
 from .linalg import kth_singular_value
@@ -47,15 +47,17 @@ with_rotation = njit(W2, R2)(with_rotation)
 
 
 def trace(
-    table: FloatArray, Q: FloatArray, R_ref: FloatArray, w: FloatArray, p: FloatArray, quaternion: FloatArray,
-    angle: FloatArray, sigma: FloatArray,
+    table: FloatArray, Q: FloatArray, R_ref: FloatArray, w: FloatArray, tool_axes: bool, p: FloatArray,
+    quaternion: FloatArray, angle: FloatArray, sigma: FloatArray,
 ) -> None:  # fmt: skip
     """Per row k of Q (N, n), in one compiled pass without (N, 4, 4) or (N, 6, n) arrays: p[k]
     (3,) the end-effector position [m]; quaternion[k] (4,) its orientation (w, x, y, z), w >= 0;
     angle[k] the norm over the weighted angular axes of the rotation vector of R_ref[k] R(q)^T
     [rad] (R_ref (N, 3, 3) the reference orientations; 0 if no angular axis is weighted);
     sigma[k] the min(k, n)-th singular value of W J (NaN if no axis is weighted), by the
-    controller's Jacobi (lynx_qp.linalg) on the k x k W J (W J)^T (k <= n) or on J^T W^2 J."""
+    controller's Jacobi (lynx_qp.linalg) on the k x k W J (W J)^T (k <= n) or on J^T W^2 J.
+    tool_axes: the weights w (6,) are on the end effector's own axes (a controller's frame
+    "tool"): the rotation vector and J are taken in those axes (R(q)^T applied)."""
     n = Q.shape[1]
     rows = np.flatnonzero(w != 0.0)
     k = rows.shape[0]
@@ -76,9 +78,18 @@ def trace(
         if w[3] > 0.0 or w[4] > 0.0 or w[5] > 0.0:
             rotation = pose_error(T, with_rotation(E, R_ref[index]), 1.0)
             for i in range(3):
+                component = rotation[3 + i]
+                if tool_axes:  # (R^T e)_i
+                    component = T[0, i] * rotation[3] + T[1, i] * rotation[4] + T[2, i] * rotation[5]
                 if w[3 + i] > 0.0:
-                    total += rotation[3 + i] * rotation[3 + i]
+                    total += component * component
         angle[index] = math.sqrt(total)
+        if tool_axes:  # J's rows in the end effector's axes: R^T J_v, R^T J_w
+            for j in range(n):
+                for base in (0, 3):
+                    a, b, c = J[base, j], J[base + 1, j], J[base + 2, j]
+                    for i in range(3):
+                        J[base + i, j] = T[0, i] * a + T[1, i] * b + T[2, i] * c
         if k == 0:
             sigma[index] = math.nan
             continue
@@ -101,4 +112,4 @@ def trace(
         sigma[index] = kth_singular_value(M, m)
 
 
-trace = njit(R2, R2, R3, R1, W2, W2, W1, W1)(trace)
+trace = njit(R2, R2, R3, R1, boolean, W2, W2, W1, W1)(trace)

@@ -30,5 +30,6 @@ weights: [1, 1, 1, 1, 1, 1]
 controller:
   type: qp
   closed_loop: true
-  gain: 30
+  gain: 100        # [1/s] = 1 / dt: each step removes the last step's error (the turns' curvature
+                   # leaves 8 um per step; the error is that over gain x dt: 27 um at gain 30)
 plant: kinematic

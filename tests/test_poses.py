@@ -276,3 +276,29 @@ def test_a_profile_or_pose_reference_cannot_be_changed_after_it_is_built() -> No
     with pytest.raises(ValueError, match="read-only"):
         profile.keys[1] = keys[0]
     np.testing.assert_array_equal(profile.rotations(np.array([0.5, 1.5])), before)
+
+
+def test_turning_with_azimuth_turns_the_inner_profile_about_the_base_axis_with_the_path() -> None:
+    circle = Circle(
+        center=[0.15, 0.02, 0.06], radius=0.04, normal=[0.0, 0.0, 1.0], period=6.0, start=[0.19, 0.02, 0.06]
+    )
+    inner = poses.OrientationWaypoints(_keys(5, 1)[0], _keys(6, 2), [2.0, 5.0], "smooth")
+    profile = poses.TurningWithAzimuth(inner, circle)
+    t = np.linspace(0.05, 5.95, 23)
+    p, p0 = circle.positions(t), circle.positions(np.zeros(1))[0]
+    turn = Rotation.from_rotvec(
+        np.outer(np.arctan2(p[:, 1], p[:, 0]) - np.arctan2(p0[1], p0[0]), [0.0, 0.0, 1.0])
+    ).as_matrix()  # Rz(theta - theta0), theta the azimuth of the path's position
+    np.testing.assert_allclose(profile.rotations(t), turn @ inner.rotations(t), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(profile.rotations(np.zeros(1))[0], inner.rotations(np.zeros(1))[0], atol=1e-15)
+    np.testing.assert_allclose(profile.angular_velocities(t), _finite_difference_omega(profile, t), atol=1e-6)
+    assert np.ptp(np.arctan2(p[:, 1], p[:, 0])) > 0.3  # the path really turns about the base
+
+
+def test_turning_with_azimuth_refuses_a_path_on_the_base_axis_and_what_is_not_a_profile() -> None:
+    through = Line.to([0.1, 0.0, 0.2], [-0.1, 0.0, 0.2], 2.0)  # crosses the base z axis at t = 1 s
+    profile = poses.TurningWithAzimuth(poses.FixedOrientation(np.eye(3)), through)
+    with pytest.raises(InvalidInputError, match=r"passes 0 m from the base z axis at t = 1 s"):
+        profile.rotations(np.array([0.0, 1.0]))
+    with pytest.raises(InvalidInputError, match="inner must be an Orientation; got ndarray"):
+        poses.TurningWithAzimuth(np.eye(3), through)  # type: ignore[arg-type]

@@ -295,7 +295,7 @@ def test_the_records_sigma_min_is_numpys_singular_value(weights: np.ndarray) -> 
     for arm in (lq.lynx(), panda):
         Q = np.vstack([arm.random_configurations(500, rng), np.zeros((1, arm.n))])
         out, p, angle, quaternion = np.empty(len(Q)), np.empty((len(Q), 3)), np.empty(len(Q)), np.empty((len(Q), 4))
-        trace(arm._table, Q, np.broadcast_to(np.eye(3), (len(Q), 3, 3)), weights, p, quaternion, angle, out)
+        trace(arm._table, Q, np.broadcast_to(np.eye(3), (len(Q), 3, 3)), weights, False, p, quaternion, angle, out)
         np.testing.assert_allclose(p, arm.fk(Q)[:, :3, 3], rtol=0, atol=1e-14)
         k = int(np.count_nonzero(weights))
         expected = np.linalg.svd(arm.jacobian(Q) * weights[:, None], compute_uv=False)[:, min(k, arm.n) - 1]
@@ -313,10 +313,14 @@ def test_the_records_sigma_min_is_numpys_singular_value(weights: np.ndarray) -> 
         [0.0] * 6,
     ],
 )
-def test_the_records_trace_is_position_weighted_rotation_error_and_sigma_min(robot: lq.LynxArm, weights: list) -> None:
+@pytest.mark.parametrize("tool_axes", [False, True])
+def test_the_records_trace_is_position_weighted_rotation_error_and_sigma_min(
+    robot: lq.LynxArm, weights: list, tool_axes: bool
+) -> None:
     """sim_kernels.trace per row: the end-effector position, the norm of the rotation vector of
     R0 R(q)^T over the weighted angular axes (weights select, they do not scale), and the
-    min(k, n)-th singular value of W J (NaN with no axis weighted), each worked out here."""
+    min(k, n)-th singular value of W J (NaN with no axis weighted), each worked out here; with
+    tool_axes (a controller's frame "tool") the rotation vector and J in the tool's own axes."""
     from scipy.spatial.transform import Rotation
 
     from lynx_qp.sim_kernels import trace
@@ -327,19 +331,23 @@ def test_the_records_trace_is_position_weighted_rotation_error_and_sigma_min(rob
     w = np.array(weights, dtype=float)
     p, angle, sigma, quaternion = np.empty((4, 3)), np.empty(4), np.empty(4), np.empty((4, 4))
     R_ref = np.array([Rotation.from_rotvec([0.1 * k, 0.0, -0.2]).as_matrix() @ R0 for k in range(4)])  # one a row
-    trace(robot._table, Q, R_ref, w, p, quaternion, angle, sigma)
+    trace(robot._table, Q, R_ref, w, tool_axes, p, quaternion, angle, sigma)
     k = int(np.count_nonzero(w))
     for row, q in enumerate(Q):
         T = robot.fk(q)
         np.testing.assert_allclose(p[row], T[:3, 3], atol=1e-12)
         rotation = Rotation.from_matrix(R_ref[row] @ T[:3, :3].T).as_rotvec()
+        J = robot.jacobian(q)
+        if tool_axes:
+            rotation = T[:3, :3].T @ rotation
+            J = np.vstack([T[:3, :3].T @ J[:3], T[:3, :3].T @ J[3:]])
         x, y, z, w_part = Rotation.from_matrix(T[:3, :3]).as_quat()
         np.testing.assert_allclose(quaternion[row], np.sign(w_part) * np.array([w_part, x, y, z]), atol=1e-12)
         np.testing.assert_allclose(angle[row], np.linalg.norm(rotation[w[3:] > 0]), atol=1e-9)
         if k == 0:
             assert np.isnan(sigma[row])
         else:
-            values = np.linalg.svd(np.diag(w) @ robot.jacobian(q), compute_uv=False)
+            values = np.linalg.svd(np.diag(w) @ J, compute_uv=False)
             np.testing.assert_allclose(sigma[row], values[min(k, robot.n) - 1], rtol=1e-9, atol=1e-12)
 
 

@@ -18,7 +18,15 @@ from pydantic import Field, ValidationInfo, field_validator, model_validator
 from .._fields import MAX_ANGLE, MAX_LENGTH, MAX_TIME, Angle, FileModel, Vector3, sized
 from ..arm import SerialArm
 from ..exceptions import InvalidInputError, TaskFileError
-from ..poses import FixedOrientation, NormalToCircle, Orientation, OrientationWaypoints, PoseFile, PoseReference
+from ..poses import (
+    FixedOrientation,
+    NormalToCircle,
+    Orientation,
+    OrientationWaypoints,
+    PoseFile,
+    PoseReference,
+    TurningWithAzimuth,
+)
 from ..poses import PoseWaypoints as PoseWaypointsPath
 from ..poses import rotation as as_rotation
 from ..trajectories import Circle, Hold, JointVelocity, Line, Reference, Waypoints
@@ -75,26 +83,49 @@ def _in_frame(frame: str, start: np.ndarray, R: np.ndarray) -> np.ndarray:
     return start @ R if frame == "start" else R
 
 
+AZIMUTH_SAMPLES = 10_001
+"""Times over the run at which a task file's follow_azimuth path is checked to keep off the base axis."""
+
+
+def _followed(orientation: Orientation, follow: bool, path: Reference, duration: float, source: str) -> Orientation:
+    """`orientation`, turned with the path's azimuth about the base z axis when `follow`
+    (checked over the run's `duration` [s], so that a path over the base axis is named here)."""
+    if not follow:
+        return orientation
+    try:
+        turning = TurningWithAzimuth(orientation, path)
+        turning.rotations(np.linspace(0.0, duration, AZIMUTH_SAMPLES))
+    except InvalidInputError as error:
+        raise TaskFileError(f"{source}: reference.orientation.follow_azimuth: {error}") from None
+    return turning
+
+
 class FixedOrientationOptions(FileModel):
-    """One orientation held along the whole path."""
+    """One orientation held along the whole path (follow_azimuth: turned about the base z axis
+    with the path's azimuth, as waypoints')."""
 
     type: Literal["fixed"]
     rotation: RotationSpec
     frame: Frame = "start"
+    follow_azimuth: bool = False
 
-    def build(self, start: np.ndarray, path: Reference, source: str) -> Orientation:
-        return FixedOrientation(_in_frame(self.frame, start, self.rotation.value()))
+    def build(self, start: np.ndarray, path: Reference, duration: float, source: str) -> Orientation:
+        fixed = FixedOrientation(_in_frame(self.frame, start, self.rotation.value()))
+        return _followed(fixed, self.follow_azimuth, path, duration, source)
 
 
 class WaypointsOrientationOptions(FileModel):
     """Through `rotations` at `times` [s] from the start orientation, by SLERP; interpolation
-    linear (constant angular velocity per segment) or smooth (minimum jerk, at rest at each)."""
+    linear (constant angular velocity per segment) or smooth (minimum jerk, at rest at each);
+    follow_azimuth: the whole turned about the base z axis with the path's azimuth since the
+    start (poses.TurningWithAzimuth: what a 5-joint arm such as the Lynx can reach)."""
 
     type: Literal["waypoints"]
     rotations: Annotated[list[RotationSpec], Field(min_length=1)]
     times: Times
     interpolation: Literal["linear", "smooth"] = "linear"
     frame: Frame = "start"
+    follow_azimuth: bool = False
 
     @field_validator("times")
     @classmethod
@@ -102,9 +133,10 @@ class WaypointsOrientationOptions(FileModel):
         rotations = info.data.get("rotations")
         return _increasing(times, None if rotations is None else len(rotations), "rotation")
 
-    def build(self, start: np.ndarray, path: Reference, source: str) -> Orientation:
+    def build(self, start: np.ndarray, path: Reference, duration: float, source: str) -> Orientation:
         keys = [_in_frame(self.frame, start, spec.value()) for spec in self.rotations]
-        return OrientationWaypoints(start, keys, self.times, self.interpolation)
+        waypoints = OrientationWaypoints(start, keys, self.times, self.interpolation)
+        return _followed(waypoints, self.follow_azimuth, path, duration, source)
 
 
 class NormalOrientationOptions(FileModel):
@@ -115,7 +147,7 @@ class NormalOrientationOptions(FileModel):
     axis: Literal["x", "y", "z"] = "z"
     sign: Literal[1, -1] = 1
 
-    def build(self, start: np.ndarray, path: Reference, source: str) -> Orientation:
+    def build(self, start: np.ndarray, path: Reference, duration: float, source: str) -> Orientation:
         if not isinstance(path, Circle):
             raise TaskFileError(f"{source}: reference.orientation: type 'normal' is a circle's only")
         return NormalToCircle(path, self.axis, self.sign)
@@ -148,11 +180,11 @@ class OrientedReference(ReferenceOptions):
 
     orientation: OrientationOptions | None = None
 
-    def oriented(self, path: Reference, robot: SerialArm, start: np.ndarray, source: str) -> Reference:
+    def oriented(self, path: Reference, robot: SerialArm, start: np.ndarray, duration: float, source: str) -> Reference:
         """`path`, with the orientation when one is given (a poses.PoseReference)."""
         if self.orientation is None:
             return path
-        return PoseReference(path, self.orientation.build(robot.fk(start)[:3, :3], path, source))
+        return PoseReference(path, self.orientation.build(robot.fk(start)[:3, :3], path, duration, source))
 
 
 class HoldReference(OrientedReference):
@@ -161,7 +193,7 @@ class HoldReference(OrientedReference):
     type: Literal["hold"]
 
     def build(self, robot: SerialArm, start: np.ndarray, duration: float, source: str) -> Reference:
-        return self.oriented(Hold(_start_position(robot, start)), robot, start, source)
+        return self.oriented(Hold(_start_position(robot, start)), robot, start, duration, source)
 
 
 class LineReference(OrientedReference):
@@ -180,9 +212,9 @@ class LineReference(OrientedReference):
     def build(self, robot: SerialArm, start: np.ndarray, duration: float, source: str) -> Reference:
         p0 = _start_position(robot, start)
         if self.to is not None:
-            return self.oriented(Line.to(p0, self.to, duration), robot, start, source)
+            return self.oriented(Line.to(p0, self.to, duration), robot, start, duration, source)
         assert self.velocity is not None  # exactly one of velocity and to (checked on reading)
-        return self.oriented(Line(p0, self.velocity), robot, start, source)
+        return self.oriented(Line(p0, self.velocity), robot, start, duration, source)
 
 
 class CircleReference(OrientedReference):
@@ -203,7 +235,7 @@ class CircleReference(OrientedReference):
 
     def build(self, robot: SerialArm, start: np.ndarray, duration: float, source: str) -> Reference:
         circle = Circle(self.center, self.radius, self.normal, self.period, _start_position(robot, start))
-        return self.oriented(circle, robot, start, source)
+        return self.oriented(circle, robot, start, duration, source)
 
 
 class WaypointsReference(OrientedReference):
@@ -222,7 +254,7 @@ class WaypointsReference(OrientedReference):
 
     def build(self, robot: SerialArm, start: np.ndarray, duration: float, source: str) -> Reference:
         path = Waypoints(_start_position(robot, start), self.points, self.times, self.interpolation)
-        return self.oriented(path, robot, start, source)
+        return self.oriented(path, robot, start, duration, source)
 
 
 class PoseSpec(RotationSpec):

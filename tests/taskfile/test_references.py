@@ -112,6 +112,15 @@ def test_pose_waypoints_and_a_pose_file_build_and_run(tmp_path: Path) -> None:
             "must hold one time per rotation (1 rotations)",
         ),
         ("{type: pose_file, file: missing.csv}", "reference.file:"),
+        (
+            "{type: line, to: [-0.2, 0, 0.2], orientation: {type: fixed, rotation: {rpy: [0, 0, 0]}, "
+            "follow_azimuth: true}}",
+            "reference.orientation.follow_azimuth: the path passes",
+        ),
+        (
+            "{type: hold, orientation: {type: fixed, rotation: {rpy: [0, 0, 0]}, follow_azimuth: 1}}",
+            "reference.orientation.follow_azimuth: must be true or false",
+        ),
     ],
 )
 def test_bad_orientation_keys_are_named(tmp_path: Path, reference: str, message: str) -> None:
@@ -122,9 +131,48 @@ def test_bad_orientation_keys_are_named(tmp_path: Path, reference: str, message:
     assert str(path) in text and message in text, text
 
 
-def test_the_shipped_pose_circle_runs_with_its_orientation() -> None:
+def test_the_shipped_panda_pose_circle_holds_10_um_and_1e_4_rad() -> None:
     scenario, _ = load_task(TASKS / "panda_pose_circle.yaml")
     assert isinstance(scenario.reference, PoseReference)
+    assert scenario.dt == 0.01 and scenario.duration == 12.0
     summary = summarize(rollout(scenario))
     assert summary["statuses"] == {"optimal": 1200}
-    assert summary["max_orientation_error_rad"] < 1e-3 and summary["max_position_error_m"] < 1e-4
+    assert summary["max_orientation_error_rad"] < 1e-4 and summary["max_position_error_m"] < 1e-5
+
+
+def test_follow_azimuth_turns_the_orientation_about_the_base_with_the_path(tmp_path: Path) -> None:
+    """follow_azimuth: the key orientations (relative to the start) turned about the base z axis
+    by the tip's azimuth since the start (poses.TurningWithAzimuth), what the Lynx can reach."""
+    text = (
+        LYNX + "reference:\n  type: line\n  to: [0.15, 0.15, 0.2]\n  orientation:\n    type: fixed\n"
+        "    rotation: {rpy: [0, 0, 0]}\n    follow_azimuth: {follow}\n"
+    )
+    turned = load_task(_task(tmp_path, text.replace("{follow}", "true")))[0]
+    held = load_task(_task(tmp_path, text.replace("{follow}", "false"), "held.yaml"))[0]
+    t = np.array([0.0, 4.0])
+    p = turned.reference.positions(t)
+    azimuth = np.arctan2(p[:, 1], p[:, 0])
+    R_turned, R_held = turned.reference.rotations(t), held.reference.rotations(t)  # type: ignore[attr-defined]
+    np.testing.assert_allclose(R_held[1], R_held[0], atol=1e-15)
+    turn = Rotation.from_rotvec([0.0, 0.0, azimuth[1] - azimuth[0]]).as_matrix()
+    np.testing.assert_allclose(R_turned[1], turn @ R_held[1], atol=1e-12)
+    assert azimuth[1] - azimuth[0] > 0.5
+
+
+def test_the_shipped_lynx_pose_circle_holds_10_um_and_1e_4_rad(tmp_path: Path) -> None:
+    """The acceptance's pose circle on the 5-joint Lynx (4 cm, the pen tilting 30 degrees and
+    turning +-90 degrees about its axis and back, 12 s, dt 0.01, all six axes), its poses kept
+    reachable by follow_azimuth; without it the same file misses by centimetres."""
+    scenario, _ = load_task(TASKS / "lynx_pose_circle.yaml")
+    assert scenario.robot.n == 5 and scenario.dt == 0.01 and scenario.duration == 12.0
+    summary = summarize(rollout(scenario))
+    assert summary["statuses"] == {"optimal": 1200}
+    assert summary["max_position_error_m"] < 1e-5 and summary["max_orientation_error_rad"] < 1e-4
+    reference = scenario.reference
+    assert isinstance(reference, PoseReference)
+    R = reference.rotations(np.linspace(0.0, 12.0, 121))
+    turns = Rotation.from_matrix(R[0].T @ R).magnitude()  # the pen turns a long way from the start
+    assert np.degrees(turns.max()) > 80.0
+    text = (TASKS / "lynx_pose_circle.yaml").read_text().replace("follow_azimuth: true", "follow_azimuth: false")
+    loose, _ = load_task(_task(tmp_path, text))
+    assert summarize(rollout(loose))["max_position_error_m"] > 1e-3
