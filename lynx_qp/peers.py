@@ -20,6 +20,8 @@ from .controllers import Controller, rotation
 from .exceptions import InvalidInputError
 
 FloatArray = NDArray[np.float64]
+PEERS = ("pink", "drake")
+"""The peers this module can run (when installed)."""
 TIP = "end_effector"
 """The exported URDF's end-effector link (and frame) name."""
 
@@ -142,7 +144,7 @@ class DrakeController(Controller):
 
 def make_peer(kind: str, robot: SerialArm, dt: float, weights: ArrayLike, gain: float = 10.0) -> Controller:
     """The peer named `kind` ("pink" or "drake"), closed loop; InvalidInputError if not installed."""
-    if kind not in ("pink", "drake"):
+    if kind not in PEERS:
         raise InvalidInputError(f"peer must be 'pink' or 'drake'; got {kind!r}")
     if kind not in available_peers():
         raise InvalidInputError(f"peer {kind!r} is not installed (pip install 'lynx-qp[peers]')")

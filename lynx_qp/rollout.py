@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .arm import SerialArm
-from .controllers import make_controller
+from .controllers import Controller, make_controller
 from .lie import quaternions, rotation_steps
 from .plants import make_plant
 from .poses import PoseReference
@@ -132,8 +132,10 @@ class Record:
     """(N+1, 4) the reference's orientation, as `quaternion` (None: the start orientation held)."""
 
 
-def rollout(scenario: Scenario, progress: bool = False) -> Record:
-    """Run `scenario` and return its record; `progress`: a bar on stderr for runs over 1 s."""
+def rollout(scenario: Scenario, progress: bool = False, controller: Controller | None = None) -> Record:
+    """Run `scenario` and return its record; `progress`: a bar on stderr for runs over 1 s;
+    `controller`: one built by the caller (a benchmark's peer, lynx_qp.peers) to run instead
+    of the scenario's controller spec, recorded under its name."""
     robot, dt, steps = scenario.robot, scenario.dt, scenario.steps
     n = robot.n
     t: FloatArray = np.arange(steps + 1, dtype=np.float64) * dt
@@ -152,7 +154,8 @@ def rollout(scenario: Scenario, progress: bool = False) -> Record:
     plant = make_plant(scenario.plant, robot, dt)
     q = plant.reset(q)
     Q[0] = q
-    label = f"{scenario.name} ({scenario.controller_name})"
+    given = controller
+    label = f"{scenario.name} ({scenario.controller_name if given is None else given.name})"
     perf = time.perf_counter
     if isinstance(scenario.reference, JointVelocity):
         dq = np.asarray(scenario.reference.dq, dtype=np.float64)
@@ -163,7 +166,7 @@ def rollout(scenario: Scenario, progress: bool = False) -> Record:
             status[k + 1] = "joint_velocity" + "+plant_unstable" * plant.unstable
     else:
         spec = scenario.controller
-        controller = make_controller(
+        controller = controller or make_controller(
             spec.type,
             robot,
             dt,
@@ -198,7 +201,8 @@ def rollout(scenario: Scenario, progress: bool = False) -> Record:
             status[k + 1] = state + "+plant_unstable" if plant.unstable else state
         for k in np.flatnonzero(np.linalg.norm(p_ref[:-1], axis=1) > robot.reach):  # after the loop: lean
             status[k + 1] += OUT_OF_REACH
-    return _record(scenario, t, Q, DQ, p_ref, R_ref, times, status)
+    name = scenario.controller_name if given is None or isinstance(reference, JointVelocity) else given.name
+    return _record(scenario, name, t, Q, DQ, p_ref, R_ref, times, status)
 
 
 def _progress(steps: range, enabled: bool, label: str) -> Any:
@@ -214,6 +218,7 @@ def _progress(steps: range, enabled: bool, label: str) -> Any:
 
 def _record(
     scenario: Scenario,
+    controller: str,
     t: FloatArray,
     Q: FloatArray,
     DQ: FloatArray,
@@ -235,7 +240,7 @@ def _record(
     p = np.where(finite[:, None], positions, np.nan)
     return Record(
         scenario=scenario.name,
-        controller=scenario.controller_name,
+        controller=controller,
         plant=scenario.plant,
         dt=scenario.dt,
         t=t,

@@ -38,3 +38,8 @@ controller:
   closed_loop: true
   gain: 30
 plant: kinematic
+benchmark:                  # a scenario of `lynx-qp bench`
+  singular: false
+  note: >-
+    The pose circle on the 5-joint Lynx: a pen's tip on a 4 cm circle while the pen tilts 30
+    degrees and turns +-90 degrees about its axis, every pose one the Lynx can take.

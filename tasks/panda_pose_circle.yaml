@@ -33,3 +33,8 @@ controller:
   gain: 100        # [1/s] = 1 / dt: each step removes the last step's error (the turns' curvature
                    # leaves 8 um per step; the error is that over gain x dt: 27 um at gain 30)
 plant: kinematic
+benchmark:                  # a scenario of `lynx-qp bench`
+  singular: false
+  note: >-
+    The pose circle: the Panda's TCP on a 4 cm circle while the tool tilts 30 degrees and turns
+    +-90 degrees about its axis (12 s, all six axes): orientation tracking along a path.

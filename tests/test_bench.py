@@ -10,6 +10,7 @@ import pytest
 
 from lynx_qp import bench
 from lynx_qp.cli import main
+from lynx_qp.peers import available_peers
 from lynx_qp.rollout import Record
 
 TASKS = Path(__file__).resolve().parent.parent / "tasks"
@@ -88,7 +89,7 @@ def test_bench_and_map_commands_write_their_files(tmp_path: Path) -> None:
     assert all(row["targets"] == 3 and 0.0 <= row["fraction_reached"] <= 1.0 for row in reach.values())
     assert "## Reachable targets" in (out / "results.md").read_text()
     assert {(r["scenario"], r["controller"]) for r in payload["results"]} == {
-        (s, c) for s in ("line", "up_and_back") for c in ("pinv", "dls", "qp", "mink")
+        (s, c) for s in ("line", "up_and_back") for c in ("pinv", "dls", "qp", "mink", *available_peers())
     }
     assert len(payload["sweep"]["runs"]) == 8 and "## up_and_back" in (out / "results.md").read_text()
     assert main(["map", "--out", str(tmp_path / "map"), "--resolution", "20"]) == 0

@@ -11,6 +11,7 @@ from pathlib import Path
 from types import SimpleNamespace
 from typing import Any, ClassVar
 
+import numpy as np
 import pytest
 
 from lynx_qp.bench import run as bench_run
@@ -230,7 +231,8 @@ def test_a_benchmark_scenario_runs_closed_loop_on_the_kinematic_plant(
     (tmp_path / "t.yaml").write_text(text)
     ran: list[Any] = []
 
-    def rollout(scenario: Any) -> Any:
+    def rollout(scenario: Any, controller: Any = None) -> Any:
+        assert controller is None  # registered controllers run from the scenario's spec
         ran.append(scenario)
         return SimpleNamespace()
 
@@ -243,3 +245,32 @@ def test_a_benchmark_scenario_runs_closed_loop_on_the_kinematic_plant(
     ]  # fmt: skip
     assert all(s.controller.gain == 10 for s in ran)
     assert [row["scenario"] for row in rows] == ["circle_open_loop", "circle_open_loop"]
+
+
+def test_an_installed_peer_runs_every_scenario_under_its_own_name(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """scenario_controllers(): the registered types, then the installed peers; a peer is built
+    with the file's dt, weights and gain and run through rollout's `controller`, its rows named
+    after it (here a stand-in for pink: the real one is tested in test_peers.py)."""
+    import lynx_qp.peers as peers
+    from lynx_qp.bench import scenarios
+    from lynx_qp.controllers import PinvController
+
+    built: list[tuple[Any, ...]] = []
+
+    class StandIn(PinvController):
+        name = "pink"
+
+    def make_peer(kind: str, robot: Any, dt: float, weights: Any, gain: float = 10.0) -> Any:
+        built.append((kind, dt, tuple(weights), gain))
+        return StandIn(robot, dt, weights, True, gain)
+
+    monkeypatch.setattr(peers, "available_peers", lambda: ["pink"])
+    monkeypatch.setattr(peers, "make_peer", make_peer)
+    assert scenarios.scenario_controllers()[-1] == "pink"
+    rows, records = scenarios.run_scenario(Path(__file__).resolve().parents[1] / "tasks" / "line.yaml")
+    assert [row["controller"] for row in rows] == scenarios.scenario_controllers()
+    assert built == [("pink", 0.01, (1.0, 1.0, 1.0, 0.0, 0.0, 0.0), 10.0)]
+    assert records[-1].controller == "pink"
+    np.testing.assert_array_equal(records[-1].q, records[0].q)  # the stand-in is pinv: the same run

@@ -12,6 +12,7 @@ import pytest
 import lynx_qp
 from lynx_qp import bench
 from lynx_qp.bench.targets import REACH_STEPS
+from lynx_qp.peers import available_peers
 
 TASKS = Path(__file__).resolve().parents[1] / "tasks"
 
@@ -137,7 +138,7 @@ def test_run_all_replaces_its_files_and_keeps_the_users(tmp_path: Path) -> None:
         "line_errors.png", "line_joint_speeds.png", "line_path.png", "line_sigma.png", "reach.png",
     ]  # fmt: skip
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no staging left
-    assert {row["controller"] for row in payload["results"]} == {"pinv", "dls", "qp", "mink"}
+    assert {row["controller"] for row in payload["results"]} == {"pinv", "dls", "qp", "mink", *available_peers()}
     assert [row["seed"] for row in payload["sweep"]["runs"]][::4] == [0, 1]
 
 

@@ -14,6 +14,7 @@ from lynx_qp.arm import SerialArm
 from lynx_qp.cli import main
 from lynx_qp.controllers import CONTROLLER_TYPES, Controller, ControllerOptions, ControllerType, make_controller
 from lynx_qp.exceptions import InvalidInputError, TaskFileError
+from lynx_qp.peers import available_peers
 from lynx_qp.rollout import rollout
 from lynx_qp.taskfile import REFERENCE_TYPES, ReferenceOptions, ReferenceType, load_task
 from lynx_qp.trajectories import Hold, Reference
@@ -105,7 +106,7 @@ def test_the_benchmark_runs_every_registered_controller(registered: None, tmp_pa
     path = tmp_path / "b.yaml"
     path.write_text("duration: 0.1\nreference: {type: hold}\nbenchmark: {returns_at: 0.05}\n")
     rows, _ = bench.run_scenario(path)
-    assert [row["controller"] for row in rows] == ["pinv", "dls", "qp", "mink", "brake"]
+    assert [row["controller"] for row in rows] == ["pinv", "dls", "qp", "mink", "brake", *available_peers()]
     assert [row["controller"] for row in bench.sweep_run(0, ["qp", "brake"])] == ["qp", "brake"]
     assert "brake" in bench.reach_controllers()
 

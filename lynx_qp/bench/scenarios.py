@@ -1,4 +1,5 @@
-"""The benchmark's scenarios: every benchmark task file under every registered controller.
+"""The benchmark's scenarios: every benchmark task file under every registered controller (and
+the installed peers: pink, drake).
 
 A task file takes part when it has a `benchmark:` section (see tasks/). Each (scenario,
 controller) runs closed loop on the kinematic plant with the file's settings and the
@@ -56,15 +57,29 @@ def benchmark_files(folder: Path) -> list[Path]:
     return files
 
 
+def scenario_controllers() -> list[str]:
+    """Who runs each scenario: every registered controller type, then the installed peers
+    (lynx_qp.peers: pink, drake)."""
+    from ..peers import available_peers
+
+    return [*CONTROLLER_TYPES, *available_peers()]
+
+
 def run_scenario(path: Path, controllers: Sequence[str] | None = None) -> tuple[list[dict[str, Any]], list[Record]]:
     """Rows of results.json and the records of one task file under each of `controllers`
-    (default: every registered controller type)."""
+    (default: scenario_controllers()); a peer runs with the file's dt, weights and gain."""
+    from ..peers import PEERS, make_peer
+
     rows, records = [], []
-    for name in list(CONTROLLER_TYPES) if controllers is None else controllers:
-        scenario, _ = load_task(path, controller=name)
+    for name in scenario_controllers() if controllers is None else controllers:
+        peer = name in PEERS
+        scenario, _ = load_task(path, controller=None if peer else name)
         scenario.plant = "kinematic"
         scenario = _closed_loop(scenario)
-        record = rollout(scenario)
+        given = (
+            make_peer(name, scenario.robot, scenario.dt, scenario.weights, scenario.controller.gain) if peer else None
+        )
+        record = rollout(scenario, controller=given)
         spec = scenario.benchmark
         summary = summarize(record)
         rows.append(
