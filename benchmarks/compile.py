@@ -12,11 +12,11 @@ lynx_qp, builds a Lynx controller and times, in order, its first calls:
 
 then a second process on the same, now filled, cache times the same calls (loading the kernels
 from disk). The targets (robot.fk) and lq.step's Configuration are made before the clock
-starts. `import lynx_qp` is timed in each process too. Three more fresh processes show a first
+starts. `import lynx_qp` is timed in each process too. Four more fresh processes show a first
 use that comes alone: `lq.step(cfg, [FrameTask], dt)` first, a track loop toward a held
-target first (the first track, then the guide's first search), and `solve` with the 3-row Limit
-first. Medians over the rounds (3, 1 with --quick); every round's figures are kept in the JSON.
-No pass/fail targets.
+target first (the first track, then the guide's first search), `solve` with the 3-row Limit
+first, and `solve` with scaling="direction" first. Medians over the rounds (3, 1 with
+--quick); every round's figures are kept in the JSON. No pass/fail targets.
 """
 
 from __future__ import annotations
@@ -56,6 +56,7 @@ robot = lq.lynx()
 q = np.array([0.1, 0.2, -0.3, 0.1, 0.0])
 plain = lq.QPController(robot, dt=0.01)
 rows = lq.QPController(robot, dt=0.01, limits=[Rows()])
+direct = lq.QPController(robot, dt=0.01, scaling="direction")
 near, far = robot.fk(q + 0.05), robot.fk(q + 0.8)  # (fk compiles here, before the clock)
 configuration = lq.Configuration(robot, q)
 tasks = [lq.FrameTask(None, near)]
@@ -72,6 +73,7 @@ calls = {
     "track toward a held target (the guide's first search)": guided,
     "solve with a 3-row Limit": lambda: rows.solve(q, np.array([0.01, 0.0, 0.0])),
     "lq.step": lambda: lq.step(configuration, tasks, 0.01),
+    "solve with scaling=direction": lambda: direct.solve(q, np.array([0.01, 0.0, 0.0])),
 }
 times = {"import": imported}
 for name in sys.argv[1:]:
@@ -86,6 +88,7 @@ ALONE = {  # a first use that comes alone: its label, the calls it makes (their 
     "lq.step": ("lq.step",),
     "a track loop toward a held target (first track, then the guide's first search)": ("track", GUIDED),
     "solve with a 3-row Limit": ("solve with a 3-row Limit",),
+    "solve with scaling=direction": ("solve with scaling=direction",),
 }
 
 

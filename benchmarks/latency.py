@@ -9,7 +9,8 @@ states and the same rows, the position rows vx vy vz (orientation free):
 - the QP step (`QPController.solve(q, v)`: checks, FK and Jacobian, the QP, the limits), by
   default (the compiled step: the unconstrained minimiser first, else the exact box QP), with
   the weights passed per call, with a user's Limit of 3 rows (evaluated in Python, solved in
-  the compiled step by its dual active-set QP), with daqp on every step, and with OSQP;
+  the compiled step by its dual active-set QP), with scaling="direction" (the command met
+  exactly along its direction, scaled to the limits), with daqp on every step, and with OSQP;
 - pinv: `np.linalg.pinv(J_p) @ v` with the Jacobian computed in the call, and the course's
   `ik_velocity` (its checks, its Jacobian, NaN rows deleted);
 - DLS: plain numpy `J_p^T (J_p J_p^T + lambda^2 I)^-1 v` (lambda 0.05, Jacobian in the call),
@@ -187,6 +188,7 @@ def methods_for(robot: lq.LynxArm, Q: np.ndarray, V: np.ndarray) -> dict[str, Ca
     weights = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
     with_rows = lq.QPController(robot, DT, limits=[ThreeRows()])
     every = lq.QPController(robot, DT, solver="daqp", try_unconstrained=False)
+    direction = lq.QPController(robot, DT, scaling="direction")
     osqp = lq.QPController(robot, DT, solver="osqp", try_unconstrained=False)
     damping2 = np.eye(3) * 0.05**2
 
@@ -204,6 +206,7 @@ def methods_for(robot: lq.LynxArm, Q: np.ndarray, V: np.ndarray) -> dict[str, Ca
         ),
         "QP step, weights per call (solve(q, v, weights=W))": lambda k: default.solve(Q[k], V[k], weights=weights),
         "QP step, a user Limit of 3 rows (compiled dual active set)": lambda k: with_rows.solve(Q[k], V[k]),
+        "QP step, scaling=direction (alpha, then the rest: two dual QPs)": lambda k: direction.solve(Q[k], V[k]),
         "QP step, daqp on every step": lambda k: every.solve(Q[k], V[k]),
         "QP step, OSQP (persistent, refined)": lambda k: osqp.solve(Q[k], V[k]),
         "pinv(J_p) @ v (robot.jacobian in the call)": pinv,

@@ -14,6 +14,7 @@ from . import kinematics
 from ._checks import as_configuration, as_float_array, as_index, as_pose, check_finite
 from .exceptions import InvalidInputError
 from .kinematics import Chain
+from .lie import inverse
 
 FloatArray = NDArray[np.float64]
 
@@ -28,14 +29,6 @@ _IDENTITY.flags.writeable = False
 
 
 _LIMITS = ("q_min", "q_max", "dq_max")
-
-
-def _inverse(T: FloatArray) -> FloatArray:
-    """The inverse of a rigid transform (4, 4)."""
-    inverse = np.eye(4)
-    inverse[:3, :3] = T[:3, :3].T
-    inverse[:3, 3] = -T[:3, :3].T @ T[:3, 3]
-    return inverse
 
 
 def _frozen(array: ArrayLike) -> FloatArray:
@@ -79,7 +72,8 @@ class SerialArm:
     """
 
     dh: FloatArray | None
-    """The DH table (n, 4) the arm was built from, or None for a URDF / MJCF chain."""
+    """The DH table (n, 4) the arm was built from (a tool not included: with_tool), or None for a
+    URDF / MJCF chain."""
     gripper: bool = False
     """Whether q may carry one more entry than the chain has joints (the course's gripper opening,
     ignored); only the Lynx declares one."""
@@ -265,7 +259,7 @@ class SerialArm:
         arm._sealed = False
         arm.chain = Chain.make(placements, bare.chain.axes, bare.chain.prismatic)
         arm._table = arm.chain.table
-        change = _inverse(T)  # the bare end-effector frame -> the TCP's
+        change = inverse(T)  # the bare end-effector frame -> the TCP's
         offsets = bare._frame_offsets.copy()
         moved = bare._frame_index == bare.n
         offsets[moved] = change @ offsets[moved]

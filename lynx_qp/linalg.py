@@ -139,10 +139,11 @@ gram_rows = njit(R2, i8, W2)(gram_rows)
 
 def null_space(A: FloatArray, k: int, tolerance: float, Z: FloatArray) -> int:
     """An orthonormal basis of the null space of A[:k] (A (>= k, N)), written into the first
-    columns of Z (N, N); returns its dimension N - r, r the numerical rank: Householder QR of
-    A[:k]^T with column pivoting, stopped when every remaining row's part outside the span of
-    those taken is at most `tolerance` times the largest row norm (those rows count as
-    dependent). The basis is Q's last N - r columns, exactly orthogonal to the rows taken."""
+    columns of Z (N, N); returns its dimension N - r, r the numerical rank (-1 when A[:k] is
+    not finite): Householder QR of A[:k]^T with column pivoting, stopped when every remaining
+    row's part outside the span of those taken is at most `tolerance` times the largest row
+    norm (those rows count as dependent). The basis is Q's last N - r columns, exactly
+    orthogonal to the rows taken."""
     N = A.shape[1]
     M = np.empty((N, k))
     largest = 0.0
@@ -152,6 +153,8 @@ def null_space(A: FloatArray, k: int, tolerance: float, Z: FloatArray) -> int:
             M[j, i] = A[i, j]
             total += A[i, j] * A[i, j]
         largest = max(largest, total)
+        if not math.isfinite(total):
+            return -1
     Q = np.zeros((N, N))
     for i in range(N):
         Q[i, i] = 1.0
@@ -166,7 +169,7 @@ def null_space(A: FloatArray, k: int, tolerance: float, Z: FloatArray) -> int:
                 total += M[i, col] * M[i, col]
             if total > best_norm:
                 best, best_norm = col, total
-        if not best_norm > limit:  # also stops on NaN
+        if not best_norm > limit:
             break
         for i in range(N):
             M[i, r], M[i, best] = M[i, best], M[i, r]

@@ -33,6 +33,9 @@ LIMIT_TOLERANCE = 1e-9
 """Tolerance of the limit-violation counts [rad, rad/s]."""
 FEEDFORWARDS = ("secant", "analytic")
 OUT_OF_REACH = "+out_of_reach"
+WARM_UP_STEPS = 2
+"""Untimed steps toward the first target before the run (then reset): what a first call or a
+first held target compiles stays out of the step times."""
 """Added to a step's status when its reference position is farther from the base origin than
 the arm's reach (robot.reach, the sum of its chain's offsets): no configuration gets there."""
 
@@ -134,8 +137,9 @@ class Record:
 
 def rollout(scenario: Scenario, progress: bool = False, controller: Controller | None = None) -> Record:
     """Run `scenario` and return its record; `progress`: a bar on stderr for runs over 1 s;
-    `controller`: one built by the caller (a benchmark's peer, lynx_qp.peers) to run instead
-    of the scenario's controller spec, recorded under its name."""
+    `controller`: one built by the caller (a benchmark's peer, lynx_qp.peers; for the
+    scenario's dt) to run instead of the scenario's controller spec, recorded under its name
+    (a joint-velocity reference runs no controller: the record says "joint_velocity")."""
     robot, dt, steps = scenario.robot, scenario.dt, scenario.steps
     n = robot.n
     t: FloatArray = np.arange(steps + 1, dtype=np.float64) * dt
@@ -154,8 +158,9 @@ def rollout(scenario: Scenario, progress: bool = False, controller: Controller |
     plant = make_plant(scenario.plant, robot, dt)
     q = plant.reset(q)
     Q[0] = q
-    given = controller
-    label = f"{scenario.name} ({scenario.controller_name if given is None else given.name})"
+    given = None if isinstance(scenario.reference, JointVelocity) else controller  # no controller moves the joints
+    name = scenario.controller_name if given is None else given.name
+    label = f"{scenario.name} ({name})"
     perf = time.perf_counter
     if isinstance(scenario.reference, JointVelocity):
         dq = np.asarray(scenario.reference.dq, dtype=np.float64)
@@ -166,15 +171,13 @@ def rollout(scenario: Scenario, progress: bool = False, controller: Controller |
             status[k + 1] = "joint_velocity" + "+plant_unstable" * plant.unstable
     else:
         spec = scenario.controller
-        controller = controller or make_controller(
-            spec.type,
-            robot,
-            dt,
-            scenario.weights,
-            closed_loop=spec.closed_loop,
-            gain=spec.gain,
-            options=spec.options,
-        )
+        if given is None:
+            controller = make_controller(
+                spec.type, robot, dt, scenario.weights, closed_loop=spec.closed_loop, gain=spec.gain,
+                options=spec.options,
+            )  # fmt: skip
+        else:
+            controller = given
         targets = np.tile(np.eye(4), (steps, 1, 1))
         targets[:, :3, :3] = R_ref[:-1]
         targets[:, :3, 3] = p_ref[:-1]
@@ -188,7 +191,8 @@ def rollout(scenario: Scenario, progress: bool = False, controller: Controller |
             if isinstance(reference, PoseReference):
                 feedforward[:, 3:] = rotation_steps(R_ref) / dt
         step = controller.step
-        step(q, targets[0], feedforward[0])  # warm-up (first-call caches): step times are steady state
+        for _ in range(WARM_UP_STEPS):  # first-call caches; the second: a held target (the guide's search)
+            step(q, targets[0], feedforward[0])
         controller.reset()
         advance = plant.advance
         for k in _progress(range(steps), progress, label):
@@ -201,8 +205,8 @@ def rollout(scenario: Scenario, progress: bool = False, controller: Controller |
             status[k + 1] = state + "+plant_unstable" if plant.unstable else state
         for k in np.flatnonzero(np.linalg.norm(p_ref[:-1], axis=1) > robot.reach):  # after the loop: lean
             status[k + 1] += OUT_OF_REACH
-    name = scenario.controller_name if given is None or isinstance(reference, JointVelocity) else given.name
-    return _record(scenario, name, t, Q, DQ, p_ref, R_ref, times, status)
+    tool_axes = given is None and scenario.controller.options.get("frame") == "tool"  # the qp's weights on the tool's
+    return _record(scenario, name, tool_axes, t, Q, DQ, p_ref, R_ref, times, status)
 
 
 def _progress(steps: range, enabled: bool, label: str) -> Any:
@@ -219,6 +223,7 @@ def _progress(steps: range, enabled: bool, label: str) -> Any:
 def _record(
     scenario: Scenario,
     controller: str,
+    tool_axes: bool,
     t: FloatArray,
     Q: FloatArray,
     DQ: FloatArray,
@@ -235,7 +240,6 @@ def _record(
     orientation = np.empty((len(t), 4))
     orientation_error = np.empty(len(t))
     sigma = np.empty(len(t))
-    tool_axes = scenario.controller.options.get("frame") == "tool"  # the qp controller's weights on the tool's axes
     trace(robot.chain.table, Q_safe, R_ref, weights, tool_axes, positions, orientation, orientation_error, sigma)
     p = np.where(finite[:, None], positions, np.nan)
     return Record(

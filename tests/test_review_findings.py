@@ -121,7 +121,7 @@ def test_rollout_feeds_targets_and_feedforward(ff, monkeypatch):
     rollout(Scenario("c", r, np.zeros(5), 0.01, 0.05, ref, np.ones(6), ControllerSpec(feedforward=ff)))
     t = np.arange(6) * 0.01
     p = ref.positions(t)
-    seen = spy.seen[1:]  # after warm-up
+    seen = spy.seen[rollout_module.WARM_UP_STEPS :]  # after warm-up
     np.testing.assert_allclose([s[0] for s in seen], p[:-1])
     want = ref.velocities(t[:-1]) if ff == "analytic" else np.diff(p, axis=0) / 0.01
     np.testing.assert_allclose([s[1][:3] for s in seen], want)

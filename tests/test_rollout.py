@@ -185,7 +185,7 @@ class _NanEveryThird(Controller):
     name = "nan"
 
     def step(self, q: np.ndarray, target: np.ndarray, twist_ff: np.ndarray) -> tuple[np.ndarray, str]:
-        self.calls = getattr(self, "calls", -1) + 1  # -1: the rollout's warm-up call
+        self.calls = getattr(self, "calls", -rollout_module.WARM_UP_STEPS) + 1  # the rollout's warm-up calls first
         dq = np.full(self.robot.n, np.nan) if self.calls % 3 == 2 else np.full(self.robot.n, 0.01)
         return dq, "ok"
 
@@ -442,3 +442,35 @@ def test_a_reference_beyond_the_arms_reach_is_flagged_counted_and_located(robot:
     assert where["first_t_s"] == record.t[first] and where["reference_m"] == list(record.p_ref[first])
     assert where["distance_m"] > robot.reach >= np.linalg.norm(record.p_ref[first - 1])
     assert summarize(rollout(circle_scenario(robot, duration=0.2)))["out_of_reach"] is None
+
+
+def test_with_the_qp_on_tool_axes_the_record_measures_the_orientation_on_them(robot: lq.LynxArm) -> None:
+    """frame: tool weighs the tool's own axes; the record's orientation error is then the norm
+    of R^T log(R_ref R^T) over the weighted ones (here the roll about the tool's z alone)."""
+    from scipy.spatial.transform import Rotation
+
+    from lynx_qp.poses import FixedOrientation, PoseReference
+
+    q0 = np.array([0.1, 0.3, -0.6, 0.2, 0.1])
+    T0 = robot.fk(q0)
+    R_ref = T0[:3, :3] @ Rotation.from_rotvec([0.2, -0.1, 0.4]).as_matrix()  # partly unreachable
+    reference = PoseReference(Hold(T0[:3, 3]), FixedOrientation(R_ref))
+    weights = np.array([1.0, 1, 1, 0, 0, 1])
+    spec = ControllerSpec(type="qp", options={"frame": "tool"})
+    record = rollout(Scenario("tool_axes", robot, q0, 0.01, 0.3, reference, weights, spec))
+    R = robot.fk(record.q)[:, :3, :3]
+    error = Rotation.from_matrix(R_ref @ np.transpose(R, (0, 2, 1))).as_rotvec()
+    in_tool = np.einsum("nji,nj->ni", R, error)  # R^T e
+    np.testing.assert_allclose(record.orientation_error, np.abs(in_tool[:, 2]), rtol=0, atol=1e-9)
+    assert np.abs(np.linalg.norm(error, axis=1) - record.orientation_error).max() > 1e-3  # not the base norm
+
+
+def test_a_joint_velocity_reference_runs_no_controller_even_when_one_is_given(robot: lq.LynxArm) -> None:
+    from lynx_qp.trajectories import JointVelocity
+
+    given = make_controller("pinv", robot, 0.01, np.ones(6))
+    spin = JointVelocity(robot, np.zeros(5), np.full(5, 0.1))
+    scenario = Scenario("spin", robot, np.zeros(5), 0.01, 0.05, spin, np.ones(6))
+    record = rollout(scenario, controller=given)
+    assert record.controller == "joint_velocity" and set(record.status[1:]) == {"joint_velocity"}
+    np.testing.assert_allclose(record.q[-1], np.full(5, 0.005), rtol=0, atol=1e-15)

@@ -466,6 +466,11 @@ def test_the_scaling_key_reaches_the_controller_and_refuses_another_solver(tmp_p
     path.write_text(GOOD + "controller: {scaling: direction, solver: osqp}\n")
     with pytest.raises(lq.TaskFileError, match=r"task.yaml: controller.scaling: 'direction' is solved by the compiled"):
         _qp_of(path)
+    path.write_text(GOOD + "weights: [1, 1, 1, 1, 1, 1]\ncontroller: {scaling: direction}\n")
+    with pytest.raises(
+        lq.TaskFileError, match=r"controller.scaling: .* the 5 joints of lynx meet at most 5 at once; weights "
+    ):
+        _qp_of(path)
     path.write_text(GOOD + "controller: {scaling: uniform}\n")
     with pytest.raises(lq.TaskFileError, match=r"controller.scaling: must be one of \['direction'\]; got 'uniform'"):
         _qp_of(path)

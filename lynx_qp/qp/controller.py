@@ -38,7 +38,7 @@ FloatArray = NDArray[np.float64]
 _NO_OMEGA = np.full(3, np.nan)
 _NO_TWIST = np.zeros(6)
 _NO_GUIDE = np.zeros(STATE_SIZE)
-_UNCOMMON = core.FALLBACK | core.INFEASIBLE | core.SCALED | core.STUCK
+_UNCOMMON = core.FALLBACK | core.INFEASIBLE | core.SCALED | core.STUCK | core.TOO_MANY_AXES
 _solve_entry = core.solve_entry
 _track_entry = core.track_entry
 _solve_plain = core.solve_plain
@@ -247,6 +247,12 @@ class QPController(Options):
         start: float,
     ) -> Solution:  # fmt: skip
         flags, sigma, lam, _ = result
+        if flags & core.TOO_MANY_AXES:
+            raise InvalidInputError(
+                f"scaling='direction' meets the weighted axes exactly, and this {self._n}-joint arm can meet at most "
+                f"{self._n} at once; this step weights more (weights {self._weights.tolist()} unless given per call, "
+                "the axes of NaN command entries left out): weight fewer axes, or use scaling=None"
+            )
         if self._backend is None and not self._notes and not flags & _UNCOMMON:  # the common step, inline
             status = _STATUS_OF[flags & _LIMIT_BITS]
             solver = COMPILED if flags & _SOLVED else "unconstrained"

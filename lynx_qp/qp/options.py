@@ -305,7 +305,8 @@ class Options:
         """None (the default: a command the limits cannot meet is met in the least-squares sense,
         which may bend its direction) or "direction": the largest fraction alpha <= 1 of the
         command that the limits allow is met exactly along its direction (Solution.scale; statuses
-        "scaled" and "stuck"), the other terms in what is left. Needs solver="compiled"."""
+        "scaled" and "stuck"), the other terms in what is left. Needs solver="compiled" and at
+        most n weighted axes in a step (more are refused by name)."""
         return self._scaling
 
     @scaling.setter

@@ -35,8 +35,9 @@ class Status(enum.Flag):
     """scaling="direction": the limits allow only a fraction alpha < 1 of the command (Solution.scale),
     met exactly along its direction."""
     STUCK = 64
-    """scaling="direction": alpha < 0.01 (a singular direction, or limits that allow no motion
-    along it), or no dq keeps the direction within the limits (scale NaN: the default mode's answer)."""
+    """scaling="direction": alpha < 0.01 (a singular direction, limits that allow no motion along
+    it, or a command over 100 times what they allow), or no dq keeps the direction within the
+    limits (scale NaN: the default mode's answer)."""
 
     def __str__(self) -> str:
         word = _WORDS.get(self._value_)
@@ -60,6 +61,8 @@ class Status(enum.Flag):
 
 
 _WORDS: dict[int, str] = {}
+STEP_SCALED, STEP_STUCK = 1024, 2048
+"""The compiled step's flags for Status.SCALED and Status.STUCK (qp/step.py's SCALED, STUCK)."""
 
 
 def status_of(flags: int, notes: tuple[str, ...] = ()) -> Status:
@@ -74,9 +77,9 @@ def status_of(flags: int, notes: tuple[str, ...] = ()) -> Status:
         status |= Status.SOLVER_FALLBACK
     if flags & 32:
         status |= Status.INFEASIBLE
-    if flags & 2048:
+    if flags & STEP_STUCK:
         status |= Status.STUCK
-    elif flags & 1024:
+    elif flags & STEP_SCALED:
         status |= Status.SCALED
     if "solver_inaccurate" in notes:
         status |= Status.SOLVER_INACCURATE
@@ -93,7 +96,8 @@ class Solution:
     need it. damping: the lambda used. lb, ub: (n,) bounds [rad/s]. active_lower,
     active_upper: (n,) bools, bounds met to 1e-9. solver: who produced dq: "compiled" (the
     compiled exact solver), another backend's name, "unconstrained" (the unconstrained
-    minimiser met every bound and row: no solver call) or "fallback".
+    minimiser met every bound and row: no solver call) or "fallback". scale: with
+    scaling="direction", the fraction alpha of the command met exactly along it (NaN otherwise).
     """
 
     __slots__ = ("_out", "_sigma_min", "_weighted", "damping", "dq", "notes", "solve_time_s", "solver", "status")
@@ -111,7 +115,8 @@ class Solution:
         notes: tuple[str, ...] = (),
     ) -> None:
         """out: the compiled step's (4 + 2n, n) rows: dq, lb, ub, c, the tasks' H (for a LAZY
-        sigma_min, with `weighted`: min(k, n)), the whole H."""
+        sigma_min, with `weighted`: min(k, n)), the whole H; with scaling="direction" one more
+        row, alpha its first entry (`scale`)."""
         self.dq = dq
         self.status = status
         self.solve_time_s = solve_time_s
@@ -169,5 +174,5 @@ class Solution:
         return (
             f"Solution(dq={self.dq!r}, status={str(self.status)!r}, solve_time_s={self.solve_time_s!r}, "
             f"sigma_min={self.sigma_min!r}, damping={self.damping!r}, lb={self.lb!r}, ub={self.ub!r}, "
-            f"solver={self.solver!r})"
+            f"solver={self.solver!r}" + ("" if math.isnan(self.scale) else f", scale={self.scale!r}") + ")"
         )

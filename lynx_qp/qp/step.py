@@ -49,7 +49,7 @@ from .guide import NEAR as GUIDE_NEAR
 from .guide import ON as GUIDE_ON
 from .guide import guide_check
 from .limits import JOINT_LIMITS, JointLimits, check_dt, joint_bounds
-from .solution import Solution, Status, status_of
+from .solution import STEP_SCALED, STEP_STUCK, Solution, Status, status_of
 from .solvers import COMPILED, make_backend
 from .tasks import (
     F_FF,
@@ -82,10 +82,12 @@ SOLVED_BOX, SOLVED_ROWS, FALLBACK, INFEASIBLE, BAD_INPUT, GUIDE_BUSY, TOO_FAST, 
     256,
     512,
 )
-SCALED, STUCK = 1024, 2048
+SCALED, STUCK = STEP_SCALED, STEP_STUCK
 """scaling="direction": the command was scaled by alpha < 1; alpha < STUCK_BELOW (or no dq keeps
 the direction within the limits: the default mode's answer then)."""
-WEIGHTED_SHIFT = 12  # flags >> WEIGHTED_SHIFT: min(k, n), k the weighted axes
+TOO_MANY_AXES = 4096
+"""scaling="direction" with more weighted axes than joints: refused (nothing solved)."""
+WEIGHTED_SHIFT = 13  # flags >> WEIGHTED_SHIFT: min(k, n), k the weighted axes
 STUCK_BELOW = 0.01
 """alpha under which a direction-preserving step is stuck (Drake's DiffIK threshold)."""
 ALPHA_TARGET = 2.0
@@ -283,6 +285,10 @@ def _step_core(
         kept = direction_solve(rows, program, params, primary, H, c, lb, ub, E2[n:], E1[3 * n :], dq, scale)
         if kept >= 0:
             return flags | kept | weighted_flag, sigma, lam, proximity
+        if kept == -2:  # refused (the caller names it)
+            for i in range(n):
+                dq[i] = 0.0
+            return flags | TOO_MANY_AXES | weighted_flag, sigma, lam, proximity
         flags |= STUCK  # no dq keeps the direction within the limits: the default answer follows
     total = 0.0
     for i in range(n):
@@ -340,13 +346,15 @@ def direction_solve(
 ) -> int:  # fmt: skip
     """scaling="direction": dq meeting the primary frame task's weighted axes exactly at a
     fraction alpha of its command xi (6,), J_w dq = alpha xi_w, alpha in [0, 1] as large as the
-    bounds lb <= dq <= ub and rows G dq <= h allow; then, alpha held, the other terms (H, c less
-    the primary task's part) minimised in what is left. rows[:k]: the primary's weighted rows
-    w_r J_r (frame_objective). In x = (dq, alpha) each stage's equalities are eliminated exactly
-    (x = x0 + Z y, Z a basis of the null space of [W J_w, -W xi_w], with alpha's row in the
-    second stage) and its QP in y solved by dual_qp. Writes dq and scale[0] = alpha; returns
-    SOLVED_ROWS, with SCALED or STUCK, or -1 when no dq keeps the direction within the limits
-    (dq untouched, alpha NaN)."""
+    bounds lb <= dq <= ub and rows G dq <= h allow; then, alpha held, the objective H, c
+    minimised in what is left (there the primary task's own part is constant, so the other
+    terms decide). rows[:k]: the primary's weighted rows w_r J_r (frame_objective). In x = (dq,
+    alpha) each stage's equalities are eliminated exactly (x = x0 + Z y, Z a basis of the null
+    space of [W J_w, -W xi_w], with alpha's row in the second stage) and its QP in y solved by
+    dual_qp. Writes dq and scale[0] = alpha; returns SOLVED_ROWS, with SCALED or STUCK; -1 when
+    no dq keeps the direction within the limits, -2 (TOO_MANY_AXES) when more axes are weighted
+    than the arm has joints (J_w dq = alpha xi_w then holds for alpha = 0 alone): dq untouched,
+    alpha NaN."""
     n = H.shape[0]
     N = n + 1
     o = program[0, 1]  # the primary: the program's first term (a FRAME)
@@ -354,8 +362,11 @@ def direction_solve(
     for r in range(6):
         if params[o + F_W + r] != 0.0:
             k += 1
+    if k > n:
+        scale[0] = math.nan
+        return -2
     A = np.zeros((k + 1, N))  # the primary's equalities, then (second stage) alpha's
-    Hs = np.zeros((N, N))  # the other terms, in x
+    Hs = np.zeros((N, N))  # the objective in x (alpha's entries 0: it is held in the second stage)
     cs = np.zeros(N)
     size = 0.0
     for i in range(n):
@@ -376,9 +387,6 @@ def direction_solve(
         for j in range(n):
             A[row, j] = rows[row, j]
             total += rows[row, j] * rows[row, j]
-            cs[j] += rows[row, j] * b  # the primary's part of c taken out
-            for i in range(n):
-                Hs[i, j] -= rows[row, i] * rows[row, j]  # and of H
         largest = max(largest, total)
         row += 1
     A[k, n] = max(math.sqrt(largest), 1.0)
@@ -414,6 +422,9 @@ def direction_solve(
     for stage in range(2):
         if stage == 0:  # alpha: 1/2 size (ALPHA_TARGET - alpha)^2, dq barely regularised
             d = null_space(A, k, RANK_TOLERANCE, Z)
+            if d < 0:  # not finite
+                scale[0] = math.nan
+                return -1
             for i in range(n):
                 Hq[i, i] = 1e-6 * size
             Hq[n, n] = size
@@ -463,6 +474,8 @@ def direction_solve(
             for i in range(N):
                 total += Gx[r, i] * x[i]
             hy[r] = hx[r] - total
+            if stage == 1:  # the first stage's answer meets the limits to rounding: it is the start
+                hy[r] = max(hy[r], 0.0)
             for j in range(d):
                 total = 0.0
                 for i in range(N):
@@ -471,10 +484,13 @@ def direction_solve(
         y = np.zeros(d)
         free = np.full(d, math.inf)
         if dual_qp(Hy, cy, -free, free, Gy, hy, y) != OPTIMAL:
-            if stage == 0:
-                scale[0] = math.nan
-                return -1
-            break  # (rounding at the first stage's limits): its answer
+            if stage == 1:
+                break  # (rounding at the first stage's limits): its answer
+            for r in range(count):  # x = 0 where the limits allow it: the answer when the largest
+                if hx[r] < 0.0:  # alpha is 0 at a point where limits meet (their degenerate corner)
+                    scale[0] = math.nan
+                    return -1
+            continue  # x = 0; the other terms in what it leaves
         for i in range(N):
             for j in range(d):
                 x[i] += Z[i, j] * y[j]
@@ -485,7 +501,7 @@ def direction_solve(
         total = 0.0
         for i in range(N):
             total += Gx[r, i] * x[i]
-        if total > hx[r] >= 0.0:
+        if total > hx[r] > 0.5 * total:  # an excess of rounding's size (a limit at 0 is clipped)
             t = min(t, hx[r] / total)
     for i in range(n):
         dq[i] = min(max(t * x[i], lb[i]), ub[i])
@@ -746,7 +762,7 @@ def solve_with(
     """The assembled QP of out solved by another backend: (dq, flags, inaccurate)."""
     n = out.shape[1]
     G, h = E2[n:], E1[3 * n :]
-    H, c, lb, ub = out[4 + n :], out[3], out[1], out[2]
+    H, c, lb, ub = out[4 + n : 4 + 2 * n], out[3], out[1], out[2]
     rows = h.shape[0] > 0
     possible = not rows or not bool(np.any(h == -np.inf))  # a row no dq meets: the proven answer at once
     solved = None

@@ -159,6 +159,13 @@ def load_task(
             f"{source}: duration: {model.duration} s at dt {model.dt} s is {steps:.3g} steps; at most {MAX_STEPS:,}"
         )
     weights = np.array([0.0 if w is None else w for w in model.weights])
+    weighted = int(np.count_nonzero(weights))
+    if getattr(model.controller, "scaling", None) is not None and weighted > n:
+        raise TaskFileError(
+            f"{source}: controller.scaling: 'direction' meets the weighted axes exactly, and the {n} joints of "
+            f"{robot.name} meet at most {n} at once; weights {model.weights} weight {weighted}: weight at most {n} "
+            "(0 or null leaves an axis free)"
+        )
     reference = model.reference.build(robot, start, model.duration, source)
     notes.extend(_notes(model, controller is not None, isinstance(reference, JointVelocity)))
     scenario = Scenario(

@@ -64,7 +64,9 @@ def _model_at(loc: tuple[Any, ...], data: dict[str, Any]) -> type[BaseModel] | N
     """The model of the mapping at key path `loc` of the input data, if there is one."""
     model: type[BaseModel] = task_file_model()
     name_next = False
+    here: Any = data
     for depth, part in enumerate(loc):
+        here = here.get(part) if isinstance(here, dict) else here[part] if _indexes(here, part) else None
         if isinstance(part, int) or name_next:  # a list index, or a user's name in a mapping
             name_next = False
             continue
@@ -79,9 +81,24 @@ def _model_at(loc: tuple[Any, ...], data: dict[str, Any]) -> type[BaseModel] | N
         inner = _models_in(field.annotation) if field is not None else []
         if not inner:
             return None
-        model = inner[0]
+        model = _tagged_member(inner, here)
         name_next = field is not None and _keyed(field.annotation)
     return model
+
+
+def _indexes(value: Any, part: Any) -> bool:
+    return isinstance(value, list) and isinstance(part, int) and 0 <= part < len(value)
+
+
+def _tagged_member(members: list[type[BaseModel]], value: Any) -> type[BaseModel]:
+    """The member of a union that the file's mapping names by its `type` (a nested tagged union:
+    reference.orientation), else the first."""
+    tag = value.get("type") if isinstance(value, dict) else None
+    for member in members:
+        field = member.model_fields.get("type")
+        if tag is not None and field is not None and tag in getattr(field.annotation, "__args__", ()):
+            return member
+    return members[0]
 
 
 def _accepted_keys(loc: tuple[Any, ...], data: dict[str, Any]) -> list[str]:

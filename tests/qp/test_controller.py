@@ -84,8 +84,11 @@ GUIDED = ("guide", "frame", "dt")
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_an_option_assigned_after_construction_acts_as_a_fresh_controller(name: str, robot: lq.LynxArm) -> None:
     value, keywords = CASES[name]
-    base = {} if name in GUIDED else {"guide": False}
+    base: dict[str, Any] = {} if name in GUIDED else {"guide": False}
     states = _states(robot)
+    if name == "scaling":  # at most 5 axes on the Lynx, and commands beyond its speed limits
+        base["weights"] = [1, 1, 1, 0, 0, 0]
+        states = [(q, 40.0 * v, target) for q, v, target in states]
     changed = lq.QPController(robot, 0.01, **base)
     before = _run(changed, states)  # used before the change
     setattr(changed, name, value)
@@ -100,6 +103,9 @@ def test_an_option_assigned_after_construction_acts_as_a_fresh_controller(name: 
         assert "unconstrained" not in solvers
     elif name != "strict":  # strict changes what an infeasible step does (below)
         assert np.max(np.abs(after - before)) > 1e-9, "the option changed nothing on these states"
+    if name == "scaling":
+        changed.reset()
+        assert any(changed.solve(q, v, np.zeros(3)).status == "scaled" for q, v, _ in states)
     if name == "dt":
         assert changed.dt == 0.05
 

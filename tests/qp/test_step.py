@@ -409,3 +409,122 @@ def test_direction_scaling_is_checked(panda: lq.SerialArm) -> None:
     controller.scaling = None
     controller.solver = "osqp"
     assert controller.solve(np.zeros(7) + 0.1, [0.01, 0, 0]).solver == "osqp"
+
+
+@pytest.mark.parametrize("weights", [np.ones(6), np.array([1.0, 1, 1, 0, 0, 0])])
+def test_direction_scaling_meets_a_command_in_reach_with_the_smallest_dq(
+    panda: lq.SerialArm, weights: np.ndarray
+) -> None:
+    """A command the joints can give (xi = J dq0) is met in full with the minimum-norm exact
+    answer (the damping alone decides the rest): pinv's, at 300 configurations."""
+    rng = np.random.default_rng(21)
+    controller = lq.QPController(panda, 0.01, scaling="direction", guide=False)
+    rows = weights > 0
+    for q in panda.random_configurations(300, rng, margin=0.1):
+        J = panda.jacobian(q)
+        xi = J @ rng.normal(scale=0.2, size=7)
+        s = controller.solve(q, xi[:3], xi[3:], weights)
+        assert s.status == "optimal" and s.scale == 1.0
+        exact = np.linalg.pinv(J[rows]) @ xi[rows]
+        np.testing.assert_allclose(s.dq, exact, rtol=0, atol=1e-8 * max(1.0, np.abs(exact).max()))
+
+
+def test_direction_scaling_at_a_joint_exactly_on_its_limit_and_at_a_row_of_zero(panda: lq.SerialArm) -> None:
+    """A bound of exactly 0 (a joint on its limit, a user's row dq_j <= 0) leaves the command's
+    largest fraction as scipy's LP finds it: nothing is shrunk to 0 by rounding."""
+    rng = np.random.default_rng(8)
+    direct = lq.QPController(panda, 0.01, scaling="direction", guide=False)
+    zero_row = lq.QPController(panda, 0.01, scaling="direction", guide=False, limits=[_NoFaster(2, 0.0)])
+    for q, xi in _too_fast_twists(panda, 40, 3.0):
+        j = int(rng.integers(7))
+        q = q.copy()
+        q[j] = panda.q_max[j]  # on its upper limit: ub_j = 0
+        J = panda.jacobian(q)
+        s = direct.solve(q, xi[:3], xi[3:])
+        assert s.ub[j] == 0.0
+        assert s.scale == pytest.approx(_largest_alpha(J, xi, s.lb, s.ub), abs=1e-9)
+        r = zero_row.solve(q, xi[:3], xi[3:])
+        assert r.dq[2] <= 1e-9  # (rows hold to step.ROW_TOLERANCE)
+        ub = r.ub.copy()
+        ub[2] = min(ub[2], 0.0)
+        assert r.scale == pytest.approx(_largest_alpha(J, xi, r.lb, ub), abs=1e-9)
+
+
+class _NoFaster(lq.Limit):
+    """A user's row: joint j at most `speed` rad/s."""
+
+    def __init__(self, joint: int, speed: float) -> None:
+        self.joint, self.speed = joint, speed
+
+    def compute_inequalities(self, state: lq.StepState) -> tuple[np.ndarray, np.ndarray]:
+        return np.eye(1, state.q.shape[0], self.joint), np.array([self.speed])
+
+
+def test_direction_scaling_refuses_more_weighted_axes_than_joints(robot: lq.LynxArm) -> None:
+    controller = lq.QPController(robot, 0.01, scaling="direction", guide=False)  # all six axes weighted
+    q = np.array([0.1, 0.2, -0.3, 0.4, 0.2])
+    with pytest.raises(lq.InvalidInputError, match="this 5-joint arm can meet at most 5 at once"):
+        controller.track(q, robot.fk(q + 0.1))
+    with pytest.raises(lq.InvalidInputError, match="this 5-joint arm can meet at most 5 at once"):
+        controller.solve(q, [0.01, 0, 0], [0, 0, 0])
+    s = controller.solve(q, [0.01, 0, 0])  # omega None: three axes
+    assert s.status == "optimal" and s.scale == 1.0
+
+
+def test_direction_scaling_without_a_direction_keeping_dq_gives_the_default_answer_stuck(robot: lq.LynxArm) -> None:
+    """q outside its limits (the bounds only move it back, 0 excluded) or rows that cannot hold:
+    no dq keeps the direction, so the default mode's answer, flagged stuck, scale NaN."""
+    weights = [1, 1, 1, 1, 1, 0]
+    q = np.array([0.1, 0.2, -0.3, 0.4, 0.2])
+    q[0] = robot.q_max[0] + 0.05
+    direct = lq.QPController(robot, 0.01, scaling="direction", guide=False, weights=weights)
+    default = lq.QPController(robot, 0.01, guide=False, weights=weights)
+    s = direct.solve(q, [0.0, 0.02, 0.0], [0, 0, 0])
+    assert s.ub[0] < 0.0
+    assert s.status == "outside_limits+stuck" and np.isnan(s.scale)
+    np.testing.assert_array_equal(s.dq, default.solve(q, [0.0, 0.02, 0.0], [0, 0, 0]).dq)
+    impossible = [_NoFaster(1, -1.0), _Slower(1, 1.0)]  # dq_1 <= -1 and dq_1 >= 1
+    direct = lq.QPController(robot, 0.01, scaling="direction", guide=False, weights=weights, limits=impossible)
+    q_in = np.array([0.1, 0.2, -0.3, 0.4, 0.2])
+    s = direct.solve(q_in, [0.0, 0.02, 0.0], [0, 0, 0])
+    assert s.status == "infeasible+stuck" and np.isnan(s.scale)
+    direct.strict = True
+    with pytest.raises(lq.InfeasibleError):
+        direct.solve(q_in, [0.0, 0.02, 0.0], [0, 0, 0])
+
+
+class _Slower(lq.Limit):
+    """A user's row: joint j at least `speed` rad/s (-dq_j <= -speed)."""
+
+    def __init__(self, joint: int, speed: float) -> None:
+        self.joint, self.speed = joint, speed
+
+    def compute_inequalities(self, state: lq.StepState) -> tuple[np.ndarray, np.ndarray]:
+        return -np.eye(1, state.q.shape[0], self.joint), np.array([-self.speed])
+
+
+def test_direction_scaling_is_stuck_below_a_hundredth_and_still_keeps_the_direction(panda: lq.SerialArm) -> None:
+    direct = lq.QPController(panda, 0.01, scaling="direction", guide=False)
+    for q, xi in _too_fast_twists(panda, 5, 300.0):
+        s = direct.solve(q, xi[:3], xi[3:])
+        assert s.status == "stuck" and 0.0 < s.scale < 0.01
+        assert _off_axis(panda.jacobian(q) @ s.dq, xi) < 1e-9
+        assert np.abs(s.dq / panda.dq_max).max() == pytest.approx(1.0)  # at full speed
+
+
+def test_direction_scaling_in_solve_with_a_users_rows_and_in_track_with_the_guide(panda: lq.SerialArm) -> None:
+    """solve's general path (a user's terms) and track's guide rerun (a held far target: the
+    guide's answer is the second call's) both run the direction step."""
+    q = panda.random_configurations(1, np.random.default_rng(9), margin=0.3)[0]
+    xi = np.array([0.9, -0.4, 0.5, 0.3, -0.6, 0.8])
+    limited = lq.QPController(panda, 0.01, scaling="direction", guide=False, limits=[_NoFaster(0, 0.05)])
+    s = limited.solve(q, xi[:3], xi[3:])
+    assert s.status == "scaled" and s.dq[0] <= 0.05 + 1e-12
+    assert _off_axis(panda.jacobian(q) @ s.dq, xi) < 1e-9
+    guided = lq.QPController(panda, 0.01, scaling="direction")  # the guide on (the default)
+    target = panda.fk(np.clip(q + 1.0, panda.q_min, panda.q_max))
+    for _ in range(2):  # the second call holds the target: the guide decides, then the step runs again
+        s = guided.track(q, target)
+        xi = lq.lie.pose_error(panda.fk(q), target, guided.tracking_gain)
+        assert s.status in ("scaled", "stuck") and _off_axis(panda.jacobian(q) @ s.dq, xi) < 1e-9
+    assert guided.guide is not None

@@ -121,6 +121,11 @@ def test_pose_waypoints_and_a_pose_file_build_and_run(tmp_path: Path) -> None:
             "{type: hold, orientation: {type: fixed, rotation: {rpy: [0, 0, 0]}, follow_azimuth: 1}}",
             "reference.orientation.follow_azimuth: must be true or false",
         ),
+        (  # the keys of the type the file names, not of the union's first member
+            "{type: circle, center: [0.2, 0, 0.2], radius: 0.03, period: 5, orientation: {type: normal, "
+            "follow_azimuth: true}}",
+            "reference.orientation.follow_azimuth: unknown key; accepted keys: ['type', 'axis', 'sign']",
+        ),
     ],
 )
 def test_bad_orientation_keys_are_named(tmp_path: Path, reference: str, message: str) -> None:
