@@ -200,3 +200,28 @@ def null_space(A: FloatArray, k: int, tolerance: float, Z: FloatArray) -> int:
 
 
 null_space = njit(R2, i8, f8, W2)(null_space)
+
+
+def mat_mul(A: FloatArray, B: FloatArray, out: FloatArray) -> None:
+    """out (m, p) = A (m, k) B (k, p) (any layouts, views and transposes too)."""
+    for i in range(out.shape[0]):
+        for j in range(out.shape[1]):
+            total = 0.0
+            for e in range(A.shape[1]):
+                total += A[i, e] * B[e, j]
+            out[i, j] = total
+
+
+mat_mul = njit(R2, R2, W2)(mat_mul)
+
+
+def mat_vec(A: FloatArray, x: FloatArray, out: FloatArray) -> None:
+    """out (m,) = A (m, k) x (k,)."""
+    for i in range(out.shape[0]):
+        total = 0.0
+        for e in range(A.shape[1]):
+            total += A[i, e] * x[e]
+        out[i] = total
+
+
+mat_vec = njit(R2, R1, W1)(mat_vec)

@@ -33,3 +33,19 @@ def test_null_space_reads_only_the_first_k_rows_and_refuses_what_is_not_finite()
     np.testing.assert_allclose(np.abs(A[0] @ Z[:, :2]), 0.0, atol=1e-15)
     A[0, 1] = np.nan
     assert null_space(A, 2, 1e-10, Z) == -1
+
+
+def test_mat_mul_and_mat_vec_equal_numpys_on_views_and_transposes() -> None:
+    from lynx_qp.linalg import mat_mul, mat_vec
+
+    rng = np.random.default_rng(2)
+    A, B, x = rng.normal(size=(5, 7)), rng.normal(size=(7, 9)), rng.normal(size=7)
+    out = np.empty((3, 4))
+    mat_mul(A[:3], B[:, ::2][:, :4], out)
+    np.testing.assert_allclose(out, A[:3] @ B[:, ::2][:, :4], rtol=0, atol=1e-14)
+    square = np.empty((7, 7))
+    mat_mul(A.T, A, square)
+    np.testing.assert_allclose(square, A.T @ A, rtol=0, atol=1e-14)
+    y = np.empty(9)
+    mat_vec(B.T, x, y)
+    np.testing.assert_allclose(y, B.T @ x, rtol=0, atol=1e-14)

@@ -39,7 +39,7 @@ from ..configuration import Configuration
 from ..exceptions import InfeasibleError, InvalidInputError
 from ..kinematics import frame_from_frames, frame_pose_jacobian_into, frames_into
 from ..lie import pose_defects
-from ..linalg import cholesky, gram_rows, kth_singular_value, null_space, solve_lower, solve_upper
+from ..linalg import cholesky, gram_rows, kth_singular_value, mat_mul, mat_vec, null_space, solve_lower, solve_upper
 from .base import Limit, StepState, Task, check_terms, collect, rows_valid
 from .boxqp import OPTIMAL, box_qp
 from .damping import DAMPING_SIZE, AdaptiveDamping, ConstantDamping, damping_lambda, singular_proximity
@@ -442,45 +442,25 @@ def direction_solve(
                         scale[0] = math.nan
                         return -1
             break
+        basis = Z[:, :d]  # the reduced QP: x = x0 + basis y
         HZ = np.empty((N, d))
-        for i in range(N):
-            for j in range(d):
-                total = 0.0
-                for e in range(N):
-                    total += Hq[i, e] * Z[e, j]
-                HZ[i, j] = total
+        mat_mul(Hq, basis, HZ)
         Hy = np.empty((d, d))
-        cy = np.empty(d)
+        mat_mul(basis.T, HZ, Hy)
         gradient = np.empty(N)  # of the stage's objective at x
+        mat_vec(Hq, x, gradient)
         for i in range(N):
-            total = cq[i]
-            for e in range(N):
-                total += Hq[i, e] * x[e]
-            gradient[i] = total
-        for a in range(d):
-            total = 0.0
-            for i in range(N):
-                total += Z[i, a] * gradient[i]
-            cy[a] = total
-            for b in range(d):
-                total = 0.0
-                for i in range(N):
-                    total += Z[i, a] * HZ[i, b]
-                Hy[a, b] = total
+            gradient[i] += cq[i]
+        cy = np.empty(d)
+        mat_vec(basis.T, gradient, cy)
         Gy = np.empty((count, d))
+        mat_mul(Gx, basis, Gy)
         hy = np.empty(count)
+        mat_vec(Gx, x, hy)
         for r in range(count):
-            total = 0.0
-            for i in range(N):
-                total += Gx[r, i] * x[i]
-            hy[r] = hx[r] - total
+            hy[r] = hx[r] - hy[r]
             if stage == 1:  # the first stage's answer meets the limits to rounding: it is the start
                 hy[r] = max(hy[r], 0.0)
-            for j in range(d):
-                total = 0.0
-                for i in range(N):
-                    total += Gx[r, i] * Z[i, j]
-                Gy[r, j] = total
         y = np.zeros(d)
         free = np.full(d, math.inf)
         if dual_qp(Hy, cy, -free, free, Gy, hy, y) != OPTIMAL:
@@ -491,18 +471,18 @@ def direction_solve(
                     scale[0] = math.nan
                     return -1
             continue  # x = 0; the other terms in what it leaves
+        step = np.empty(N)
+        mat_vec(basis, y, step)
         for i in range(N):
-            for j in range(d):
-                x[i] += Z[i, j] * y[j]
+            x[i] += step[i]
     # within rounding of the limits: shrunk toward 0 where that meets them (the direction kept
     # exactly), then clipped (where a limit excludes 0: q outside its limits, an acceleration bound)
     t = 1.0
+    at = np.empty(count)
+    mat_vec(Gx, x, at)
     for r in range(count):
-        total = 0.0
-        for i in range(N):
-            total += Gx[r, i] * x[i]
-        if total > hx[r] > 0.5 * total:  # an excess of rounding's size (a limit at 0 is clipped)
-            t = min(t, hx[r] / total)
+        if at[r] > hx[r] > 0.5 * at[r]:  # an excess of rounding's size (a limit at 0 is clipped)
+            t = min(t, hx[r] / at[r])
     for i in range(n):
         dq[i] = min(max(t * x[i], lb[i]), ub[i])
     alpha = min(max(t * float(x[n]), 0.0), 1.0)
