@@ -42,4 +42,8 @@ benchmark:                  # a scenario of `lynx-qp bench`
   singular: false
   note: >-
     The pose circle on the 5-joint Lynx: a pen's tip on a 4 cm circle while the pen tilts 30
-    degrees and turns +-90 degrees about its axis, every pose one the Lynx can take.
+    degrees and turns +-90 degrees about its axis, every pose one the Lynx can take. The QP,
+    pinv, mink and pink agree to 0.3 um and 5e-9 rad; DLS's constant damping costs 0.5 mm.
+    Drake's DiffIK asks J v = alpha V on all six axes, which five joints meet only for a command
+    exactly in their range: the closed loop's never is (by rounding), so it is stuck (alpha 0)
+    from the first step.

@@ -37,4 +37,6 @@ benchmark:                  # a scenario of `lynx-qp bench`
   singular: false
   note: >-
     The pose circle: the Panda's TCP on a 4 cm circle while the tool tilts 30 degrees and turns
-    +-90 degrees about its axis (12 s, all six axes): orientation tracking along a path.
+    +-90 degrees about its axis (12 s, all six axes, gain 1 / dt): orientation tracking along
+    a path. The QP, pinv, mink, pink and Drake's DiffIK agree to 0.02 um and 1e-9 rad (the
+    error left is the turns' curvature over a period); DLS's constant damping costs 0.1 mm.
