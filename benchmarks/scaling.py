@@ -37,7 +37,7 @@ from lynx_qp.taskfile import load_task
 ROOT = Path(__file__).resolve().parent.parent
 PANDA = ROOT / "examples" / "arms" / "panda.urdf"
 LINE_TASK = ROOT / "tasks" / "panda_fast_line.yaml"
-MODES = {"default": None, "direction": "direction"}
+MODES = {"default": "least_squares", "direction": "direction"}
 
 
 def off_axis(achieved: np.ndarray, command: np.ndarray) -> float:
@@ -75,7 +75,7 @@ def per_step(count: int, factor: float) -> dict[str, dict[str, object]]:
             J = panda.jacobian(q)
             ratios.append(off_axis(J @ s.dq, xi))
             statuses[str(s.status)] += 1
-            if scaling is not None:
+            if scaling == "direction":
                 alphas.append(s.scale)
                 lp_gaps.append(abs(s.scale - largest_alpha(J, xi, s.lb, s.ub)))
         entry: dict[str, object] = {
@@ -100,9 +100,7 @@ def closed_loop(dt: float) -> dict[str, dict[str, object]]:
     for mode, scaling in MODES.items():
         scenario, _ = load_task(LINE_TASK)
         scenario.dt = dt
-        scenario.controller.options.pop("scaling", None)
-        if scaling is not None:
-            scenario.controller.options["scaling"] = scaling
+        scenario.controller.options["scaling"] = scaling
         record = rollout(scenario)
         start, end = record.p[0], record.p_ref[-1]
         axis = (end - start) / np.linalg.norm(end - start)

@@ -362,10 +362,10 @@ def csv_columns(record: Record) -> dict[str, Any]:
         columns[axis] = record.p[:, i]
     for i, axis in enumerate("xyz"):
         columns[f"{axis}_ref"] = record.p_ref[:, i]
-    for name, values in (("quat", record.quaternion), ("quat_ref", record.quaternion_ref)):
-        if values is not None:
+    for suffix, values in (("", record.quaternion), ("_ref", record.quaternion_ref)):
+        if values is not None:  # qw qx qy qz: a pose file's columns, so a run plays back as one
             for i, part in enumerate("wxyz"):
-                columns[f"{name}_{part}" if name == "quat" else f"quat_{part}_ref"] = values[:, i]
+                columns[f"q{part}{suffix}"] = values[:, i]
     columns["position_error"] = record.position_error
     columns["orientation_error"] = record.orientation_error
     columns["sigma_min"] = record.sigma_min

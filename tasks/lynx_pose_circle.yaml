@@ -9,7 +9,7 @@ name: lynx_pose_circle
 robot: lynx
 tool:
   position: [0, 0, 0.02]              # [m], along the end effector's z (the approach)
-  rotation: {rpy: [0, 0, 0.3]}        # turned 0.3 rad about it: at q5 = -0.3 the pen is square
+  rpy: [0, 0, 0.3]                    # turned 0.3 rad about it: at q5 = -0.3 the pen is square
 start: [0, 0.1, 0.3, 1.2, -0.3]       # [rad]; the pen points down (1.7 degrees off), its tip at (0.18455, 0, 0.06061) m
 dt: 0.01
 duration: 12.0

@@ -162,7 +162,7 @@ def test_csv_columns_are_the_records_exactly(tmp_path: Path) -> None:
     expected.update({axis: record.p[:, i] for i, axis in enumerate("xyz")})
     expected.update({f"{axis}_ref": record.p_ref[:, i] for i, axis in enumerate("xyz")})
     assert record.quaternion is not None and record.quaternion_ref is None  # no reference orientation
-    expected.update({f"quat_{part}": record.quaternion[:, i] for i, part in enumerate("wxyz")})
+    expected.update({f"q{part}": record.quaternion[:, i] for i, part in enumerate("wxyz")})
     expected["position_error"] = record.position_error
     expected["orientation_error"] = record.orientation_error
     expected["sigma_min"] = record.sigma_min

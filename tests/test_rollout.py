@@ -415,12 +415,12 @@ def test_the_csv_has_the_pose_as_quaternions_for_a_pose_reference(panda: lq.Seri
     rows = list(csv.DictReader(csv_text(record).splitlines()))
     header = list(rows[0])
     assert header[header.index("z_ref") + 1 : header.index("z_ref") + 9] == [
-        "quat_w", "quat_x", "quat_y", "quat_z", "quat_w_ref", "quat_x_ref", "quat_y_ref", "quat_z_ref",
+        "qw", "qx", "qy", "qz", "qw_ref", "qx_ref", "qy_ref", "qz_ref",
     ]  # fmt: skip
     last = rows[-1]
-    np.testing.assert_allclose([float(last[f"quat_{p}"]) for p in "wxyz"], record.quaternion[-1], rtol=0, atol=0)
+    np.testing.assert_allclose([float(last[f"q{p}"]) for p in "wxyz"], record.quaternion[-1], rtol=0, atol=0)
     plain = next(iter(csv.DictReader(csv_text(rollout(circle_scenario(lq.lynx(), duration=0.1))).splitlines())))
-    assert "quat_w" in plain and "quat_w_ref" not in plain  # a reference without orientation: no reference column
+    assert "qw" in plain and "qw_ref" not in plain  # a reference without orientation: no reference column
 
 
 def test_a_reference_beyond_the_arms_reach_is_flagged_counted_and_located(robot: lq.LynxArm) -> None:
@@ -474,3 +474,20 @@ def test_a_joint_velocity_reference_runs_no_controller_even_when_one_is_given(ro
     record = rollout(scenario, controller=given)
     assert record.controller == "joint_velocity" and set(record.status[1:]) == {"joint_velocity"}
     np.testing.assert_allclose(record.q[-1], np.full(5, 0.005), rtol=0, atol=1e-15)
+
+
+def test_a_runs_trajectory_csv_plays_back_as_a_pose_file(tmp_path: Path) -> None:
+    """trajectory.csv's t, x, y, z, qw, qx, qy, qz are a pose file's columns (DESIGN.md's names):
+    the recorded poses come back from poses.PoseFile."""
+    from scipy.spatial.transform import Rotation
+
+    from lynx_qp.poses import PoseFile
+
+    scenario, _ = load_task(Path(__file__).resolve().parents[1] / "tasks" / "lynx_pose_circle.yaml", duration=0.5)
+    record = rollout(scenario)
+    path = tmp_path / "trajectory.csv"
+    path.write_text(csv_text(record))
+    played = PoseFile(path)
+    np.testing.assert_allclose(played.positions(record.t), record.p, rtol=0, atol=1e-15)
+    quaternions = Rotation.from_matrix(played.rotations(record.t)).as_quat(canonical=True, scalar_first=True)
+    np.testing.assert_allclose(quaternions, record.quaternion, rtol=0, atol=1e-12)

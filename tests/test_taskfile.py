@@ -463,6 +463,9 @@ def test_the_scaling_key_reaches_the_controller_and_refuses_another_solver(tmp_p
     path.write_text(GOOD + "controller: {scaling: direction}\n")
     qp, _ = _qp_of(path)
     assert qp.scaling == "direction"
+    path.write_text(GOOD + "weights: [1, 1, 1, 1, 1, 1]\ncontroller: {scaling: least_squares, solver: osqp}\n")
+    qp, _ = _qp_of(path)  # the default mode takes every solver and all six axes
+    assert qp.scaling == "least_squares" and qp.solver == "osqp"
     path.write_text(GOOD + "controller: {scaling: direction, solver: osqp}\n")
     with pytest.raises(lq.TaskFileError, match=r"task.yaml: controller.scaling: 'direction' is solved by the compiled"):
         _qp_of(path)
@@ -472,13 +475,15 @@ def test_the_scaling_key_reaches_the_controller_and_refuses_another_solver(tmp_p
     ):
         _qp_of(path)
     path.write_text(GOOD + "controller: {scaling: uniform}\n")
-    with pytest.raises(lq.TaskFileError, match=r"controller.scaling: must be one of \['direction'\]; got 'uniform'"):
+    with pytest.raises(
+        lq.TaskFileError, match=r"controller.scaling: must be one of \['least_squares', 'direction'\]; got 'uniform'"
+    ):
         _qp_of(path)
 
 
 def test_the_tool_key_makes_the_tcp_the_end_effector(tmp_path: Path) -> None:
     path = tmp_path / "task.yaml"
-    path.write_text(GOOD + "tool: {position: [0, 0, 0.05], rotation: {rpy: [0, pi/2, 0]}}\n")
+    path.write_text(GOOD + "tool: {position: [0, 0, 0.05], rpy: [0, pi/2, 0]}\n")
     scenario, _ = load_task(path)
     T = np.eye(4)
     T[:3, :3] = [[0, 0, 1], [0, 1, 0], [-1, 0, 0]]
@@ -488,11 +493,17 @@ def test_the_tool_key_makes_the_tcp_the_end_effector(tmp_path: Path) -> None:
     np.testing.assert_allclose(scenario.robot.fk(q), lq.lynx().fk(q) @ T, rtol=0, atol=1e-12)
     path.write_text(GOOD + "tool: {position: [0, 0, 0.05]}\n")
     assert load_task(path)[0].robot.tool[2, 3] == 0.05
-    path.write_text(GOOD + "tool: {rotation: {quaternion: [1, 0, 0, 0.5]}}\n")
-    with pytest.raises(lq.TaskFileError, match=r"task.yaml: tool.rotation: .*quaternion"):
+    path.write_text(GOOD + "tool: {quaternion: [1, 0, 0, 0.5]}\n")
+    with pytest.raises(lq.TaskFileError, match=r"task.yaml: tool: .*quaternion must be a unit quaternion"):
+        load_task(path)
+    path.write_text(GOOD + "tool: {rpy: [0, 0, 0], quaternion: [1, 0, 0, 0]}\n")
+    with pytest.raises(lq.TaskFileError, match=r"tool: give at most one of rpy .*; got \['rpy', 'quaternion'\]"):
         load_task(path)
     path.write_text(GOOD + "tool: {offset: [0, 0, 1]}\n")
-    with pytest.raises(lq.TaskFileError, match=r"tool.offset: unknown key; accepted keys: \['position', 'rotation'\]"):
+    with pytest.raises(
+        lq.TaskFileError,
+        match=r"tool.offset: unknown key; accepted keys: \['rpy', 'quaternion', 'matrix', 'position'\]",
+    ):
         load_task(path)
 
 

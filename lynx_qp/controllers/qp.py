@@ -81,9 +81,9 @@ class GuideModel(FileModel):
 class QPOptions(ControllerOptions):
     """qp: damping (a constant lambda, 'adaptive' or AdaptiveDamping's keys), solver,
     position_gain, rest (false: off; left out: the zero configuration clipped into the
-    limits), guide (true, false or GuideTask's keys), frame, posture, scaling ("direction":
-    a command beyond the limits is scaled along its direction); and limits.ddq_max. A key left
-    out takes QPController's default."""
+    limits), guide (true, false or GuideTask's keys), frame, posture, scaling (least_squares, or
+    direction: a command beyond the limits is scaled along its direction); and limits.ddq_max.
+    A key left out takes QPController's default."""
 
     type: Literal["qp"] = "qp"
     damping: Any = None
@@ -93,7 +93,7 @@ class QPOptions(ControllerOptions):
     guide: bool | GuideModel | None = None  # None: the library's default (on)
     frame: Literal["base", "tool"] | None = None
     posture: PostureModel | None = None
-    scaling: Literal["direction"] | None = None
+    scaling: Literal["least_squares", "direction"] | None = None
 
     accelerations: ClassVar[bool] = True
 
@@ -178,7 +178,7 @@ class QPOptions(ControllerOptions):
         if self.frame is not None:
             options["frame"] = self.frame
         if self.scaling is not None:
-            if self.solver not in (None, "compiled"):
+            if self.scaling == "direction" and self.solver not in (None, "compiled"):
                 raise TaskFileError(
                     f"{source}: controller.scaling: 'direction' is solved by the compiled step alone; "
                     f"controller.solver is {self.solver!r} (leave it out or write compiled)"

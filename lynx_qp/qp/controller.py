@@ -75,7 +75,7 @@ class QPController(Options):
     to fall back toward near singularities (RestPostureTask). guide: True (default), False or a
     GuideTask: `track` consults `solve_ik` so that a target some in-limit configuration reaches
     is reached (qp/guide.py has the rules). strict: raise InfeasibleError when the rows cannot
-    all hold, instead of the safe answer. scaling: None (a command beyond the limits is met
+    all hold, instead of the safe answer. scaling: "least_squares" (a command beyond the limits is met
     in the least-squares sense, which may bend its direction) or "direction" (its largest fraction
     the limits allow, exactly along it: Solution.scale, statuses "scaled" and "stuck").
 
@@ -102,7 +102,7 @@ class QPController(Options):
         rest: ArrayLike | None = None,
         guide: bool | GuideTask = True,
         strict: bool = False,
-        scaling: str | None = None,
+        scaling: str = "least_squares",
     ) -> None:
         if not isinstance(robot, SerialArm):
             raise InvalidInputError(f"robot must be a SerialArm (e.g. lynx_qp.lynx()); got {type(robot).__name__}")
@@ -193,7 +193,7 @@ class QPController(Options):
         self._dq_prev = params[core.HEADER : core.HEADER + n]  # the acceleration reference, in the program
         self._dq_prev[:] = previous
         self._primary_offset = int(self._program[0, 1])
-        self._direction = self._scaling is not None
+        self._direction = self._scaling == "direction"
         self._out_shape = (5 + 2 * n if self._direction else 4 + 2 * n, n)  # direction: alpha in the last row
         self._generation = Parameters.generation
 
@@ -251,7 +251,7 @@ class QPController(Options):
             raise InvalidInputError(
                 f"scaling='direction' meets the weighted axes exactly, and this {self._n}-joint arm can meet at most "
                 f"{self._n} at once; this step weights more (weights {self._weights.tolist()} unless given per call, "
-                "the axes of NaN command entries left out): weight fewer axes, or use scaling=None"
+                "the axes of NaN command entries left out): weight fewer axes, or use scaling='least_squares'"
             )
         if self._backend is None and not self._notes and not flags & _UNCOMMON:  # the common step, inline
             status = _STATUS_OF[flags & _LIMIT_BITS]

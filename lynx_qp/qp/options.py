@@ -99,7 +99,7 @@ class Options:
     _primary: FrameTask
     _joint_limits: JointLimits
     _generation: int
-    _scaling: str | None
+    _scaling: str
     _solver: str
 
     def __setattr__(self, name: str, value: object) -> None:
@@ -147,10 +147,10 @@ class Options:
     @solver.setter
     def solver(self, value: str) -> None:
         backend = make_backend(value, self._n)
-        if backend is not None and getattr(self, "_scaling", None) is not None:
+        if backend is not None and getattr(self, "_scaling", None) == "direction":
             raise InvalidInputError(
-                f"solver {value!r} cannot take scaling={self._scaling!r}, which the compiled step alone solves; "
-                "set scaling=None first"
+                f"solver {value!r} cannot take scaling='direction', which the compiled step alone solves; "
+                "set scaling='least_squares' first"
             )
         self._backend = backend
         self._solver = value
@@ -301,19 +301,19 @@ class Options:
         self._stale()
 
     @property
-    def scaling(self) -> str | None:
-        """None (the default: a command the limits cannot meet is met in the least-squares sense,
-        which may bend its direction) or "direction": the largest fraction alpha <= 1 of the
-        command that the limits allow is met exactly along its direction (Solution.scale; statuses
-        "scaled" and "stuck"), the other terms in what is left. Needs solver="compiled" and at
-        most n weighted axes in a step (more are refused by name)."""
+    def scaling(self) -> str:
+        """ "least_squares" (the default: a command the limits cannot meet is met in the
+        least-squares sense, which may bend its direction) or "direction": the largest fraction
+        alpha <= 1 of the command that the limits allow is met exactly along its direction
+        (Solution.scale; statuses "scaled" and "stuck"), the other terms in what is left. Needs
+        solver="compiled" and at most n weighted axes in a step (more are refused by name)."""
         return self._scaling
 
     @scaling.setter
-    def scaling(self, value: str | None) -> None:
-        if value is not None and not (isinstance(value, str) and value in SCALINGS):
-            raise InvalidInputError(f"scaling must be None or one of {list(SCALINGS)}; got {value!r}")
-        if value is not None and getattr(self, "_backend", None) is not None:
+    def scaling(self, value: str) -> None:
+        if not (isinstance(value, str) and value in SCALINGS):
+            raise InvalidInputError(f"scaling must be one of {list(SCALINGS)}; got {value!r}")
+        if value == "direction" and getattr(self, "_backend", None) is not None:
             raise InvalidInputError(
                 f"scaling={value!r} is solved by the compiled step alone; the controller's solver is "
                 f"{self._solver!r} (use solver='compiled')"
@@ -340,4 +340,4 @@ OPTIONS = (
     "dt", "damping", "solver", "weights", "frame", "position_gain", "ddq_max", "posture", "tracking_gain",
     "try_unconstrained", "tasks", "limits", "rest", "guide", "strict", "scaling",
 )  # fmt: skip
-SCALINGS = ("direction",)
+SCALINGS = ("least_squares", "direction")

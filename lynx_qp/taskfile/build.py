@@ -160,7 +160,7 @@ def load_task(
         )
     weights = np.array([0.0 if w is None else w for w in model.weights])
     weighted = int(np.count_nonzero(weights))
-    if getattr(model.controller, "scaling", None) is not None and weighted > n:
+    if getattr(model.controller, "scaling", None) == "direction" and weighted > n:
         raise TaskFileError(
             f"{source}: controller.scaling: 'direction' meets the weighted axes exactly, and the {n} joints of "
             f"{robot.name} meet at most {n} at once; weights {model.weights} weight {weighted}: weight at most {n} "

@@ -239,12 +239,16 @@ class CircleReference(OrientedReference):
 
 
 class WaypointsReference(OrientedReference):
-    """Through `points` [m] at `times` [s] from the start position."""
+    """Through `points` [m] at `times` [s] from the start position; `orientations` (optional,
+    one per point, as RotationSpec; `frame` as orientation's, start by default): the tool's
+    orientation at each point, by SLERP under the same timing law (or `orientation:` instead)."""
 
     type: Literal["waypoints"]
     points: Annotated[list[Vector3], Field(min_length=1)]
     times: Times
     interpolation: Literal["linear", "smooth"] = "linear"
+    orientations: list[RotationSpec] | None = None
+    frame: Frame = "start"
 
     @field_validator("times")
     @classmethod
@@ -252,9 +256,25 @@ class WaypointsReference(OrientedReference):
         points = info.data.get("points")
         return _increasing(times, None if points is None else len(points), "point")
 
+    @model_validator(mode="after")
+    def _one_orientation(self) -> WaypointsReference:
+        if self.orientations is not None:
+            if self.orientation is not None:
+                raise ValueError("give orientations (one per point) or orientation, not both")
+            if len(self.orientations) != len(self.points):
+                raise ValueError(
+                    f"orientations: must hold one orientation per point ({len(self.points)} points); "
+                    f"got {len(self.orientations)}"
+                )
+        return self
+
     def build(self, robot: SerialArm, start: np.ndarray, duration: float, source: str) -> Reference:
         path = Waypoints(_start_position(robot, start), self.points, self.times, self.interpolation)
-        return self.oriented(path, robot, start, duration, source)
+        if self.orientations is None:
+            return self.oriented(path, robot, start, duration, source)
+        first = robot.fk(start)[:3, :3]
+        keys = [_in_frame(self.frame, first, spec.value()) for spec in self.orientations]
+        return PoseReference(path, OrientationWaypoints(first, keys, self.times, self.interpolation))
 
 
 class PoseSpec(RotationSpec):

@@ -399,14 +399,16 @@ def test_direction_scaling_keeps_a_users_rows_and_tracks_along_the_pose_error(pa
 
 
 def test_direction_scaling_is_checked(panda: lq.SerialArm) -> None:
-    with pytest.raises(lq.InvalidInputError, match=r"scaling must be None or one of \['direction'\]; got 'uniform'"):
+    with pytest.raises(
+        lq.InvalidInputError, match=r"scaling must be one of \['least_squares', 'direction'\]; got 'uniform'"
+    ):
         lq.QPController(panda, scaling="uniform")
     with pytest.raises(lq.InvalidInputError, match="solver='compiled'"):
         lq.QPController(panda, scaling="direction", solver="osqp")
     controller = lq.QPController(panda, scaling="direction")
-    with pytest.raises(lq.InvalidInputError, match="set scaling=None first"):
+    with pytest.raises(lq.InvalidInputError, match="set scaling='least_squares' first"):
         controller.solver = "osqp"
-    controller.scaling = None
+    controller.scaling = "least_squares"
     controller.solver = "osqp"
     assert controller.solve(np.zeros(7) + 0.1, [0.01, 0, 0]).solver == "osqp"
 

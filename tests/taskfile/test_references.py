@@ -181,3 +181,33 @@ def test_the_shipped_lynx_pose_circle_holds_10_um_and_1e_4_rad(tmp_path: Path) -
     text = (TASKS / "lynx_pose_circle.yaml").read_text().replace("follow_azimuth: true", "follow_azimuth: false")
     loose, _ = load_task(_task(tmp_path, text))
     assert summarize(rollout(loose))["max_position_error_m"] > 1e-3
+
+
+def test_waypoints_take_one_orientation_per_point(tmp_path: Path) -> None:
+    """DESIGN.md's form: `orientations:` beside `points:`, SLERP under the points' timing law,
+    relative to the start orientation (frame: start, the default) or as given (frame: base)."""
+    text = (
+        LYNX + "reference:\n  type: waypoints\n  points: [[0.22, 0.10, 0.15], [0.20, -0.10, 0.12]]\n"
+        "  orientations: [{rpy: [0, pi/12, 0]}, {quaternion: [1, 0, 0, 0]}]\n  times: [2, 4]\n"
+        "  interpolation: smooth\n"
+    )
+    scenario, _ = load_task(_task(tmp_path, text))
+    reference = scenario.reference
+    assert isinstance(reference, PoseReference)
+    R0 = scenario.robot.fk(scenario.start)[:3, :3]
+    R = reference.rotations(np.array([0.0, 2.0, 3.0, 4.0]))
+    tilt = Rotation.from_euler("xyz", [0, np.pi / 12, 0]).as_matrix()
+    np.testing.assert_allclose(R[0], R0, atol=1e-12)
+    np.testing.assert_allclose(R[1], R0 @ tilt, atol=1e-12)
+    np.testing.assert_allclose(R[3], R0, atol=1e-12)
+    np.testing.assert_allclose(reference.positions(np.array([2.0]))[0], [0.22, 0.10, 0.15], atol=1e-12)
+    base, _ = load_task(_task(tmp_path, text.replace("  interpolation", "  frame: base\n  interpolation"), "b.yaml"))
+    np.testing.assert_allclose(base.reference.rotations(np.array([2.0]))[0], tilt, atol=1e-12)  # type: ignore[attr-defined]
+    for wrong, message in (
+        ("[{rpy: [0, 0, 0]}]", "orientations: must hold one orientation per point (2 points); got 1"),
+        ("[{rpy: [0, 0, 0]}, {rpy: [0, 0, 0]}]\n  orientation: {type: fixed, rotation: {rpy: [0, 0, 0]}}",
+         "give orientations (one per point) or orientation, not both"),
+    ):  # fmt: skip
+        bad = text.replace("[{rpy: [0, pi/12, 0]}, {quaternion: [1, 0, 0, 0]}]", wrong)
+        with pytest.raises(TaskFileError, match=message.replace("(", r"\(").replace(")", r"\)")):
+            load_task(_task(tmp_path, bad, "bad.yaml"))
