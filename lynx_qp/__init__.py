@@ -12,6 +12,7 @@ from . import _interrupt  # first: a Ctrl-C while the command starts is one line
 
 if TYPE_CHECKING:  # the names, for type checkers (at run time: __getattr__ below)
     from .arm import DEFAULT_DQ_MAX, ArmSource, SerialArm
+    from .collision import Box, Capsule, Cylinder, HalfSpace, Sphere
     from .configuration import Configuration
     from .exceptions import (
         ArmFileError,
@@ -54,13 +55,17 @@ _HOMES = {
     "AdaptiveDamping": ".qp",
     "ArmFileError": ".exceptions",
     "ArmSource": ".arm",
+    "Box": ".collision",
+    "Capsule": ".collision",
     "Chain": ".kinematics",
     "Configuration": ".configuration",
     "ConstantDamping": ".qp",
     "Constraints": ".qp",
+    "Cylinder": ".collision",
     "DEFAULT_DQ_MAX": ".arm",
     "FrameTask": ".qp",
     "GuideTask": ".qp",
+    "HalfSpace": ".collision",
     "IKResult": ".ik",
     "InfeasibleError": ".exceptions",
     "InvalidInputError": ".exceptions",
@@ -74,6 +79,7 @@ _HOMES = {
     "SerialArm": ".arm",
     "Solution": ".qp",
     "SolverNotFoundError": ".exceptions",
+    "Sphere": ".collision",
     "StackedQP": ".qp",
     "Status": ".qp",
     "StepState": ".qp",
@@ -132,12 +138,16 @@ __all__ = [
     "AdaptiveDamping",
     "ArmFileError",
     "ArmSource",
+    "Box",
+    "Capsule",
     "Chain",
     "Configuration",
     "ConstantDamping",
     "Constraints",
+    "Cylinder",
     "FrameTask",
     "GuideTask",
+    "HalfSpace",
     "IKResult",
     "InfeasibleError",
     "InvalidInputError",
@@ -151,6 +161,7 @@ __all__ = [
     "SerialArm",
     "Solution",
     "SolverNotFoundError",
+    "Sphere",
     "StackedQP",
     "Status",
     "StepState",
