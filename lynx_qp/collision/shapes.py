@@ -46,10 +46,20 @@ def _length(name: str, value: object) -> float:
 
 
 class Shape:
-    """A convex shape in the base frame; `row` its packed form (SHAPE_SIZE,), read-only."""
+    """A convex shape in the base frame; `row` its packed form (SHAPE_SIZE,). Built once: its
+    attributes refuse assignment and its arrays are read-only (the row is made from them)."""
 
     kind: int
     row: FloatArray
+
+    def __setattr__(self, name: str, value: object) -> None:
+        if "row" in self.__dict__:
+            raise InvalidInputError(
+                f"{type(self).__name__}.{name} cannot be assigned: a shape is built once; make a new one"
+            )
+        if isinstance(value, np.ndarray):
+            value.flags.writeable = False
+        super().__setattr__(name, value)
 
     def _pack(self, R: FloatArray, p: FloatArray, size: ArrayLike, second: ArrayLike, offset: float) -> None:
         row = np.zeros(SHAPE_SIZE)

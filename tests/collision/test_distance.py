@@ -103,3 +103,18 @@ def test_shapes_refuse_what_is_not_a_shape() -> None:
         Cylinder(np.eye(3), 0.1, 0.1)
     with pytest.raises(InvalidInputError, match="p1 must be finite"):
         Capsule([0, 0, 0], [0, np.nan, 0], 0.1)
+
+
+def test_a_shape_is_built_once() -> None:
+    """Its packed row is made from its attributes: an assignment or an in-place edit is refused."""
+    sphere = Sphere([0.1, 0.0, 0.2], 0.05)
+    with pytest.raises(InvalidInputError, match=r"Sphere\.radius cannot be assigned: a shape is built once"):
+        sphere.radius = 0.1
+    with pytest.raises(ValueError, match="read-only"):
+        sphere.center[0] = 1.0
+    with pytest.raises(ValueError, match="read-only"):
+        sphere.row[0] = 1.0
+    box = Box(np.eye(4), [0.1, 0.1, 0.1])
+    with pytest.raises(ValueError, match="read-only"):
+        box.pose[0, 3] = 1.0
+    assert sphere.radius == 0.05 and sphere.center[0] == 0.1
