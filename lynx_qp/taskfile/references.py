@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Literal, Union
+from typing import Annotated, ClassVar, Literal, Union
 
 import numpy as np
 from pydantic import Field, ValidationInfo, field_validator, model_validator
@@ -57,11 +57,21 @@ class RotationSpec(FileModel):
         | None
     ) = None
 
+    OPTIONAL: ClassVar[bool] = False
+    """Whether the rotation may be left out (a subclass's: the tool's)."""
+
+    def given(self) -> list[str]:
+        """The forms written."""
+        return [name for name in ("rpy", "quaternion", "matrix") if getattr(self, name) is not None]
+
     @model_validator(mode="after")
     def _one_form(self) -> RotationSpec:
-        given = [name for name in ("rpy", "quaternion", "matrix") if getattr(self, name) is not None]
-        if len(given) != 1:
-            raise ValueError(f"give exactly one of rpy [rad], quaternion (w, x, y, z) or matrix; got {given or 'none'}")
+        given = self.given()
+        if len(given) > 1 or (not given and not self.OPTIONAL):
+            how = "at most" if self.OPTIONAL else "exactly"
+            raise ValueError(f"give {how} one of rpy [rad], quaternion (w, x, y, z) or matrix; got {given or 'none'}")
+        if not given:
+            return self
         try:
             self.value()
         except InvalidInputError as error:

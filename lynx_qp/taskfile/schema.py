@@ -6,15 +6,14 @@ from __future__ import annotations
 import functools
 import re
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, ClassVar, Literal, Union
 
 import numpy as np
-from pydantic import Discriminator, Field, Tag, ValidationInfo, create_model, field_validator, model_validator
+from pydantic import Discriminator, Field, Tag, ValidationInfo, create_model, field_validator
 
 from .._checks import MAX_WEIGHT
 from .._fields import MAX_ANGLE, MAX_TIME, Angle, FileModel, Vector3, show
 from ..controllers import CONTROLLER_TYPES, DEFAULT_CONTROLLER, ControllerOptions
-from ..exceptions import InvalidInputError
 from ..robots import SUFFIXES as ARM_SUFFIXES
 from .references import REFERENCE_TYPES, ReferenceOptions, RotationSpec
 
@@ -100,24 +99,13 @@ class ToolModel(RotationSpec):
     of RotationSpec's forms (rpy [rad], quaternion (w, x, y, z), matrix; left out: none)."""
 
     position: Vector3 = [0.0, 0.0, 0.0]  # noqa: RUF012  (pydantic copies defaults)
-
-    @model_validator(mode="after")
-    def _one_form(self) -> ToolModel:  # (RotationSpec's check, with none allowed)
-        given = [name for name in ("rpy", "quaternion", "matrix") if getattr(self, name) is not None]
-        if len(given) > 1:
-            raise ValueError(f"give at most one of rpy [rad], quaternion (w, x, y, z) or matrix; got {given}")
-        if given:
-            try:
-                self.value()
-            except InvalidInputError as error:
-                raise ValueError(str(error)) from None
-        return self
+    OPTIONAL: ClassVar[bool] = True
 
     def pose(self) -> np.ndarray:
         """The tool's pose (4, 4)."""
         T = np.eye(4)
         T[:3, 3] = self.position
-        if any(getattr(self, name) is not None for name in ("rpy", "quaternion", "matrix")):
+        if self.given():
             T[:3, :3] = self.value()
         return T
 
